@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.22)
+project(lapar VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: export speed is a feature and the benchmarks build this way.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(LAPAR_BUILD_TESTS "Build the tests" ON)
+option(LAPAR_BUILD_BENCH "Build the benchmarks" ON)
+option(LAPAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers)
+if(LAPAR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- dependencies (all Debian packages; see ./run for the package list) ----
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d calib3d tracking ml objdetect)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(glfw3 3.3 REQUIRED)
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Freetype REQUIRED)
+find_package(Fontconfig REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET
+  libavformat libavcodec libavutil libswscale libavdevice)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+
+# Sources are globbed per module so each module folder is self-describing.
+function(lapar_module_sources out dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  set(${out} ${srcs} PARENT_SCOPE)
+endfunction()
+
+# ---- media: FFmpeg decode/encode, cameras, image sequences (no GL) ----
+lapar_module_sources(MEDIA_SRCS media)
+add_library(lapar_media STATIC ${MEDIA_SRCS})
+target_include_directories(lapar_media PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lapar_media PUBLIC opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE PkgConfig::FFMPEG Threads::Threads)
+
+# ---- tracking: anchors, tools, geometry, metrics -> SceneState (no GL) ----
+lapar_module_sources(TRACKING_SRCS tracking)
+add_library(lapar_tracking STATIC ${TRACKING_SRCS})
+target_link_libraries(lapar_tracking PUBLIC lapar_media opencv_video opencv_features2d
+  opencv_calib3d opencv_tracking opencv_ml opencv_objdetect Eigen3::Eigen)
+
+# ---- lesson: lesson model, DrawList, player (no GL) ----
+lapar_module_sources(LESSON_SRCS lesson)
+add_library(lapar_lesson STATIC ${LESSON_SRCS})
+target_link_libraries(lapar_lesson PUBLIC lapar_tracking nlohmann_json::nlohmann_json)
+
+# ---- render: GL contexts, RAII GL objects, compositor, text ----
+include(cmake/EmbedShaders.cmake)
+file(GLOB SHADER_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
+lapar_embed_shaders(${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp ${SHADER_FILES})
+lapar_module_sources(RENDER_SRCS render)
+add_library(lapar_render STATIC ${RENDER_SRCS} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
+target_link_libraries(lapar_render PUBLIC lapar_lesson PkgConfig::EPOXY glm::glm
+  PRIVATE glfw OpenGL::EGL Freetype::Freetype Fontconfig::Fontconfig tinygltf::tinygltf)
+
+# ---- app: the `lapar` command ----
+file(GLOB APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+list(FILTER APP_SRCS EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(lapar_app STATIC ${APP_SRCS})
+target_link_libraries(lapar_app PUBLIC lapar_render CLI11::CLI11)
+add_executable(lapar app/main.cpp)
+target_link_libraries(lapar PRIVATE lapar_app)
+
+if(LAPAR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LAPAR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,19 @@
+#pragma once
+// Each `lapar` subcommand registers its options on the CLI11 app and returns the function that
+// runs it. Exit codes: 0 ok, 1 runtime error, 2 usage error.
+
+#include <functional>
+
+namespace CLI {
+class App;
+}
+
+namespace lapar {
+
+using CommandRunner = std::function<int()>;
+
+CommandRunner addInfoCommand(CLI::App& app);
+CommandRunner addRenderCommand(CLI::App& app);
+CommandRunner addSynthCommand(CLI::App& app);
+
+}  // namespace lapar

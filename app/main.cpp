@@ -1,0 +1,34 @@
+// lapar: augmented-reality overlays for laparoscopic training video.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "app/commands.h"
+#include "media/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"lapar: augmented-reality overlays for laparoscopic surgical training"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "lapar 0.1.0");
+  std::map<std::string, lapar::CommandRunner> runners;
+  runners["info"] = lapar::addInfoCommand(app);
+  runners["render"] = lapar::addRenderCommand(app);
+  runners["synth"] = lapar::addSynthCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    for (auto* sub : app.get_subcommands()) return runners.at(sub->get_name())();
+  } catch (const lapar::UsageError& e) {
+    std::fprintf(stderr, "lapar: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lapar: error: %s\n", e.what());
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,38 @@
+# Test tiers (labels): unit tests need nothing; "gl" tests need an EGL context (Mesa llvmpipe);
+# "window" tests need an X display (run under xvfb-run); "integration" tests run the lapar binary.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB SUPPORT_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(lapar_test_support STATIC ${SUPPORT_SRCS})
+target_include_directories(lapar_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(lapar_test_support PUBLIC lapar_media GTest::gtest GTest::gmock)
+target_compile_definitions(lapar_test_support PUBLIC
+  LAPAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  LAPAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# One executable per folder: tests/<dir>/*.cpp -> lapar_<dir>_tests, labelled <label>,
+# linked with the module libraries named after the label.
+function(lapar_test_suite dir label)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  set(target lapar_${dir}_tests)
+  add_executable(${target} ${srcs})
+  target_link_libraries(${target} PRIVATE lapar_test_support ${ARGN} GTest::gtest_main)
+  if(label STREQUAL "integration")
+    add_dependencies(${target} lapar)
+  endif()
+  gtest_discover_tests(${target}
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${label} TIMEOUT 600)
+endfunction()
+
+lapar_test_suite(media unit lapar_media)
+lapar_test_suite(tracking unit lapar_tracking)
+lapar_test_suite(lesson unit lapar_lesson)
+lapar_test_suite(render gl lapar_render)
+lapar_test_suite(window window lapar_render)
+lapar_test_suite(app integration lapar_app)

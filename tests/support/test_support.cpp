@@ -1,0 +1,69 @@
+#include "tests/support/test_support.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+namespace lapar::test {
+
+std::filesystem::path sourceDir() { return LAPAR_SOURCE_DIR; }
+std::filesystem::path binaryDir() { return LAPAR_BINARY_DIR; }
+std::filesystem::path laparBinary() { return binaryDir() / "lapar"; }
+std::filesystem::path opencvSampleDir() { return "/usr/share/doc/opencv-doc/examples/data"; }
+
+std::filesystem::path scratchDir(const std::string& name) {
+  const auto dir = binaryDir() / "test-scratch" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+CommandResult runCommand(const std::vector<std::string>& argv, double timeout_s) {
+  int pipe_fds[2];
+  if (pipe(pipe_fds) != 0) throw std::runtime_error("pipe() failed");
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork() failed");
+  if (pid == 0) {
+    setpgid(0, 0);
+    dup2(pipe_fds[1], STDOUT_FILENO);
+    dup2(pipe_fds[1], STDERR_FILENO);
+    close(pipe_fds[0]);
+    close(pipe_fds[1]);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execvp(args[0], args.data());
+    _exit(127);
+  }
+  close(pipe_fds[1]);
+  fcntl(pipe_fds[0], F_SETFL, O_NONBLOCK);
+  CommandResult result;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  bool exited = false;
+  char buffer[4096];
+  while (true) {
+    ssize_t n;
+    while ((n = read(pipe_fds[0], buffer, sizeof(buffer))) > 0) result.output.append(buffer, n);
+    if (!exited && waitpid(pid, &status, WNOHANG) == pid) exited = true;
+    if (exited && n <= 0) break;
+    if (!exited && std::chrono::steady_clock::now() > deadline) {
+      kill(-pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      exited = true;
+      result.output += "\n[runCommand: killed after timeout]\n";
+    }
+    if (n <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  close(pipe_fds[0]);
+  if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
+  else if (WIFSIGNALED(status)) result.exit_code = 128 + WTERMSIG(status);
+  return result;
+}
+
+}  // namespace lapar::test

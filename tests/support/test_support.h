@@ -1,0 +1,29 @@
+#pragma once
+// Helpers shared by every test tier: scratch folders, running the lapar binary, sample data
+// from Debian packages. Tests never read ../shared/.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace lapar::test {
+
+// A fresh folder under the build tree (removed first if it exists), named after the test.
+std::filesystem::path scratchDir(const std::string& name);
+
+// Debian opencv-doc's sample data (vtest.avi, chessboards, ...).
+std::filesystem::path opencvSampleDir();
+
+std::filesystem::path sourceDir();
+std::filesystem::path binaryDir();
+std::filesystem::path laparBinary();
+
+struct CommandResult {
+  int exit_code = -1;   // the process's exit status; 128 + N when killed by signal N
+  std::string output;   // stdout and stderr together
+};
+
+// Runs argv (no shell) with a timeout; kills the process group when it runs over.
+CommandResult runCommand(const std::vector<std::string>& argv, double timeout_s = 300.0);
+
+}  // namespace lapar::test
