@@ -40,4 +40,8 @@ std::array<cv::Point2f, 4> rectCorners(const cv::Rect2f& rect) {
           cv::Point2f(rect.x, rect.y + rect.height)};
 }
 
+std::array<cv::Point2f, 4> pixelRectCorners(int x, int y, int w, int h) {
+  return rectCorners(cv::Rect2f(x - 0.5f, y - 0.5f, static_cast<float>(w), static_cast<float>(h)));
+}
+
 }  // namespace lapar

@@ -1,6 +1,7 @@
 #pragma once
 // DrawList: what to draw over one video frame, as declarative primitives already placed in the
-// frame's pixel coordinates (origin top-left, x right, y down, pixel centres at +0.5).
+// frame's pixel coordinates. Coordinates are OpenCV's: origin at the top-left, x right, y down,
+// the centre of pixel (i, j) at (i, j), so a W x H image spans [-0.5, W - 0.5] x [-0.5, H - 0.5].
 // Producers (the LessonPlayer, `lapar render --overlay/--text`, the synthetic scene) decide
 // *what*; render/Compositor decides *how*. No GL here.
 //
@@ -37,8 +38,9 @@ struct ImageSource {
 // A picture mapped onto four arbitrary corners with projective-correct texturing.
 struct QuadItem {
   ImageSource image;
-  // Where the image's top-left, top-right, bottom-right and bottom-left corners land.
+  // Where the top-left, top-right, bottom-right and bottom-left corners of `source_uv` land.
   std::array<cv::Point2f, 4> corners;
+  cv::Rect2f source_uv{0, 0, 1, 1};  // the part of the image shown, normalised 0..1
   float opacity = 1.0f;
 };
 
@@ -80,5 +82,8 @@ cv::Rect2f itemBounds(const DrawItem& item);
 
 // The corners of an axis-aligned rectangle, in QuadItem order.
 std::array<cv::Point2f, 4> rectCorners(const cv::Rect2f& rect);
+
+// The outer corners of the pixels x..x+w-1, y..y+h-1 (a user's "x,y,w,h" rectangle).
+std::array<cv::Point2f, 4> pixelRectCorners(int x, int y, int w, int h);
 
 }  // namespace lapar
