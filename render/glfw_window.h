@@ -57,6 +57,7 @@ class GlfwWindow final : public GlContext {
   GlfwWindow() = default;
   GLFWwindow* window_ = nullptr;
   GlVersion version_;
+  std::string description_;  // queried once at open, while the context is current
   std::deque<WindowEvent> events_;
   friend struct GlfwCallbacks;
 };

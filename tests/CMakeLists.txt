@@ -36,3 +36,8 @@ lapar_test_suite(lesson unit lapar_lesson)
 lapar_test_suite(render gl lapar_render)
 lapar_test_suite(window window lapar_render)
 lapar_test_suite(app integration lapar_app)
+
+# The window tests drive their window with synthetic X input (XTest) on the Xvfb display.
+if(TARGET lapar_window_tests)
+  target_link_libraries(lapar_window_tests PRIVATE X11 Xtst)
+endif()
