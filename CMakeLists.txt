@@ -69,7 +69,7 @@ lapar_embed_shaders(${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp $
 lapar_module_sources(RENDER_SRCS render)
 add_library(lapar_render STATIC ${RENDER_SRCS} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
 target_link_libraries(lapar_render PUBLIC lapar_lesson PkgConfig::EPOXY glm::glm
-  PRIVATE glfw OpenGL::EGL Freetype::Freetype Fontconfig::Fontconfig tinygltf::tinygltf)
+  PRIVATE glfw OpenGL::EGL Freetype::Freetype Fontconfig::Fontconfig TinyGLTF::TinyGLTF)
 
 # ---- app: the `lapar` command ----
 file(GLOB APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)

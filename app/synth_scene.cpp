@@ -17,8 +17,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kScopeDistanceMm = 100.0;       // scope tip to the plate, along its axis
 constexpr double kNearClipMm = 5.0;              // geometry closer than this is dropped
-constexpr int kPlateTilesX = 8;
-constexpr int kPlateTilesY = 6;
+constexpr int kPlateTiles = 8;  // per side, when the plate must be cut up
 constexpr double kShaftRadiusMm = 2.75;          // a 5.5 mm instrument
 constexpr double kJawLengthMm = 14.0;
 constexpr double kMaxJawAngleRad = 25.0 * kPi / 180.0;
@@ -207,16 +206,20 @@ SceneSample SynthScene::sample(double t_s) const {
   return sample;
 }
 
+cv::Matx33d SynthScene::plateMmToFrame(const CameraPose& camera) const {
+  const cv::Matx33d& r = camera.rotation;
+  const cv::Vec3d& t = camera.translation;
+  const cv::Matx33d extrinsic(r(0, 0), r(0, 1), t[0], r(1, 0), r(1, 1), t[1], r(2, 0), r(2, 1),
+                              t[2]);
+  return camera_matrix_ * extrinsic;
+}
+
 cv::Matx33d SynthScene::plateToFrame(const CameraPose& camera) const {
   // Plate pixel (u, v) (centre of pixel at integers) -> world (X, Y, 0) -> image.
   const double s = plate_.mmPerPx();
   const cv::Matx33d plate_to_world(s, 0, 0.5 * s - plate_.width_mm / 2, 0, s,
                                    0.5 * s - plate_.height_mm / 2, 0, 0, 1);
-  const cv::Matx33d& r = camera.rotation;
-  const cv::Vec3d& t = camera.translation;
-  const cv::Matx33d extrinsic(r(0, 0), r(0, 1), t[0], r(1, 0), r(1, 1), t[1], r(2, 0), r(2, 1),
-                              t[2]);
-  return normalizeHomography(camera_matrix_ * extrinsic * plate_to_world);
+  return normalizeHomography(plateMmToFrame(camera) * plate_to_world);
 }
 
 std::optional<cv::Point2d> SynthScene::project(const CameraPose& camera,
@@ -256,37 +259,43 @@ FrameTruth SynthScene::truth(int64_t frame) const {
   return truth;
 }
 
-void SynthScene::addPlateTiles(const CameraPose& camera, DrawList& list) const {
+void SynthScene::addPlate(const CameraPose& camera, DrawList& list) const {
   const cv::Matx33d h = plateToFrame(camera);
-  const double tw = static_cast<double>(plate_.width_px) / kPlateTilesX;
-  const double th = static_cast<double>(plate_.height_px) / kPlateTilesY;
   const double s = plate_.mmPerPx();
   const cv::Rect2f screen(-0.5f * options_.width, -0.5f * options_.height, 2.0f * options_.width,
                           2.0f * options_.height);
-  for (int ty = 0; ty < kPlateTilesY; ++ty) {
-    for (int tx = 0; tx < kPlateTilesX; ++tx) {
-      const cv::Point2d corners[4] = {{tx * tw - 0.5, ty * th - 0.5},
-                                      {(tx + 1) * tw - 0.5, ty * th - 0.5},
-                                      {(tx + 1) * tw - 0.5, (ty + 1) * th - 0.5},
-                                      {tx * tw - 0.5, (ty + 1) * th - 0.5}};
-      QuadItem quad;
-      bool in_front = true;
-      for (int i = 0; i < 4; ++i) {
-        const cv::Vec3d world((corners[i].x + 0.5) * s - plate_.width_mm / 2,
-                              (corners[i].y + 0.5) * s - plate_.height_mm / 2, 0);
-        const cv::Vec3d c = camera.rotation * world + camera.translation;
-        in_front = in_front && c[2] > kNearClipMm;
-        quad.corners[i] = cv::Point2f(applyHomography(h, corners[i]));
+  // One quad when the whole plate is in front of the camera; else tiles, dropping those that
+  // reach behind it (they are far outside the view).
+  for (const int tiles : {1, kPlateTiles}) {
+    const double tw = static_cast<double>(plate_.width_px) / tiles;
+    const double th = static_cast<double>(plate_.height_px) / tiles;
+    const size_t first = list.items.size();
+    bool all_in_front = true;
+    for (int ty = 0; ty < tiles; ++ty) {
+      for (int tx = 0; tx < tiles; ++tx) {
+        const cv::Point2d corners[4] = {{tx * tw - 0.5, ty * th - 0.5},
+                                        {(tx + 1) * tw - 0.5, ty * th - 0.5},
+                                        {(tx + 1) * tw - 0.5, (ty + 1) * th - 0.5},
+                                        {tx * tw - 0.5, (ty + 1) * th - 0.5}};
+        QuadItem quad;
+        bool in_front = true;
+        for (int i = 0; i < 4; ++i) {
+          const cv::Vec3d world((corners[i].x + 0.5) * s - plate_.width_mm / 2,
+                                (corners[i].y + 0.5) * s - plate_.height_mm / 2, 0);
+          in_front = in_front && (camera.rotation * world + camera.translation)[2] > kNearClipMm;
+          quad.corners[i] = cv::Point2f(applyHomography(h, corners[i]));
+        }
+        all_in_front = all_in_front && in_front;
+        if (!in_front || (itemBounds(quad) & screen).area() <= 0) continue;
+        quad.image = plate_image_;
+        quad.antialias = tiles == 1;  // soft edges between tiles would show as seams
+        quad.source_uv = cv::Rect2f(static_cast<float>(tx) / tiles, static_cast<float>(ty) / tiles,
+                                    1.0f / tiles, 1.0f / tiles);
+        list.items.push_back(std::move(quad));
       }
-      if (!in_front) continue;
-      cv::Rect2f bounds = itemBounds(quad);
-      if ((bounds & screen).area() <= 0) continue;
-      quad.image = plate_image_;
-      quad.source_uv = cv::Rect2f(static_cast<float>(tx) / kPlateTilesX,
-                                  static_cast<float>(ty) / kPlateTilesY, 1.0f / kPlateTilesX,
-                                  1.0f / kPlateTilesY);
-      list.items.push_back(std::move(quad));
     }
+    if (all_in_front || tiles != 1) return;
+    list.items.resize(first);
   }
 }
 
@@ -328,9 +337,22 @@ void SynthScene::addTool(const CameraPose& camera, const ToolPose& tool, DrawLis
 }
 
 DrawList SynthScene::drawList(const SceneSample& sample) const {
+  DrawList list = plateDrawList(sample);
+  DrawList tools = toolDrawList(sample);
+  std::move(tools.items.begin(), tools.items.end(), std::back_inserter(list.items));
+  return list;
+}
+
+DrawList SynthScene::plateDrawList(const SceneSample& sample) const {
   DrawList list;
   list.pts_us = static_cast<int64_t>(std::llround(sample.t_s * 1e6));
-  addPlateTiles(sample.camera, list);
+  addPlate(sample.camera, list);
+  return list;
+}
+
+DrawList SynthScene::toolDrawList(const SceneSample& sample) const {
+  DrawList list;
+  list.pts_us = static_cast<int64_t>(std::llround(sample.t_s * 1e6));
   std::vector<const ToolPose*> order;
   for (const ToolPose& t : sample.tools) order.push_back(&t);
   auto depth = [&](const ToolPose* t) {

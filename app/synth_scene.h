@@ -102,8 +102,12 @@ class SynthScene {
   cv::Matx33d plateToFrame(const CameraPose& camera) const;
   FrameTruth truth(int64_t frame) const;
 
-  // The undistorted scene at one instant: plate tiles, then instruments (far to near).
+  // The undistorted scene at one instant: the plate, then instruments (far to near).
   DrawList drawList(const SceneSample& sample) const;
+  DrawList plateDrawList(const SceneSample& sample) const;
+  DrawList toolDrawList(const SceneSample& sample) const;
+  // Plate millimetres (X, Y) -> undistorted frame pixels.
+  cv::Matx33d plateMmToFrame(const CameraPose& camera) const;
 
   // Sub-frame times for motion blur around frame `frame` (one time when blur is off or the
   // image barely moves during the shutter).
@@ -120,7 +124,7 @@ class SynthScene {
   struct Trajectory;
   CameraPose cameraAt(double t_s) const;
   ToolPose toolAt(int tool, double t_s) const;
-  void addPlateTiles(const CameraPose& camera, DrawList& list) const;
+  void addPlate(const CameraPose& camera, DrawList& list) const;
   void addTool(const CameraPose& camera, const ToolPose& tool, DrawList& list) const;
 
   SynthOptions options_;

@@ -42,6 +42,8 @@ struct QuadItem {
   std::array<cv::Point2f, 4> corners;
   cv::Rect2f source_uv{0, 0, 1, 1};  // the part of the image shown, normalised 0..1
   float opacity = 1.0f;
+  // Smooth edges. Off for quads that tile a larger picture, where blended edges would show seams.
+  bool antialias = true;
 };
 
 // An anti-aliased polyline; dashes follow the arc length.

@@ -1,0 +1,509 @@
+#include "render/compositor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include "media/error.h"
+#include "render/color.h"
+#include "render/dirty_region.h"
+#include "render/gl_check.h"
+#include "render/polyline_mesh.h"
+#include "render/shader_library.h"
+#include "render/text_renderer.h"
+#include "render/texture_cache.h"
+#include "tracking/geometry.h"
+
+namespace lapar {
+namespace {
+
+constexpr int kOverlayUnit = 3;
+const char* const kBackgroundKey = "compositor/background";
+
+cv::Vec4f premultiply(const Color& c) { return {c.r * c.a, c.g * c.a, c.b * c.a, c.a}; }
+
+void setUniform(const gl::Program& p, const char* name, int v) { glUniform1i(p.uniform(name), v); }
+void setUniform(const gl::Program& p, const char* name, float v) {
+  glUniform1f(p.uniform(name), v);
+}
+void setUniform(const gl::Program& p, const char* name, cv::Vec2f v) {
+  glUniform2f(p.uniform(name), v[0], v[1]);
+}
+void setUniform(const gl::Program& p, const char* name, cv::Vec3f v) {
+  glUniform3f(p.uniform(name), v[0], v[1], v[2]);
+}
+void setUniform(const gl::Program& p, const char* name, cv::Vec4f v) {
+  glUniform4f(p.uniform(name), v[0], v[1], v[2], v[3]);
+}
+void setUniform(const gl::Program& p, const char* name, const cv::Matx33f& m) {
+  glUniformMatrix3fv(p.uniform(name), 1, GL_TRUE, m.val);  // row-major
+}
+void setUniform(const gl::Program& p, const char* name, const cv::Matx44f& m) {
+  glUniformMatrix4fv(p.uniform(name), 1, GL_TRUE, m.val);
+}
+
+// GL window coordinates of the pixels x0..x1 (exclusive), as rect.vert.glsl wants them.
+cv::Vec4f windowRect(const cv::Rect& r) {
+  return {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.x + r.width),
+          static_cast<float>(r.y + r.height)};
+}
+
+cv::Rect2f boundsOf(const std::array<cv::Point2f, 4>& p, float margin) {
+  float x0 = p[0].x, x1 = p[0].x, y0 = p[0].y, y1 = p[0].y;
+  for (const auto& q : p) {
+    x0 = std::min(x0, q.x), x1 = std::max(x1, q.x);
+    y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+  }
+  return {x0 - margin, y0 - margin, x1 - x0 + 2 * margin, y1 - y0 + 2 * margin};
+}
+
+// A convex, non-degenerate quadrilateral (either winding): the image of a square under a
+// homography that keeps it in front of the camera.
+bool convexQuad(const std::array<cv::Point2f, 4>& p) {
+  int sign = 0;
+  for (int i = 0; i < 4; ++i) {
+    const cv::Point2f a = p[(i + 1) % 4] - p[i], b = p[(i + 2) % 4] - p[(i + 1) % 4];
+    const float cross = a.x * b.y - a.y * b.x;
+    if (std::abs(cross) < 1e-4f) return false;
+    const int s = cross > 0 ? 1 : -1;
+    if (sign != 0 && s != sign) return false;
+    sign = s;
+  }
+  return true;
+}
+
+gl::Texture makeTarget(GLenum format, int w, int h) {
+  gl::Texture t = gl::Texture::create2D(format, w, h);
+  t.setFilter(GL_LINEAR, GL_LINEAR);
+  t.setWrap(GL_CLAMP_TO_EDGE, GL_CLAMP_TO_EDGE);
+  return t;
+}
+
+}  // namespace
+
+cv::Point2f FrameFit::toOutput(cv::Point2f p) const {
+  return {static_cast<float>(scale * (p.x + 0.5) + offset.x - 0.5),
+          static_cast<float>(scale * (p.y + 0.5) + offset.y - 0.5)};
+}
+
+cv::Rect2d FrameFit::outputRect() const {
+  return {offset.x, offset.y, scale * frame.width, scale * frame.height};
+}
+
+FrameFit fitFrame(cv::Size frame, cv::Size output) {
+  FrameFit fit;
+  fit.frame = frame;
+  if (frame.width <= 0 || frame.height <= 0) return fit;
+  fit.scale = std::min(static_cast<double>(output.width) / frame.width,
+                       static_cast<double>(output.height) / frame.height);
+  fit.offset = {(output.width - fit.scale * frame.width) / 2,
+                (output.height - fit.scale * frame.height) / 2};
+  return fit;
+}
+
+struct Compositor::Impl {
+  CompositorOptions options;
+  cv::Size size;
+  gl::VertexArray empty_vao;
+  gl::VertexArray line_vao;
+  gl::Buffer line_vbo;
+  gl::Program quad, polyline, rounded_rect, compose, overlay_to_yuv, present;
+  gl::Texture overlay;
+  gl::Framebuffer overlay_fbo;
+  gl::Texture rgba;
+  gl::Framebuffer rgba_fbo;
+  gl::Texture planes[3];
+  gl::Framebuffer plane_fbos[3];
+  TextureCache cache;
+  std::unique_ptr<TextRenderer> text;
+  Frame background;
+  int64_t background_revision = 0;
+  const gl::Texture* picture = nullptr;  // a GPU texture as the background
+  bool fast_path = false;         // background planes go straight into the output planes
+  bool planes_uploaded = false;   // this frame's background is in the output planes
+  FrameFit fit;
+  DirtyRegion dirty;
+  CompositorStats stats;
+  cv::Matx44f rgb_to_yuv, yuv_to_rgb_out;
+
+  explicit Impl(const CompositorOptions& o);
+  void startFrame(cv::Size frame_size);
+  void drawRect(const cv::Rect& rect, cv::Size viewport);
+  void drawQuad(const QuadItem& item);
+  void drawPolyline(const PolylineItem& item);
+  void drawText(const TextItem& item);
+  void bindBackground(const gl::Program& program, const gl::Texture* replacement = nullptr);
+  void uploadPlanes();
+  void blendOverlayIntoPlanes();
+  void composePlanes(const gl::Texture* replacement);
+};
+
+Compositor::Impl::Impl(const CompositorOptions& o) : options(o), size(o.width, o.height) {
+  if (size.width <= 0 || size.height <= 0 || size.width % 2 || size.height % 2)
+    throw UsageError("output size must be even and positive, got " + std::to_string(size.width) +
+                     "x" + std::to_string(size.height));
+  empty_vao = gl::VertexArray::create();
+  line_vao = gl::VertexArray::create();
+  line_vbo = gl::Buffer::create();
+  line_vao.bind();
+  line_vbo.bind(GL_ARRAY_BUFFER);
+  const GLsizei stride = sizeof(PolylineVertex);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<void*>(offsetof(PolylineVertex, across)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<void*>(offsetof(PolylineVertex, along)));
+  glBindVertexArray(0);
+
+  quad = buildProgram("rect.vert.glsl", "quad.frag.glsl");
+  polyline = buildProgram("polyline.vert.glsl", "polyline.frag.glsl");
+  rounded_rect = buildProgram("rect.vert.glsl", "rounded_rect.frag.glsl");
+  compose = buildProgram("rect.vert.glsl", "compose.frag.glsl");
+  overlay_to_yuv = buildProgram("rect.vert.glsl", "overlay_to_yuv.frag.glsl");
+  present = buildProgram("rect.vert.glsl", "present.frag.glsl");
+
+  overlay = makeTarget(GL_RGBA8, size.width, size.height);
+  overlay_fbo = gl::Framebuffer::createWithColor(overlay);
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT);
+  rgba = makeTarget(GL_RGBA8, size.width, size.height);
+  rgba_fbo = gl::Framebuffer::createWithColor(rgba);
+  for (int i = 0; i < 3; ++i) {
+    const int div = i == 0 ? 1 : 2;
+    planes[i] = makeTarget(GL_R8, size.width / div, size.height / div);
+    plane_fbos[i] = gl::Framebuffer::createWithColor(planes[i]);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  rgb_to_yuv = rgbToYuvMatrix(o.output_matrix, o.output_range);
+  text = std::make_unique<TextRenderer>(o.font);
+  dirty.reset(size);
+  gl::checkGl("Compositor setup");
+}
+
+void Compositor::Impl::startFrame(cv::Size frame_size) {
+  // The overlay is transparent outside last frame's dirty rectangles: clear only those.
+  overlay_fbo.bind();
+  glEnable(GL_SCISSOR_TEST);
+  glClearColor(0, 0, 0, 0);
+  for (const cv::Rect& r : dirty.rects()) {
+    glScissor(r.x, r.y, r.width, r.height);
+    glClear(GL_COLOR_BUFFER_BIT);
+  }
+  glDisable(GL_SCISSOR_TEST);
+  dirty.clear();
+  fit = fitFrame(frame_size, size);
+  cache.endFrame();
+  ++stats.frames;
+}
+
+void Compositor::Impl::drawRect(const cv::Rect& rect, cv::Size viewport) {
+  GLint program = 0;
+  glGetIntegerv(GL_CURRENT_PROGRAM, &program);
+  glUniform4fv(glGetUniformLocation(program, "u_rect"), 1, windowRect(rect).val);
+  glUniform2f(glGetUniformLocation(program, "u_viewport"), static_cast<float>(viewport.width),
+              static_cast<float>(viewport.height));
+  empty_vao.bind();
+  glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+}
+
+void Compositor::Impl::drawQuad(const QuadItem& item) {
+  std::array<cv::Point2f, 4> corners;
+  for (int i = 0; i < 4; ++i) corners[i] = fit.toOutput(item.corners[i]);
+  if (!convexQuad(corners) || item.opacity <= 0.0f) {
+    stats.skipped_items += item.opacity > 0.0f;
+    return;
+  }
+  const cv::Rect2f bounds = boundsOf(corners, 1.5f) & cv::Rect2f(-0.5f, -0.5f, size.width, size.height);
+  if (bounds.area() <= 0) return;
+  // Minified pictures need a mip chain to avoid shimmering.
+  const double shown_px = cv::norm(corners[1] - corners[0]) + cv::norm(corners[2] - corners[3]);
+  const double source_px = item.image.width() * item.source_uv.width * 2.0;
+  const GpuImage& image = cache.get(item.image, source_px > 1.5 * shown_px);
+
+  const std::array<cv::Point2d, 4> unit = {cv::Point2d(0, 0), cv::Point2d(1, 0), cv::Point2d(1, 1),
+                                           cv::Point2d(0, 1)};
+  std::array<cv::Point2d, 4> dst;
+  for (int i = 0; i < 4; ++i) dst[i] = corners[i];
+  cv::Matx33d to_unit = homographyFromQuads(unit, dst).inv();
+  const cv::Point2d centre = 0.25 * (dst[0] + dst[1] + dst[2] + dst[3]);
+  if ((to_unit * cv::Vec3d(centre.x, centre.y, 1))[2] < 0) to_unit = -to_unit;
+
+  quad.use();
+  setUniform(quad, "u_viewport", cv::Vec2f(size.width, size.height));
+  setUniform(quad, "u_pixel_to_unit", cv::Matx33f(to_unit));
+  setUniform(quad, "u_source_uv", cv::Vec4f(item.source_uv.x, item.source_uv.y,
+                                            item.source_uv.width, item.source_uv.height));
+  const int kind = image.kind == GpuImage::Kind::kI420 ? 1 : image.kind == GpuImage::Kind::kRgb ? 2 : 0;
+  setUniform(quad, "u_kind", kind);
+  setUniform(quad, "u_yuv_to_rgb", yuvToRgbMatrix(image.matrix, image.range));
+  setUniform(quad, "u_opacity", std::clamp(item.opacity, 0.0f, 1.0f));
+  setUniform(quad, "u_antialias", item.antialias ? 1 : 0);
+  const char* samplers[3] = {"u_tex0", "u_tex1", "u_tex2"};
+  for (int i = 0; i < 3; ++i) {
+    setUniform(quad, samplers[i], i);
+    if (image.planes[i]) image.planes[i].bind(i);
+  }
+  const cv::Rect pixels(cv::Point(static_cast<int>(std::floor(bounds.x + 0.5f)),
+                                  static_cast<int>(std::floor(bounds.y + 0.5f))),
+                        cv::Point(static_cast<int>(std::ceil(bounds.br().x + 0.5f)),
+                                  static_cast<int>(std::ceil(bounds.br().y + 0.5f))));
+  drawRect(pixels & cv::Rect(0, 0, size.width, size.height), size);
+  dirty.add(bounds);
+}
+
+void Compositor::Impl::drawPolyline(const PolylineItem& item) {
+  if (item.color.a <= 0.0f) return;
+  std::vector<cv::Point2f> points;
+  points.reserve(item.points.size());
+  for (const auto& p : item.points) points.push_back(fit.toOutput(p));
+  const float scale = static_cast<float>(fit.scale);
+  const PolylineMesh mesh = tessellatePolyline(points, item.closed, item.width_px * scale);
+  if (mesh.strip.empty()) return;
+  line_vbo.setData(GL_ARRAY_BUFFER, mesh.strip.size() * sizeof(PolylineVertex), mesh.strip.data(),
+                   GL_STREAM_DRAW);
+  polyline.use();
+  setUniform(polyline, "u_viewport", cv::Vec2f(size.width, size.height));
+  cv::Vec4f color = premultiply(item.color) * mesh.alpha_scale;
+  setUniform(polyline, "u_color", color);
+  setUniform(polyline, "u_half_width", mesh.half_width);
+  setUniform(polyline, "u_length", mesh.closed ? -1.0f : mesh.length);
+  const bool dashed = item.dash_px > 0 && item.gap_px > 0;
+  setUniform(polyline, "u_dash", cv::Vec3f(dashed ? item.dash_px * scale : 0.0f,
+                                           item.gap_px * scale, item.dash_offset_px * scale));
+  line_vao.bind();
+  glDrawArrays(GL_TRIANGLE_STRIP, 0, static_cast<GLsizei>(mesh.strip.size()));
+  float x0 = mesh.strip[0].x, x1 = x0, y0 = mesh.strip[0].y, y1 = y0;
+  for (const auto& v : mesh.strip) {
+    x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);
+    y0 = std::min(y0, v.y), y1 = std::max(y1, v.y);
+  }
+  dirty.add(cv::Rect2f(x0 - 1, y0 - 1, x1 - x0 + 2, y1 - y0 + 2));
+}
+
+void Compositor::Impl::drawText(const TextItem& item) {
+  if (item.utf8.empty()) return;
+  const float scale = static_cast<float>(fit.scale);
+  TextRenderer::Placed placed = text->layout(item, fit.toOutput(item.position), scale);
+  if (placed.box.area() <= 0) return;
+  if (item.background.a > 0.0f) {
+    rounded_rect.use();
+    const cv::Rect2f& b = placed.box;
+    setUniform(rounded_rect, "u_box", cv::Vec4f(b.x, b.y, b.x + b.width, b.y + b.height));
+    setUniform(rounded_rect, "u_radius", std::min(b.height / 2, item.size_px * scale * 0.25f));
+    setUniform(rounded_rect, "u_color", premultiply(item.background));
+    const cv::Rect pixels(cv::Point(static_cast<int>(std::floor(b.x)), static_cast<int>(std::floor(b.y))),
+                          cv::Point(static_cast<int>(std::ceil(b.br().x + 1)),
+                                    static_cast<int>(std::ceil(b.br().y + 1))));
+    drawRect(pixels & cv::Rect(0, 0, size.width, size.height), size);
+  }
+  text->draw(placed, premultiply(item.color), size);
+  dirty.add(placed.box);
+}
+
+void Compositor::Impl::bindBackground(const gl::Program& program, const gl::Texture* replacement) {
+  const gl::Texture* shown = replacement ? replacement : picture;
+  int kind = 0;
+  if (shown) {
+    kind = 2;
+    shown->bind(0);
+  } else if (!background.empty()) {
+    ImageSource source;
+    source.key = kBackgroundKey;
+    source.revision = background_revision;
+    source.frame = background;
+    const GpuImage& image = cache.get(source, false);
+    kind = image.kind == GpuImage::Kind::kI420 ? 1 : 2;
+    for (int i = 0; i < 3; ++i)
+      if (image.planes[i]) image.planes[i].bind(i);
+    setUniform(program, "u_yuv_to_rgb", yuvToRgbMatrix(image.matrix, image.range));
+  }
+  setUniform(program, "u_background_kind", kind);
+  setUniform(program, "u_bg0", 0);
+  setUniform(program, "u_bg1", 1);
+  setUniform(program, "u_bg2", 2);
+  overlay.bind(kOverlayUnit);
+  setUniform(program, "u_overlay", kOverlayUnit);
+  setUniform(program, "u_use_overlay", replacement ? 0 : 1);
+  setUniform(program, "u_target_size", cv::Vec2f(size.width, size.height));
+  const cv::Rect2d r = shown ? cv::Rect2d(0, 0, size.width, size.height) : fit.outputRect();
+  setUniform(program, "u_fit", cv::Vec4f(r.x, r.y, r.x + r.width, r.y + r.height));
+  const Color& l = options.letterbox;
+  setUniform(program, "u_letterbox", cv::Vec4f(l.r, l.g, l.b, 1.0f));
+  setUniform(program, "u_rgb_to_yuv", rgb_to_yuv);
+}
+
+void Compositor::Impl::uploadPlanes() {
+  const YuvPlanes& yuv = background.yuv;
+  const cv::Mat* sources[3] = {&yuv.y, &yuv.u, &yuv.v};
+  for (int i = 0; i < 3; ++i) {
+    planes[i].bind(0);
+    planes[i].upload(GL_RED, GL_UNSIGNED_BYTE, sources[i]->data, sources[i]->step[0]);
+  }
+  planes_uploaded = true;
+}
+
+void Compositor::Impl::blendOverlayIntoPlanes() {
+  if (!planes_uploaded) uploadPlanes();
+  if (dirty.empty()) return;
+  overlay_to_yuv.use();
+  overlay.bind(kOverlayUnit);
+  setUniform(overlay_to_yuv, "u_overlay", kOverlayUnit);
+  setUniform(overlay_to_yuv, "u_target_size", cv::Vec2f(size.width, size.height));
+  setUniform(overlay_to_yuv, "u_rgb_to_yuv", rgb_to_yuv);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  for (int i = 0; i < 3; ++i) {
+    plane_fbos[i].bind();
+    const cv::Size plane_size(planes[i].width(), planes[i].height());
+    glViewport(0, 0, plane_size.width, plane_size.height);
+    setUniform(overlay_to_yuv, "u_plane", i);
+    for (const cv::Rect& r : dirty.rects()) {
+      const cv::Rect pr = i == 0 ? r : cv::Rect(r.x / 2, r.y / 2, r.width / 2, r.height / 2);
+      drawRect(pr, plane_size);
+    }
+  }
+  glDisable(GL_BLEND);
+}
+
+void Compositor::Impl::composePlanes(const gl::Texture* replacement) {
+  compose.use();
+  bindBackground(compose, replacement);
+  for (int i = 0; i < 3; ++i) {
+    plane_fbos[i].bind();
+    const cv::Size plane_size(planes[i].width(), planes[i].height());
+    glViewport(0, 0, plane_size.width, plane_size.height);
+    setUniform(compose, "u_mode", i + 1);
+    drawRect(cv::Rect(0, 0, plane_size.width, plane_size.height), plane_size);
+  }
+}
+
+Compositor::Compositor(const CompositorOptions& options)
+    : impl_(std::make_unique<Impl>(options)) {}
+
+Compositor::~Compositor() = default;
+
+void Compositor::beginFrame(const Frame& background) {
+  if (background.empty()) throw Error("Compositor::beginFrame: the background frame is empty");
+  Impl& d = *impl_;
+  d.background = background;
+  d.picture = nullptr;
+  ++d.background_revision;
+  const YuvPlanes& yuv = background.yuv;
+  d.fast_path = !yuv.empty() && yuv.y.size() == d.size && yuv.matrix == d.options.output_matrix &&
+                yuv.range == d.options.output_range;
+  d.planes_uploaded = false;
+  d.startFrame({background.width(), background.height()});
+}
+
+void Compositor::beginFrame(cv::Size frame_size) {
+  impl_->background = Frame{};
+  impl_->picture = nullptr;
+  impl_->fast_path = false;
+  impl_->planes_uploaded = false;
+  impl_->startFrame(frame_size);
+}
+
+void Compositor::beginFrame(const gl::Texture& picture) {
+  if (picture.width() != impl_->size.width || picture.height() != impl_->size.height)
+    throw Error("Compositor::beginFrame: the background texture is not output-sized");
+  impl_->background = Frame{};
+  impl_->picture = &picture;
+  impl_->fast_path = false;
+  impl_->planes_uploaded = false;
+  impl_->startFrame(impl_->size);
+}
+
+void Compositor::uploadBackground() {
+  Impl& d = *impl_;
+  if (d.fast_path) {
+    if (!d.planes_uploaded) d.uploadPlanes();
+  } else if (!d.background.empty()) {
+    ImageSource source;
+    source.key = kBackgroundKey;
+    source.revision = d.background_revision;
+    source.frame = d.background;
+    d.cache.get(source, false);
+  }
+}
+
+void Compositor::draw(const DrawList& list) {
+  Impl& d = *impl_;
+  d.overlay_fbo.bind();
+  glViewport(0, 0, d.size.width, d.size.height);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  for (const DrawItem& item : list.items) {
+    if (const auto* q = std::get_if<QuadItem>(&item)) d.drawQuad(*q);
+    else if (const auto* l = std::get_if<PolylineItem>(&item)) d.drawPolyline(*l);
+    else if (const auto* t = std::get_if<TextItem>(&item)) d.drawText(*t);
+  }
+  glDisable(GL_BLEND);
+}
+
+const gl::Texture& Compositor::composeRgba() {
+  Impl& d = *impl_;
+  d.compose.use();
+  d.bindBackground(d.compose);
+  setUniform(d.compose, "u_mode", 0);
+  d.rgba_fbo.bind();
+  glViewport(0, 0, d.size.width, d.size.height);
+  d.drawRect(cv::Rect(0, 0, d.size.width, d.size.height), d.size);
+  return d.rgba;
+}
+
+void Compositor::composeI420() {
+  Impl& d = *impl_;
+  if (d.fast_path) {
+    d.blendOverlayIntoPlanes();
+    ++d.stats.fast_path_frames;
+  } else {
+    d.composePlanes(nullptr);
+  }
+}
+
+void Compositor::composeI420(const gl::Texture& picture) {
+  if (picture.width() != impl_->size.width || picture.height() != impl_->size.height)
+    throw Error("Compositor::composeI420: the picture is not output-sized");
+  impl_->composePlanes(&picture);
+}
+
+const gl::Texture& Compositor::plane(int index) const { return impl_->planes[index]; }
+const gl::Framebuffer& Compositor::planeFramebuffer(int index) const {
+  return impl_->plane_fbos[index];
+}
+
+cv::Mat Compositor::readRgba() {
+  Impl& d = *impl_;
+  cv::Mat out(d.size, CV_8UC4);
+  d.rgba_fbo.bind(GL_READ_FRAMEBUFFER);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, d.size.width, d.size.height, GL_RGBA, GL_UNSIGNED_BYTE, out.data);
+  gl::checkGl("Compositor::readRgba");
+  return out;
+}
+
+void Compositor::present(int window_width, int window_height) {
+  Impl& d = *impl_;
+  const cv::Size window(window_width, window_height);
+  const FrameFit fit = fitFrame(d.size, window);
+  const cv::Rect2d r = fit.outputRect();
+  glViewport(0, 0, window_width, window_height);
+  d.present.use();
+  d.rgba.bind(0);
+  setUniform(d.present, "u_frame", 0);
+  setUniform(d.present, "u_fit", cv::Vec4f(r.x, r.y, r.x + r.width, r.y + r.height));
+  setUniform(d.present, "u_window", cv::Vec2f(window_width, window_height));
+  const Color& l = d.options.letterbox;
+  setUniform(d.present, "u_letterbox", cv::Vec4f(l.r, l.g, l.b, 1.0f));
+  d.drawRect(cv::Rect(0, 0, window_width, window_height), window);
+}
+
+const FrameFit& Compositor::fit() const { return impl_->fit; }
+cv::Size Compositor::outputSize() const { return impl_->size; }
+const CompositorStats& Compositor::stats() const { return impl_->stats; }
+
+}  // namespace lapar

@@ -1,0 +1,32 @@
+#pragma once
+// DirtyRegion: the part of the overlay layer that holds something, as a few disjoint rectangles
+// aligned to even pixels (so each maps onto whole 2x2 chroma blocks). The compositor clears only
+// these next frame and, on the export fast path, blends only these over the video.
+
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+namespace lapar {
+
+class DirtyRegion {
+ public:
+  explicit DirtyRegion(cv::Size target = {});
+  void reset(cv::Size target);
+  // Adds the pixels an item may touch (any float rectangle; clipped to the target).
+  void add(const cv::Rect2f& bounds);
+  // Marks the whole target.
+  void addAll();
+  void clear() { rects_.clear(); }
+  bool empty() const { return rects_.empty(); }
+  // Disjoint, even-aligned, inside the target.
+  const std::vector<cv::Rect>& rects() const { return rects_; }
+  int area() const;
+
+ private:
+  void insertMerged(cv::Rect rect);
+  cv::Size target_;
+  std::vector<cv::Rect> rects_;
+};
+
+}  // namespace lapar

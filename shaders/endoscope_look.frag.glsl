@@ -1,0 +1,36 @@
+// The endoscope's lens and sensor on a clean rendering: radial distortion (each output pixel
+// samples the undistorted scene), vignetting and sensor noise.
+uniform sampler2D u_scene;       // mean of the exposures, undistorted
+uniform vec2 u_size;
+uniform vec4 u_camera;           // fx, fy, cx, cy (OpenCV convention)
+uniform float u_k1;
+uniform float u_vignetting;
+uniform float u_noise;           // sigma in 0..1 units
+uniform uint u_seed;
+uniform uint u_frame;
+
+out vec4 frag_color;
+
+uint hash(uint x) {
+  x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
+  return x;
+}
+float random01(uvec3 v) { return float(hash(v.x ^ hash(v.y ^ hash(v.z)))) / 4294967295.0; }
+
+// Distorted output pixel -> undistorted pixel (inverts p_d = p_u (1 + k1 r_u^2) by iteration).
+vec2 undistort(vec2 p) {
+  vec2 n = (p - u_camera.zw) / u_camera.xy;
+  vec2 u = n;
+  for (int i = 0; i < 6; ++i) u = n / (1.0 + u_k1 * dot(u, u));
+  return u * u_camera.xy + u_camera.zw;
+}
+
+void main() {
+  vec2 p = gl_FragCoord.xy - 0.5;  // OpenCV pixel convention
+  vec3 color = texture(u_scene, (undistort(p) + 0.5) / u_size).rgb;
+  vec2 centred = (p - 0.5 * u_size) / (0.5 * length(u_size));
+  color *= 1.0 - u_vignetting * pow(clamp(length(centred), 0.0, 1.0), 2.2);
+  uvec3 key = uvec3(uvec2(gl_FragCoord.xy), u_frame ^ (u_seed * 747796405u));
+  float n = (random01(key) + random01(key + 7u) + random01(key + 13u) - 1.5) * 2.0;  // ~N(0, 1)
+  frag_color = vec4(clamp(color + u_noise * n, 0.0, 1.0), 1.0);
+}
