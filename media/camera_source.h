@@ -1,6 +1,9 @@
 #pragma once
-// CameraSource: live frames from a V4L2 camera (/dev/videoN) through libavdevice.
-// Timestamps are relative to the first captured frame. Live: pipelines drop stale frames.
+// CameraSource: live frames from a V4L2 camera (/dev/videoN) through libavdevice, decoded by
+// the same loop as VideoReader (MJPEG, YUYV, ... to BGR / RGBA images and I420 planes).
+// Timestamps are relative to the first captured frame and strictly increase. Live: pipelines
+// drop stale frames. read() throws if no frame arrives within 5 s or the device goes away.
+// Does NOT list devices or their modes (use `v4l2-ctl --list-formats-ext`).
 
 #include <memory>
 #include <string>
@@ -10,9 +13,9 @@
 namespace lapar {
 
 struct CameraOptions {
-  int width = 0;           // 0 = the device's default
+  int width = 0;  // 0 = the device's default
   int height = 0;
-  Rational frame_rate{};   // 0 = the device's default
+  Rational frame_rate{};     // 0 = the device's default
   std::string input_format;  // e.g. "mjpeg", "yuyv422"; empty = default
 };
 
