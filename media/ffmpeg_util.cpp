@@ -152,9 +152,9 @@ void Scaler::scale(const Spec& spec, const uint8_t* const src[], const int src_s
   if (!context_ || !(spec == spec_)) {
     const AVPixelFormat src_format = withoutJpegRange(spec.src_format);
     const AVPixelFormat dst_format = withoutJpegRange(spec.dst_format);
-    // Accurate rounding and interpolated chroma: honest colours matter more here than the last
-    // few percent of speed (the export hot path copies I420 planes and never gets here).
-    const int flags = SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT;
+    // Accurate rounding and interpolated chroma unless speed was asked for (the fast path).
+    const int flags =
+        spec.fast ? SWS_BILINEAR : SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT;
     context_.reset(sws_getContext(spec.src_w, spec.src_h, src_format, spec.dst_w, spec.dst_h,
                                   dst_format, flags, nullptr, nullptr, nullptr));
     if (!context_) {

@@ -124,6 +124,8 @@ class Scaler {
     YuvMatrix matrix = YuvMatrix::kBt709;
     YuvRange src_range = YuvRange::kLimited;
     YuvRange dst_range = YuvRange::kLimited;
+    // swscale's SIMD yuv -> rgb path: 1080p in 0.4 ms instead of 10 ms, within 4 code values.
+    bool fast = false;
     bool operator==(const Spec&) const = default;
   };
   void scale(const Spec& spec, const uint8_t* const src[], const int src_stride[],

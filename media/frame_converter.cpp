@@ -29,10 +29,15 @@ void FrameConverter::convert(const AVFrame& decoded, Frame& out) {
 cv::Mat FrameConverter::toImage(const AVFrame& decoded) {
   const bool rgba = options_.image_format == PixelFormat::kRgba8;
   cv::Mat image(decoded.height, decoded.width, rgba ? CV_8UC4 : CV_8UC3);
-  const ff::Scaler::Spec spec{
-      decoded.width, decoded.height, static_cast<AVPixelFormat>(decoded.format),
-      decoded.width, decoded.height, rgba ? AV_PIX_FMT_RGBA : AV_PIX_FMT_BGR24,
-      matrix_,       range_,         YuvRange::kFull};
+  ff::Scaler::Spec spec;
+  spec.src_w = spec.dst_w = decoded.width;
+  spec.src_h = spec.dst_h = decoded.height;
+  spec.src_format = static_cast<AVPixelFormat>(decoded.format);
+  spec.dst_format = rgba ? AV_PIX_FMT_RGBA : AV_PIX_FMT_BGR24;
+  spec.matrix = matrix_;
+  spec.src_range = range_;
+  spec.dst_range = YuvRange::kFull;
+  spec.fast = true;  // CPU images feed tracking every frame: speed over the last code values
   uint8_t* dst[4] = {image.data, nullptr, nullptr, nullptr};
   const int dst_stride[4] = {static_cast<int>(image.step), 0, 0, 0};
   image_scaler_.scale(spec, decoded.data, decoded.linesize, dst, dst_stride);

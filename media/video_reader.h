@@ -17,6 +17,8 @@
 // yuv420p / yuvj420p and no rotation applies (YuvPlanes::owner then holds the decoder frame;
 // the planes outlive the reader). Other formats and rotated video are converted into new Mats
 // (owner empty). Rotation turns images and planes clockwise by info().rotation_deg.
+// CPU images use swscale's SIMD path with the stream's matrix and range (1080p: ~0.4 ms), which
+// may differ from an exact conversion by a few code values on saturated colours.
 
 #include <filesystem>
 #include <memory>
