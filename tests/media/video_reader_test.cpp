@@ -195,7 +195,8 @@ struct FormatCase {
   std::string name;
   std::vector<std::string> codec_args;
   std::string ext;
-  double min_psnr;  // Y plane against the yuv420p reference
+  double min_psnr;        // Y plane against the yuv420p reference
+  double image_min_psnr;  // BGR image (its chroma differs by format)
   bool zero_copy;
   YuvRange range;
 };
@@ -232,42 +233,22 @@ TEST_P(PixelFormatConversion, GivesI420AndImages) {
     if (c.range == YuvRange::kLimited) {
       EXPECT_GE(test::psnr(yuv.y, expected[i].yuv.y), c.min_psnr);
     }
-    EXPECT_GE(test::psnr(frames[i].image, expected[i].image), c.min_psnr - 8);
+    EXPECT_GE(test::psnr(frames[i].image, expected[i].image), c.image_min_psnr);
   }
 }
 
+// clang-format off
 INSTANTIATE_TEST_SUITE_P(
     Formats, PixelFormatConversion,
     ::testing::Values(
-        FormatCase{"yuv444p",
-                   {"-c:v", "ffv1", "-pix_fmt", "yuv444p"},
-                   ".mkv",
-                   60,
-                   false,
-                   YuvRange::kLimited},
-        FormatCase{"yuv422p",
-                   {"-c:v", "ffv1", "-pix_fmt", "yuv422p"},
-                   ".mkv",
-                   60,
-                   false,
-                   YuvRange::kLimited},
-        FormatCase{"yuv420p10le",
-                   {"-c:v", "ffv1", "-pix_fmt", "yuv420p10le"},
-                   ".mkv",
-                   45,
-                   false,
-                   YuvRange::kLimited},
-        FormatCase{
-            "rgb24", {"-c:v", "png", "-pix_fmt", "rgb24"}, ".mkv", 38, false, YuvRange::kLimited},
-        FormatCase{
-            "pal8", {"-c:v", "png", "-pix_fmt", "pal8"}, ".mkv", 20, false, YuvRange::kLimited},
-        FormatCase{"yuvj420p",
-                   {"-c:v", "mjpeg", "-q:v", "2", "-pix_fmt", "yuvj420p"},
-                   ".avi",
-                   30,
-                   true,
-                   YuvRange::kFull}),
+        FormatCase{"yuv444p", {"-c:v", "ffv1", "-pix_fmt", "yuv444p"}, ".mkv", 60, 35, false, YuvRange::kLimited},
+        FormatCase{"yuv422p", {"-c:v", "ffv1", "-pix_fmt", "yuv422p"}, ".mkv", 60, 35, false, YuvRange::kLimited},
+        FormatCase{"yuv420p10le", {"-c:v", "ffv1", "-pix_fmt", "yuv420p10le"}, ".mkv", 45, 35, false, YuvRange::kLimited},
+        FormatCase{"rgb24", {"-c:v", "png", "-pix_fmt", "rgb24"}, ".mkv", 38, 35, false, YuvRange::kLimited},
+        FormatCase{"pal8", {"-c:v", "png", "-pix_fmt", "pal8"}, ".mkv", 20, 20, false, YuvRange::kLimited},
+        FormatCase{"yuvj420p", {"-c:v", "mjpeg", "-q:v", "2", "-pix_fmt", "yuvj420p"}, ".avi", 30, 30, true, YuvRange::kFull}),
     [](const auto& test_info) { return test_info.param.name; });
+// clang-format on
 
 // ---- seeking ----
 

@@ -33,7 +33,7 @@ struct RoundTripCase {
   VideoCodec codec;
   std::string extension;
   bool yuv_input;   // write frame.yuv (the export hot path) or frame.image (BGR)
-  double min_psnr;  // 0 = must be bit-exact
+  double min_psnr;  // 0: bit-exact; else the Y plane (yuv input) or BGR after 4:2:0 (image input)
   bool lossless_rgb = false;
 };
 
@@ -84,14 +84,14 @@ TEST_P(RoundTrip, EveryFrameComesBackInOrderWithItsTimestampAndPixels) {
 INSTANTIATE_TEST_SUITE_P(
     Codecs, RoundTrip,
     ::testing::Values(
-        RoundTripCase{"x264_mp4_yuv", VideoCodec::kH264, ".mp4", true, 35},
+        RoundTripCase{"x264_mp4_yuv", VideoCodec::kH264, ".mp4", true, 45},
         RoundTripCase{"x264_mp4_bgr", VideoCodec::kH264, ".mp4", false, 35},
-        RoundTripCase{"x264_mkv_yuv", VideoCodec::kH264, ".mkv", true, 35},
+        RoundTripCase{"x264_mkv_yuv", VideoCodec::kH264, ".mkv", true, 45},
         RoundTripCase{"x264_mov_bgr", VideoCodec::kH264, ".mov", false, 35},
-        RoundTripCase{"x265_mp4_yuv", VideoCodec::kH265, ".mp4", true, 35},
-        RoundTripCase{"x265_mkv_bgr", VideoCodec::kH265, ".mkv", false, 33},
-        RoundTripCase{"mpeg4_mp4_yuv", VideoCodec::kMpeg4, ".mp4", true, 32},
-        RoundTripCase{"mpeg4_avi_bgr", VideoCodec::kMpeg4, ".avi", false, 30},
+        RoundTripCase{"x265_mp4_yuv", VideoCodec::kH265, ".mp4", true, 45},
+        RoundTripCase{"x265_mkv_bgr", VideoCodec::kH265, ".mkv", false, 35},
+        RoundTripCase{"mpeg4_mp4_yuv", VideoCodec::kMpeg4, ".mp4", true, 45},
+        RoundTripCase{"mpeg4_avi_bgr", VideoCodec::kMpeg4, ".avi", false, 35},
         RoundTripCase{"ffv1_mkv_yuv", VideoCodec::kFfv1, ".mkv", true, 0},
         RoundTripCase{"ffv1_mov_yuv", VideoCodec::kFfv1, ".mov", true, 0},
         RoundTripCase{"ffv1_mkv_lossless_rgb", VideoCodec::kFfv1, ".mkv", false, 0, true},
