@@ -120,7 +120,8 @@ void StreamDecoder::openDecoder(int threads) {
   if (ret < 0) throw Error(ff::avError("avcodec_parameters_to_context", path_, ret));
   codec_->pkt_timebase = stream_->time_base;
   codec_->thread_count = threads;
-  codec_->thread_type = FF_THREAD_FRAME | FF_THREAD_SLICE;
+  // Frame threads delay output by one frame per thread: fine for files, not for a live camera.
+  codec_->thread_type = options_.live ? FF_THREAD_SLICE : FF_THREAD_FRAME | FF_THREAD_SLICE;
   codec_->flags |= AV_CODEC_FLAG_OUTPUT_CORRUPT;  // concealed frames count as damaged, not lost
   ff::LogCapture log;
   ret = avcodec_open2(codec_.get(), decoder, nullptr);
