@@ -7,11 +7,14 @@
 
 #include "app/commands.h"
 #include "media/error.h"
+#include "media/media_log.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"lapar: augmented-reality overlays for laparoscopic surgical training"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "lapar 0.1.0");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "Show FFmpeg's and the encoders' own messages");
   std::map<std::string, lapar::CommandRunner> runners;
   runners["info"] = lapar::addInfoCommand(app);
   runners["render"] = lapar::addRenderCommand(app);
@@ -21,6 +24,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  lapar::setMediaLogLevel(verbose ? lapar::MediaLogLevel::kInfo : lapar::MediaLogLevel::kError);
   try {
     for (auto* sub : app.get_subcommands()) return runners.at(sub->get_name())();
   } catch (const lapar::UsageError& e) {

@@ -52,7 +52,7 @@ std::string ProgressReporter::formatLine(const std::string& label, int64_t done,
 
 void ProgressReporter::update(int64_t frames_done) {
   const auto now = Clock::now();
-  const auto interval = terminal_ ? std::chrono::milliseconds(250) : std::chrono::seconds(5);
+  const auto interval = terminal_ ? std::chrono::milliseconds(250) : std::chrono::seconds(2);
   if (now - last_print_ < interval) return;
   last_print_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -108,7 +110,9 @@ struct Compositor::Impl {
   gl::VertexArray empty_vao;
   gl::VertexArray line_vao;
   gl::Buffer line_vbo;
-  gl::Program quad, polyline, rounded_rect, compose, overlay_to_yuv, present;
+  gl::Program polyline, rounded_rect, present;
+  // Compile-time variants of the quad, compose and overlay-to-YUV shaders, built on first use.
+  std::map<std::string, gl::Program> variants;
   gl::Texture overlay;
   gl::Framebuffer overlay_fbo;
   gl::Texture rgba;
@@ -128,12 +132,18 @@ struct Compositor::Impl {
   cv::Matx44f rgb_to_yuv, yuv_to_rgb_out;
 
   explicit Impl(const CompositorOptions& o);
+  const gl::Program& variant(const char* vertex, const char* fragment, const std::string& defines);
+  const gl::Program& composeProgram(int mode, int background_kind, bool overlay);
   void startFrame(cv::Size frame_size);
   void drawRect(const cv::Rect& rect, cv::Size viewport);
   void drawQuad(const QuadItem& item);
   void drawPolyline(const PolylineItem& item);
   void drawText(const TextItem& item);
-  void bindBackground(const gl::Program& program, const gl::Texture* replacement = nullptr);
+  // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
+  // for the compose variant (0 none, 1 I420, 2 RGB).
+  int bindBackgroundTextures(const gl::Texture* replacement, cv::Matx44f* yuv_to_rgb);
+  // Binds the compose variant for `mode` with every uniform set.
+  const gl::Program& useCompose(int mode, const gl::Texture* replacement);
   void uploadPlanes();
   void blendOverlayIntoPlanes();
   void composePlanes(const gl::Texture* replacement);
@@ -159,11 +169,8 @@ Compositor::Impl::Impl(const CompositorOptions& o) : options(o), size(o.width, o
                         reinterpret_cast<void*>(offsetof(PolylineVertex, along)));
   glBindVertexArray(0);
 
-  quad = buildProgram("rect.vert.glsl", "quad.frag.glsl");
   polyline = buildProgram("polyline.vert.glsl", "polyline.frag.glsl");
   rounded_rect = buildProgram("rect.vert.glsl", "rounded_rect.frag.glsl");
-  compose = buildProgram("rect.vert.glsl", "compose.frag.glsl");
-  overlay_to_yuv = buildProgram("rect.vert.glsl", "overlay_to_yuv.frag.glsl");
   present = buildProgram("rect.vert.glsl", "present.frag.glsl");
 
   overlay = makeTarget(GL_RGBA8, size.width, size.height);
@@ -182,6 +189,22 @@ Compositor::Impl::Impl(const CompositorOptions& o) : options(o), size(o.width, o
   text = std::make_unique<TextRenderer>(o.font);
   dirty.reset(size);
   gl::checkGl("Compositor setup");
+}
+
+const gl::Program& Compositor::Impl::variant(const char* vertex, const char* fragment,
+                                             const std::string& defines) {
+  const std::string key = std::string(fragment) + "\n" + defines;
+  auto it = variants.find(key);
+  if (it == variants.end())
+    it = variants.emplace(key, buildProgram(vertex, fragment, defines)).first;
+  return it->second;
+}
+
+const gl::Program& Compositor::Impl::composeProgram(int mode, int background_kind, bool over) {
+  return variant("rect.vert.glsl", "compose.frag.glsl",
+                 "#define MODE " + std::to_string(mode) + "\n#define BACKGROUND " +
+                     std::to_string(background_kind) + "\n#define OVERLAY " +
+                     (over ? "1" : "0") + "\n");
 }
 
 void Compositor::Impl::startFrame(cv::Size frame_size) {
@@ -232,16 +255,18 @@ void Compositor::Impl::drawQuad(const QuadItem& item) {
   const cv::Point2d centre = 0.25 * (dst[0] + dst[1] + dst[2] + dst[3]);
   if ((to_unit * cv::Vec3d(centre.x, centre.y, 1))[2] < 0) to_unit = -to_unit;
 
+  const int kind = image.kind == GpuImage::Kind::kI420 ? 1 : image.kind == GpuImage::Kind::kRgb ? 2 : 0;
+  const gl::Program& quad =
+      variant("rect.vert.glsl", "quad.frag.glsl",
+              "#define KIND " + std::to_string(kind) + "\n#define ANTIALIAS " +
+                  (item.antialias ? "1" : "0") + "\n");
   quad.use();
   setUniform(quad, "u_viewport", cv::Vec2f(size.width, size.height));
   setUniform(quad, "u_pixel_to_unit", cv::Matx33f(to_unit));
   setUniform(quad, "u_source_uv", cv::Vec4f(item.source_uv.x, item.source_uv.y,
                                             item.source_uv.width, item.source_uv.height));
-  const int kind = image.kind == GpuImage::Kind::kI420 ? 1 : image.kind == GpuImage::Kind::kRgb ? 2 : 0;
-  setUniform(quad, "u_kind", kind);
   setUniform(quad, "u_yuv_to_rgb", yuvToRgbMatrix(image.matrix, image.range));
   setUniform(quad, "u_opacity", std::clamp(item.opacity, 0.0f, 1.0f));
-  setUniform(quad, "u_antialias", item.antialias ? 1 : 0);
   const char* samplers[3] = {"u_tex0", "u_tex1", "u_tex2"};
   for (int i = 0; i < 3; ++i) {
     setUniform(quad, samplers[i], i);
@@ -304,36 +329,44 @@ void Compositor::Impl::drawText(const TextItem& item) {
   dirty.add(placed.box);
 }
 
-void Compositor::Impl::bindBackground(const gl::Program& program, const gl::Texture* replacement) {
+int Compositor::Impl::bindBackgroundTextures(const gl::Texture* replacement,
+                                             cv::Matx44f* yuv_to_rgb) {
   const gl::Texture* shown = replacement ? replacement : picture;
-  int kind = 0;
   if (shown) {
-    kind = 2;
     shown->bind(0);
-  } else if (!background.empty()) {
-    ImageSource source;
-    source.key = kBackgroundKey;
-    source.revision = background_revision;
-    source.frame = background;
-    const GpuImage& image = cache.get(source, false);
-    kind = image.kind == GpuImage::Kind::kI420 ? 1 : 2;
-    for (int i = 0; i < 3; ++i)
-      if (image.planes[i]) image.planes[i].bind(i);
-    setUniform(program, "u_yuv_to_rgb", yuvToRgbMatrix(image.matrix, image.range));
+    return 2;
   }
-  setUniform(program, "u_background_kind", kind);
+  if (background.empty()) return 0;
+  ImageSource source;
+  source.key = kBackgroundKey;
+  source.revision = background_revision;
+  source.frame = background;
+  const GpuImage& image = cache.get(source, false);
+  for (int i = 0; i < 3; ++i)
+    if (image.planes[i]) image.planes[i].bind(i);
+  *yuv_to_rgb = yuvToRgbMatrix(image.matrix, image.range);
+  return image.kind == GpuImage::Kind::kI420 ? 1 : 2;
+}
+
+const gl::Program& Compositor::Impl::useCompose(int mode, const gl::Texture* replacement) {
+  cv::Matx44f yuv_to_rgb = cv::Matx44f::eye();
+  const int kind = bindBackgroundTextures(replacement, &yuv_to_rgb);
+  const gl::Program& program = composeProgram(mode, kind, replacement == nullptr);
+  program.use();
+  setUniform(program, "u_yuv_to_rgb", yuv_to_rgb);
   setUniform(program, "u_bg0", 0);
   setUniform(program, "u_bg1", 1);
   setUniform(program, "u_bg2", 2);
   overlay.bind(kOverlayUnit);
   setUniform(program, "u_overlay", kOverlayUnit);
-  setUniform(program, "u_use_overlay", replacement ? 0 : 1);
   setUniform(program, "u_target_size", cv::Vec2f(size.width, size.height));
-  const cv::Rect2d r = shown ? cv::Rect2d(0, 0, size.width, size.height) : fit.outputRect();
+  const bool full = replacement || picture;
+  const cv::Rect2d r = full ? cv::Rect2d(0, 0, size.width, size.height) : fit.outputRect();
   setUniform(program, "u_fit", cv::Vec4f(r.x, r.y, r.x + r.width, r.y + r.height));
   const Color& l = options.letterbox;
   setUniform(program, "u_letterbox", cv::Vec4f(l.r, l.g, l.b, 1.0f));
   setUniform(program, "u_rgb_to_yuv", rgb_to_yuv);
+  return program;
 }
 
 void Compositor::Impl::uploadPlanes() {
@@ -349,18 +382,19 @@ void Compositor::Impl::uploadPlanes() {
 void Compositor::Impl::blendOverlayIntoPlanes() {
   if (!planes_uploaded) uploadPlanes();
   if (dirty.empty()) return;
-  overlay_to_yuv.use();
   overlay.bind(kOverlayUnit);
-  setUniform(overlay_to_yuv, "u_overlay", kOverlayUnit);
-  setUniform(overlay_to_yuv, "u_target_size", cv::Vec2f(size.width, size.height));
-  setUniform(overlay_to_yuv, "u_rgb_to_yuv", rgb_to_yuv);
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   for (int i = 0; i < 3; ++i) {
+    const gl::Program& program = variant("rect.vert.glsl", "overlay_to_yuv.frag.glsl",
+                                         "#define PLANE " + std::to_string(i) + "\n");
+    program.use();
+    setUniform(program, "u_overlay", kOverlayUnit);
+    setUniform(program, "u_target_size", cv::Vec2f(size.width, size.height));
+    setUniform(program, "u_rgb_to_yuv", rgb_to_yuv);
     plane_fbos[i].bind();
     const cv::Size plane_size(planes[i].width(), planes[i].height());
     glViewport(0, 0, plane_size.width, plane_size.height);
-    setUniform(overlay_to_yuv, "u_plane", i);
     for (const cv::Rect& r : dirty.rects()) {
       const cv::Rect pr = i == 0 ? r : cv::Rect(r.x / 2, r.y / 2, r.width / 2, r.height / 2);
       drawRect(pr, plane_size);
@@ -370,13 +404,11 @@ void Compositor::Impl::blendOverlayIntoPlanes() {
 }
 
 void Compositor::Impl::composePlanes(const gl::Texture* replacement) {
-  compose.use();
-  bindBackground(compose, replacement);
   for (int i = 0; i < 3; ++i) {
+    useCompose(i + 1, replacement);
     plane_fbos[i].bind();
     const cv::Size plane_size(planes[i].width(), planes[i].height());
     glViewport(0, 0, plane_size.width, plane_size.height);
-    setUniform(compose, "u_mode", i + 1);
     drawRect(cv::Rect(0, 0, plane_size.width, plane_size.height), plane_size);
   }
 }
@@ -446,9 +478,7 @@ void Compositor::draw(const DrawList& list) {
 
 const gl::Texture& Compositor::composeRgba() {
   Impl& d = *impl_;
-  d.compose.use();
-  d.bindBackground(d.compose);
-  setUniform(d.compose, "u_mode", 0);
+  d.useCompose(0, nullptr);
   d.rgba_fbo.bind();
   glViewport(0, 0, d.size.width, d.size.height);
   d.drawRect(cv::Rect(0, 0, d.size.width, d.size.height), d.size);

@@ -82,10 +82,12 @@ std::string_view glslVersionLine() {
   return "#version 330 core\n";
 }
 
-gl::Shader compileShader(GLenum stage, std::string_view name, std::string_view source) {
+gl::Shader compileShader(GLenum stage, std::string_view name, std::string_view source,
+                         std::string_view defines) {
   gl::Shader shader = gl::Shader::create(stage);
   std::string prefix;
-  if (!hasVersionDirective(source)) prefix = std::string(glslVersionLine()) + "#line 1\n";
+  if (!hasVersionDirective(source))
+    prefix = std::string(glslVersionLine()) + std::string(defines) + "#line 1\n";
   const GLchar* strings[] = {prefix.c_str(), source.data()};
   const GLint lengths[] = {static_cast<GLint>(prefix.size()), static_cast<GLint>(source.size())};
   glShaderSource(shader.id(), 2, strings, lengths);
@@ -98,9 +100,10 @@ gl::Shader compileShader(GLenum stage, std::string_view name, std::string_view s
   return shader;
 }
 
-gl::Program buildProgramFromSources(ShaderText vertex, ShaderText fragment) {
-  const gl::Shader vs = compileShader(GL_VERTEX_SHADER, vertex.name, vertex.source);
-  const gl::Shader fs = compileShader(GL_FRAGMENT_SHADER, fragment.name, fragment.source);
+gl::Program buildProgramFromSources(ShaderText vertex, ShaderText fragment,
+                                    std::string_view defines) {
+  const gl::Shader vs = compileShader(GL_VERTEX_SHADER, vertex.name, vertex.source, defines);
+  const gl::Shader fs = compileShader(GL_FRAGMENT_SHADER, fragment.name, fragment.source, defines);
   gl::Program program = gl::Program::create();
   glAttachShader(program.id(), vs.id());
   glAttachShader(program.id(), fs.id());
@@ -117,9 +120,10 @@ gl::Program buildProgramFromSources(ShaderText vertex, ShaderText fragment) {
   return program;
 }
 
-gl::Program buildProgram(std::string_view vertex_file, std::string_view fragment_file) {
+gl::Program buildProgram(std::string_view vertex_file, std::string_view fragment_file,
+                         std::string_view defines) {
   return buildProgramFromSources({vertex_file, shaderSource(vertex_file)},
-                                 {fragment_file, shaderSource(fragment_file)});
+                                 {fragment_file, shaderSource(fragment_file)}, defines);
 }
 
 }  // namespace lapar

@@ -22,17 +22,23 @@ std::vector<std::string_view> shaderNames();
 // The "#version ..." line used for sources without one, for the current context.
 std::string_view glslVersionLine();
 
-// Compiles one stage; `name` only labels errors. Needs a current context.
-gl::Shader compileShader(GLenum stage, std::string_view name, std::string_view source);
+// Compiles one stage; `name` only labels errors. `defines` ("#define KIND 1\n" lines) go after
+// the injected #version line, before "#line 1", for compile-time variants of one file (on
+// llvmpipe, branches on uniforms run every side, so variants are much faster than uber-shaders).
+// Needs a current context.
+gl::Shader compileShader(GLenum stage, std::string_view name, std::string_view source,
+                         std::string_view defines = {});
 
 // Compiles and links embedded files; throws with the file name and info log on failure.
-gl::Program buildProgram(std::string_view vertex_file, std::string_view fragment_file);
+gl::Program buildProgram(std::string_view vertex_file, std::string_view fragment_file,
+                         std::string_view defines = {});
 
 // The same from sources in memory (tests, generated code); names label errors.
 struct ShaderText {
   std::string_view name;
   std::string_view source;
 };
-gl::Program buildProgramFromSources(ShaderText vertex, ShaderText fragment);
+gl::Program buildProgramFromSources(ShaderText vertex, ShaderText fragment,
+                                    std::string_view defines = {});
 
 }  // namespace lapar

@@ -1,5 +1,7 @@
 #include "tests/support/test_support.h"
 
+#include "media/media_log.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -24,6 +26,11 @@ std::filesystem::path scratchDir(const std::string& name) {
 }
 
 CommandResult runCommand(const std::vector<std::string>& argv, double timeout_s) {
+  return runCommandAndSignal(argv, "", 0, timeout_s);
+}
+
+CommandResult runCommandAndSignal(const std::vector<std::string>& argv, const std::string& marker,
+                                  int signal_number, double timeout_s) {
   int pipe_fds[2];
   if (pipe(pipe_fds) != 0) throw std::runtime_error("pipe() failed");
   const pid_t pid = fork();
@@ -45,11 +52,16 @@ CommandResult runCommand(const std::vector<std::string>& argv, double timeout_s)
   CommandResult result;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;
-  bool exited = false;
+  bool exited = false, signalled = false;
   char buffer[4096];
   while (true) {
     ssize_t n;
     while ((n = read(pipe_fds[0], buffer, sizeof(buffer))) > 0) result.output.append(buffer, n);
+    if (signal_number != 0 && !signalled && !exited &&
+        result.output.find(marker) != std::string::npos) {
+      kill(pid, signal_number);
+      signalled = true;
+    }
     if (!exited && waitpid(pid, &status, WNOHANG) == pid) exited = true;
     if (exited && n <= 0) break;
     if (!exited && std::chrono::steady_clock::now() > deadline) {
@@ -67,3 +79,9 @@ CommandResult runCommand(const std::vector<std::string>& argv, double timeout_s)
 }
 
 }  // namespace lapar::test
+
+namespace {
+// Tests print only FFmpeg's errors, not every encoder's statistics.
+[[maybe_unused]] const bool kQuietFfmpeg =
+    (lapar::setMediaLogLevel(lapar::MediaLogLevel::kError), true);
+}  // namespace

@@ -26,4 +26,9 @@ struct CommandResult {
 // Runs argv (no shell) with a timeout; kills the process group when it runs over.
 CommandResult runCommand(const std::vector<std::string>& argv, double timeout_s = 300.0);
 
+// Like runCommand, but sends `signal` to the process once its output contains `marker`
+// (e.g. a progress line), as a user pressing Ctrl-C would.
+CommandResult runCommandAndSignal(const std::vector<std::string>& argv, const std::string& marker,
+                                  int signal, double timeout_s = 300.0);
+
 }  // namespace lapar::test

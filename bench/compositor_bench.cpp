@@ -1,0 +1,174 @@
+// Per-stage cost of the compositor at 1080p on the current GL driver (llvmpipe here): each
+// benchmark ends with glFinish so llvmpipe's deferred rasterisation is counted.
+//   ./build/bench/compositor_bench [--benchmark_filter=...]
+#include <benchmark/benchmark.h>
+
+#include <epoxy/gl.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "render/compositor.h"
+#include "render/gl_context.h"
+#include "render/i420_readback.h"
+
+namespace lapar {
+namespace {
+
+const cv::Size kSize(1920, 1080);
+
+GlContext& context() {
+  static std::unique_ptr<GlContext> c = createHeadlessContext();
+  return *c;
+}
+
+Frame makeI420(cv::Size size, int seed) {
+  cv::Mat bgr(size, CV_8UC3);
+  cv::randu(bgr, cv::Scalar::all(0), cv::Scalar::all(255));
+  cv::GaussianBlur(bgr, bgr, cv::Size(0, 0), 3.0 + seed);
+  cv::Mat packed;
+  cv::cvtColor(bgr, packed, cv::COLOR_BGR2YUV_I420);
+  auto owner = std::make_shared<cv::Mat>(packed);
+  const int w = size.width, h = size.height;
+  Frame f;
+  f.yuv.y = (*owner)(cv::Rect(0, 0, w, h));
+  f.yuv.u = cv::Mat(h / 2, w / 2, CV_8UC1, owner->data + w * h);
+  f.yuv.v = cv::Mat(h / 2, w / 2, CV_8UC1, owner->data + w * h * 5 / 4);
+  f.yuv.matrix = YuvMatrix::kBt709;
+  f.yuv.owner = owner;
+  return f;
+}
+
+DrawList pipAndCaption(const Frame& pip, int64_t revision) {
+  DrawList list;
+  QuadItem quad;
+  quad.image.key = "pip";
+  quad.image.revision = revision;
+  quad.image.frame = pip;
+  quad.corners = pixelRectCorners(1240, 40, 640, 360);
+  list.items.push_back(quad);
+  PolylineItem border;
+  border.points.assign(quad.corners.begin(), quad.corners.end());
+  border.closed = true;
+  border.width_px = 3;
+  list.items.push_back(border);
+  TextItem caption;
+  caption.utf8 = "Pattern cutting: follow the marked circle";
+  caption.size_px = 45;
+  caption.align = TextAlign::kCenter;
+  caption.position = {960, 960};
+  caption.background = {0, 0, 0, 0.6f};
+  caption.padding_px = 20;
+  list.items.push_back(caption);
+  return list;
+}
+
+struct Fixture {
+  Fixture() : compositor(options()), readback(kSize, YuvMatrix::kBt709, YuvRange::kLimited) {}
+  static CompositorOptions options() {
+    context().makeCurrent();
+    CompositorOptions o;
+    o.width = kSize.width;
+    o.height = kSize.height;
+    return o;
+  }
+  Compositor compositor;
+  I420Readback readback;
+  Frame background = makeI420(kSize, 0);
+  Frame pip = makeI420({640, 360}, 1);
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void BM_UploadBackground(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    f.compositor.beginFrame(f.background);
+    f.compositor.uploadBackground();
+    glFinish();
+  }
+}
+BENCHMARK(BM_UploadBackground)->Unit(benchmark::kMillisecond);
+
+void BM_DrawPipAndCaption(benchmark::State& state) {
+  Fixture& f = fixture();
+  int64_t revision = 0;
+  for (auto _ : state) {
+    f.compositor.beginFrame(f.background);
+    f.compositor.draw(pipAndCaption(f.pip, ++revision));
+    glFinish();
+  }
+}
+BENCHMARK(BM_DrawPipAndCaption)->Unit(benchmark::kMillisecond);
+
+void BM_DrawCaptionOnly(benchmark::State& state) {
+  Fixture& f = fixture();
+  DrawList list = pipAndCaption(f.pip, 0);
+  list.items.erase(list.items.begin(), list.items.begin() + 2);
+  for (auto _ : state) {
+    f.compositor.beginFrame(f.background);
+    f.compositor.draw(list);
+    glFinish();
+  }
+}
+BENCHMARK(BM_DrawCaptionOnly)->Unit(benchmark::kMillisecond);
+
+void BM_ComposeI420FastPath(benchmark::State& state) {
+  Fixture& f = fixture();
+  int64_t revision = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.compositor.beginFrame(f.background);
+    f.compositor.uploadBackground();
+    f.compositor.draw(pipAndCaption(f.pip, ++revision));
+    glFinish();
+    state.ResumeTiming();
+    f.compositor.composeI420();
+    glFinish();
+  }
+}
+BENCHMARK(BM_ComposeI420FastPath)->Unit(benchmark::kMillisecond);
+
+void BM_ComposeRgba(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.compositor.beginFrame(f.background);
+    f.compositor.uploadBackground();
+    glFinish();
+    state.ResumeTiming();
+    f.compositor.composeRgba();
+    glFinish();
+  }
+}
+BENCHMARK(BM_ComposeRgba)->Unit(benchmark::kMillisecond);
+
+void BM_Readback(benchmark::State& state) {
+  Fixture& f = fixture();
+  f.compositor.beginFrame(f.background);
+  f.compositor.composeI420();
+  for (auto _ : state) {
+    auto frame = f.readback.push(f.compositor, 0, 0);
+    benchmark::DoNotOptimize(frame);
+  }
+}
+BENCHMARK(BM_Readback)->Unit(benchmark::kMillisecond);
+
+void BM_FullFrame(benchmark::State& state) {
+  Fixture& f = fixture();
+  int64_t revision = 0;
+  for (auto _ : state) {
+    f.compositor.beginFrame(f.background);
+    f.compositor.uploadBackground();
+    f.compositor.draw(pipAndCaption(f.pip, ++revision));
+    f.compositor.composeI420();
+    auto frame = f.readback.push(f.compositor, 0, 0);
+    benchmark::DoNotOptimize(frame);
+  }
+}
+BENCHMARK(BM_FullFrame)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace lapar

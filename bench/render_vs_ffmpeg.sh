@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# lapar render against ffmpeg on the same 1080p30 H.264 input (issue 2's benchmark).
+#   (a) lapar render with a picture-in-picture video overlay and a caption
+#   (b) the peer: ffmpeg's overlay + drawtext filters, same overlay and caption
+#   (c) the floor: a plain ffmpeg transcode
+# All three use libx264 with the same preset and crf. Each runs REPEATS times; medians are
+# reported with fps, peak RSS and the ratios a/b and a/c. Results: a table on stdout and one
+# JSON object in $OUT/results.json.
+#
+#   bench/render_vs_ffmpeg.sh [--preset medium] [--crf 20] [--repeats 3] [--seconds 10]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+LAPAR=${LAPAR:-build/lapar}
+OUT=${OUT:-out/bench}
+PRESET=medium CRF=20 REPEATS=3 SECONDS_=10
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --preset) PRESET=$2; shift 2 ;;
+    --crf) CRF=$2; shift 2 ;;
+    --repeats) REPEATS=$2; shift 2 ;;
+    --seconds) SECONDS_=$2; shift 2 ;;
+    *) echo "unknown option $1" >&2; exit 2 ;;
+  esac
+done
+mkdir -p "$OUT"
+[ -x "$LAPAR" ] || { echo "build lapar first (./run build)" >&2; exit 1; }
+
+INPUT=$OUT/input_1080p30_${SECONDS_}s.mp4
+PIP=$OUT/pip_640x360.mp4
+if [ ! -f "$INPUT" ]; then
+  echo "generating the 1080p input with lapar synth (once)..." >&2
+  "$LAPAR" synth --output "$INPUT" --truth "$OUT/input_truth.csv" --size 1920x1080 \
+    --seconds "$SECONDS_" --motion mixed --tools 2 --seed 3 --preset veryfast --crf 16
+fi
+if [ ! -f "$PIP" ]; then
+  "$LAPAR" synth --output "$PIP" --truth "$OUT/pip_truth.csv" --size 640x360 --seconds 4 \
+    --motion zoom --tools 1 --seed 8 --preset veryfast --crf 18
+fi
+CAPTION="Pattern cutting: follow the marked circle"
+FONT=$(fc-match -f '%{file}' 'DejaVu Sans')
+
+# Runs a command REPEATS times; prints "median_wall_s peak_rss_kb" (RSS: the largest seen).
+measure() {
+  local walls=() rss_max=0
+  for _ in $(seq "$REPEATS"); do
+    /usr/bin/time -f "%e %M" -o "$OUT/time.txt" "$@" >/dev/null 2>"$OUT/last_stderr.txt" || {
+      cat "$OUT/last_stderr.txt" >&2; exit 1; }
+    read -r wall rss < "$OUT/time.txt"
+    walls+=("$wall")
+    [ "$rss" -gt "$rss_max" ] && rss_max=$rss
+  done
+  local median
+  median=$(printf '%s\n' "${walls[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+  echo "$median $rss_max"
+}
+
+FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 -show_entries stream=nb_read_packets \
+  -of csv=p=0 "$INPUT")
+
+read -r A_WALL A_RSS < <(measure "$LAPAR" render --input "$INPUT" --output "$OUT/a_lapar.mp4" \
+  --overlay "$PIP" --at 1240,40,640,360 --text "$CAPTION" --preset "$PRESET" --crf "$CRF")
+read -r B_WALL B_RSS < <(measure ffmpeg -y -loglevel error -i "$INPUT" -stream_loop -1 -i "$PIP" \
+  -filter_complex "[0:v][1:v]overlay=1240:40:shortest=1,drawtext=fontfile=$FONT:text='$CAPTION':fontsize=45:fontcolor=white:box=1:boxcolor=black@0.6:boxborderw=20:x=(w-text_w)/2:y=960" \
+  -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/b_ffmpeg_overlay.mp4")
+read -r C_WALL C_RSS < <(measure ffmpeg -y -loglevel error -i "$INPUT" \
+  -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/c_ffmpeg_plain.mp4")
+
+OUT_FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 \
+  -show_entries stream=nb_read_packets -of csv=p=0 "$OUT/a_lapar.mp4")
+"$LAPAR" render --input "$INPUT" --output "$OUT/a_profile.mp4" --overlay "$PIP" \
+  --at 1240,40,640,360 --text "$CAPTION" --preset "$PRESET" --crf "$CRF" --profile \
+  2>"$OUT/profile.txt" >/dev/null
+
+awk -v f="$FRAMES" -v of="$OUT_FRAMES" -v a="$A_WALL" -v b="$B_WALL" -v c="$C_WALL" \
+    -v ar="$A_RSS" -v br="$B_RSS" -v cr="$C_RSS" -v preset="$PRESET" -v crf="$CRF" \
+    -v reps="$REPEATS" -v cpu="$(nproc)" -v out="$OUT/results.json" 'BEGIN {
+  printf "input: %d frames 1920x1080 30 fps, libx264 preset %s crf %d, %d runs each, %d cores\n",
+         f, preset, crf, reps, cpu
+  printf "%-34s %9s %8s %10s\n", "run", "wall s", "fps", "peak MB"
+  printf "%-34s %9.2f %8.1f %10.0f\n", "(a) lapar render (pip + caption)", a, f / a, ar / 1024
+  printf "%-34s %9.2f %8.1f %10.0f\n", "(b) ffmpeg overlay + drawtext", b, f / b, br / 1024
+  printf "%-34s %9.2f %8.1f %10.0f\n", "(c) ffmpeg plain transcode", c, f / c, cr / 1024
+  printf "a/b = %.3f (target <= 1.0)   a/c = %.3f (target <= 1.10)   lapar output frames: %d\n",
+         a / b, a / c, of
+  printf "{\"frames\": %d, \"output_frames\": %d, \"preset\": \"%s\", \"crf\": %d, \"repeats\": %d, " \
+         "\"lapar_s\": %.3f, \"ffmpeg_overlay_s\": %.3f, \"ffmpeg_plain_s\": %.3f, " \
+         "\"a_over_b\": %.4f, \"a_over_c\": %.4f, \"lapar_peak_rss_mb\": %.1f, " \
+         "\"ffmpeg_overlay_peak_rss_mb\": %.1f, \"ffmpeg_plain_peak_rss_mb\": %.1f}\n",
+         f, of, preset, crf, reps, a, b, c, a / b, a / c, ar / 1024, br / 1024, cr / 1024 > out
+}'
+echo "lapar --profile (one run):"
+grep -A9 "^stage" "$OUT/profile.txt" || true
