@@ -99,8 +99,11 @@ WriterOptions writerOptions(const RenderArgs& args, const StreamInfo& in, cv::Si
   w.width = size.width;
   w.height = size.height;
   w.frame_rate = in.frame_rate.valid() ? in.frame_rate : Rational{30, 1};
-  w.time_base = in.time_base;
   w.codec = parseVideoCodec(args.codec);
+  // Keep the input's time base (exact timestamps, variable frame rates) where the codec can
+  // carry it: MPEG-4 Part 2 allows at most 65535 ticks per second.
+  if (in.time_base.valid() && (w.codec != VideoCodec::kMpeg4 || in.time_base.den <= 65535))
+    w.time_base = in.time_base;
   w.crf = args.crf;
   w.preset = args.preset;
   w.fragmented = args.fragmented;
@@ -125,9 +128,13 @@ int runRender(const RenderArgs& args) {
   SourceOptions source_options;
   source_options.want_image = false;
   source_options.want_yuv = true;
-  auto reader = VideoReader::open(args.input, source_options);
+  auto reader = openFrameSource(args.input, source_options);
   const StreamInfo& in = reader->info();
-  if (args.start_s > 0) reader->seek(static_cast<int64_t>(args.start_s * 1e6));
+  if (args.start_s > 0) {
+    auto* video = dynamic_cast<VideoReader*>(reader.get());
+    if (!video) throw UsageError("--start needs a video file input, not " + args.input);
+    video->seek(static_cast<int64_t>(args.start_s * 1e6));
+  }
   const cv::Size size = outputSize(args, in);
   SimpleOverlays overlays(args, {in.width, in.height});
 
@@ -233,7 +240,10 @@ int runRender(const RenderArgs& args) {
 CommandRunner addRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "Draw overlays over a video and encode the result");
-  cmd->add_option("--input,-i", args->input, "Input video (any format FFmpeg reads)")->required();
+  cmd->add_option("--input,-i", args->input,
+                  "Input: a video (any format FFmpeg reads), an image sequence (frames/%04d.png "
+                  "or a folder of PNG/JPEG) or a V4L2 camera (/dev/videoN)")
+      ->required();
   cmd->add_option("--output,-o", args->output,
                   "Output file: .mp4 .mkv .mov .avi, or .png / pattern_%04d.png for images")
       ->required();

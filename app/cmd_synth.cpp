@@ -65,7 +65,7 @@ void writeCameraFile(const std::string& path, const SynthScene& scene) {
 
 PlateView plateView(const SynthScene& scene, const SceneSample& sample) {
   PlateView view;
-  view.frame_to_plate_mm = scene.plateMmToFrame(sample.camera).inv();
+  view.frame_to_plate_uv = scene.plateUvToFrame(sample.camera).inv();
   view.plate_normal_camera = sample.camera.rotation * cv::Vec3d(0, 0, -1);
   return view;
 }
@@ -102,6 +102,8 @@ int runSynth(const SynthArgs& args) {
   lp.noise_sigma = o.noise_sigma;
   lp.specular = o.specular;
   lp.seed = o.seed;
+  lp.floor = co.letterbox;
+  lp.glint_mask = makeGlintMask(scene.plate(), o.seed);
   EndoscopeLook look(size.width, size.height, lp);
   I420Readback readback(size, co.output_matrix, co.output_range);
   WriterOptions wo;
@@ -126,10 +128,10 @@ int runSynth(const SynthArgs& args) {
       const SceneSample sample = scene.sample(t);
       compositor.beginFrame(size);
       compositor.draw(scene.plateDrawList(sample));
-      const gl::Texture& wet = look.addSpecular(compositor.composeRgba(), plateView(scene, sample));
+      const gl::Texture& wet = look.addSpecular(compositor.overlay(), plateView(scene, sample));
       compositor.beginFrame(wet);
       compositor.draw(scene.toolDrawList(sample));
-      look.addExposure(compositor.composeRgba());
+      look.addExposure(wet, compositor.overlay());
     }
     compositor.composeI420(look.finish(frame));
     const int64_t pts_us = static_cast<int64_t>(std::llround(scene.frameTime(frame) * 1e6));

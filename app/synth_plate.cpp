@@ -132,4 +132,21 @@ cv::Mat makePlateTexture(const PlateSpec& plate, uint64_t seed) {
   return rgba;
 }
 
+cv::Mat makeGlintMask(const PlateSpec& plate, uint64_t seed) {
+  // Half the plate texture's resolution is plenty for spots of a few pixels.
+  const double px_per_mm = 0.5 / plate.mmPerPx();
+  cv::Mat mask = cv::Mat::zeros(cvRound(plate.height_mm * px_per_mm),
+                                cvRound(plate.width_mm * px_per_mm), CV_8UC1);
+  std::mt19937_64 rng(seed * 104729 + 3);
+  std::uniform_real_distribution<double> radius_mm(0.15, 0.5), level(0.5, 1.0);
+  const int spots = static_cast<int>(plate.width_mm * plate.height_mm / (1.5 * 1.5) * 0.22);
+  for (int i = 0; i < spots; ++i) {
+    const cv::Point c = randomPoint(rng, mask.size());
+    cv::circle(mask, c, std::max(1, cvRound(radius_mm(rng) * px_per_mm)),
+               cv::Scalar(255 * level(rng)), cv::FILLED, cv::LINE_AA);
+  }
+  cv::GaussianBlur(mask, mask, cv::Size(0, 0), 0.15 * px_per_mm);
+  return mask;
+}
+
 }  // namespace lapar

@@ -214,6 +214,12 @@ cv::Matx33d SynthScene::plateMmToFrame(const CameraPose& camera) const {
   return camera_matrix_ * extrinsic;
 }
 
+cv::Matx33d SynthScene::plateUvToFrame(const CameraPose& camera) const {
+  const cv::Matx33d uv_to_mm(plate_.width_mm, 0, -plate_.width_mm / 2, 0, plate_.height_mm,
+                             -plate_.height_mm / 2, 0, 0, 1);
+  return plateMmToFrame(camera) * uv_to_mm;
+}
+
 cv::Matx33d SynthScene::plateToFrame(const CameraPose& camera) const {
   // Plate pixel (u, v) (centre of pixel at integers) -> world (X, Y, 0) -> image.
   const double s = plate_.mmPerPx();
@@ -377,7 +383,8 @@ std::vector<double> SynthScene::exposureTimes(int64_t frame) const {
     auto pa = project(a.camera, a.tools[i].tip_mm), pb = project(b.camera, b.tools[i].tip_mm);
     if (pa && pb) travel_px = std::max(travel_px, cv::norm(*pa - *pb));
   }
-  const int count = std::clamp(static_cast<int>(std::ceil(travel_px / 1.5)) + 1, 1, 8);
+  // One exposure per ~2.5 px of travel, at most four: each costs several full-frame passes.
+  const int count = std::clamp(static_cast<int>(std::ceil(travel_px / 2.5)) + 1, 1, 4);
   if (count == 1) return {t};
   std::vector<double> times;
   for (int k = 0; k < count; ++k) times.push_back(t0 + (t1 - t0) * k / (count - 1));

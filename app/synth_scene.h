@@ -108,6 +108,8 @@ class SynthScene {
   DrawList toolDrawList(const SceneSample& sample) const;
   // Plate millimetres (X, Y) -> undistorted frame pixels.
   cv::Matx33d plateMmToFrame(const CameraPose& camera) const;
+  // Plate texture coordinates (0..1 across the plate's outer edges) -> undistorted frame pixels.
+  cv::Matx33d plateUvToFrame(const CameraPose& camera) const;
 
   // Sub-frame times for motion blur around frame `frame` (one time when blur is off or the
   // image barely moves during the shutter).
@@ -138,6 +140,8 @@ class SynthScene {
 
 // The plate's reference image (RGBA): procedural texture plus the printed pattern.
 cv::Mat makePlateTexture(const PlateSpec& plate, uint64_t seed);
+// Where the wet plate glints (CV_8UC1 over the plate, soft spots about 0.3-1 mm across).
+cv::Mat makeGlintMask(const PlateSpec& plate, uint64_t seed);
 
 // Writes truth rows as CSV: frame,t_s,h00..h22,<tool>_x_px,<tool>_y_px,<tool>_visible,...
 std::string truthCsvHeader(const std::vector<std::string>& tool_ids);

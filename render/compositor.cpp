@@ -502,6 +502,7 @@ void Compositor::composeI420(const gl::Texture& picture) {
 }
 
 const gl::Texture& Compositor::plane(int index) const { return impl_->planes[index]; }
+const gl::Texture& Compositor::overlay() const { return impl_->overlay; }
 const gl::Framebuffer& Compositor::planeFramebuffer(int index) const {
   return impl_->plane_fbos[index];
 }

@@ -79,6 +79,8 @@ class Compositor {
   // into the I420 planes, ignoring the background and the overlay layer.
   void composeI420(const gl::Texture& picture);
   const gl::Texture& plane(int index) const;
+  // The premultiplied overlay layer as drawn so far this frame (for post-processing passes).
+  const gl::Texture& overlay() const;
   const gl::Framebuffer& planeFramebuffer(int index) const;
 
   // Synchronous readback of composeRgba's result (tests, snapshots): CV_8UC4 RGBA, top row first.

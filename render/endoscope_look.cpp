@@ -21,7 +21,7 @@ struct EndoscopeLook::Impl {
   EndoscopeLookParams params;
   gl::VertexArray vao;
   gl::Program specular, accumulate, look;
-  gl::Texture wet, sum, result;
+  gl::Texture glints, wet, sum, result;
   gl::Framebuffer wet_fbo, sum_fbo, result_fbo;
   int exposures = 1;
 
@@ -59,7 +59,14 @@ EndoscopeLook::EndoscopeLook(int width, int height, const EndoscopeLookParams& p
   d.vao = gl::VertexArray::create();
   d.specular = buildProgram("rect.vert.glsl", "specular.frag.glsl");
   d.accumulate = buildProgram("rect.vert.glsl", "accumulate.frag.glsl");
-  d.look = buildProgram("rect.vert.glsl", "endoscope_look.frag.glsl");
+  d.look = buildProgram("rect.vert.glsl", "endoscope_look.frag.glsl",
+                        params.distortion_k1 != 0 ? "#define DISTORT 1\n" : "#define DISTORT 0\n");
+  const cv::Mat mask = params.glint_mask.empty() ? cv::Mat(1, 1, CV_8UC1, cv::Scalar(0))
+                                                 : params.glint_mask;
+  if (mask.type() != CV_8UC1) throw Error("EndoscopeLook: the glint mask must be 8-bit, 1 channel");
+  d.glints = makeTarget(GL_R8, mask.cols, mask.rows);
+  d.glints.bind(0);
+  d.glints.upload(GL_RED, GL_UNSIGNED_BYTE, mask.data, mask.step[0]);
   d.wet = makeTarget(GL_RGBA8, width, height);
   d.wet_fbo = gl::Framebuffer::createWithColor(d.wet);
   // Half floats keep the sum of up to eight exposures free of banding.
@@ -73,16 +80,20 @@ EndoscopeLook::EndoscopeLook(int width, int height, const EndoscopeLookParams& p
 
 EndoscopeLook::~EndoscopeLook() = default;
 
-const gl::Texture& EndoscopeLook::addSpecular(const gl::Texture& plate, const PlateView& view) {
+const gl::Texture& EndoscopeLook::addSpecular(const gl::Texture& plate_layer,
+                                              const PlateView& view) {
   Impl& d = *impl_;
-  if (d.params.specular <= 0) return plate;
   const gl::Program& g = d.specular;
   g.use();
-  plate.bind(0);
+  plate_layer.bind(0);
   glUniform1i(g.uniform("u_plate"), 0);
+  d.glints.bind(1);
+  glUniform1i(g.uniform("u_glints"), 1);
   d.setCamera(g);
+  const Color& floor = d.params.floor;
+  glUniform3f(g.uniform("u_floor"), floor.r, floor.g, floor.b);
   glUniform1f(g.uniform("u_strength"), static_cast<float>(d.params.specular));
-  const cv::Matx33f to_plate(view.frame_to_plate_mm);
+  const cv::Matx33f to_plate(view.frame_to_plate_uv);
   glUniformMatrix3fv(g.uniform("u_frame_to_plate"), 1, GL_TRUE, to_plate.val);
   const cv::Vec3f n(view.plate_normal_camera);
   glUniform3f(g.uniform("u_plate_normal"), n[0], n[1], n[2]);
@@ -99,11 +110,13 @@ void EndoscopeLook::beginExposures(int count) {
   glClear(GL_COLOR_BUFFER_BIT);
 }
 
-void EndoscopeLook::addExposure(const gl::Texture& picture) {
+void EndoscopeLook::addExposure(const gl::Texture& picture, const gl::Texture& layer) {
   Impl& d = *impl_;
   d.accumulate.use();
   picture.bind(0);
   glUniform1i(d.accumulate.uniform("u_picture"), 0);
+  layer.bind(1);
+  glUniform1i(d.accumulate.uniform("u_layer"), 1);
   glUniform1f(d.accumulate.uniform("u_weight"), 1.0f / static_cast<float>(d.exposures));
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE);

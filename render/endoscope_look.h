@@ -5,16 +5,19 @@
 // sensor noise. Used by `lapar synth`. All randomness comes from (seed, frame), so every frame
 // renders the same way twice.
 //
-// Per output frame:
+// Per output frame, with the Compositor's overlay layer as the source of each layer:
 //   beginExposures(n);
-//   n times: wet = addSpecular(plate_picture, surface); ...draw instruments over wet...;
-//            addExposure(picture);
+//   n times: draw the plate -> wet = addSpecular(compositor.overlay(), view);
+//            beginFrame(wet), draw the instruments -> addExposure(wet, compositor.overlay());
 //   result = finish(frame_index);
+// Every step is one full-frame pass: on llvmpipe each costs milliseconds, so there are few.
 
 #include <memory>
 
+#include <opencv2/core/mat.hpp>
 #include <opencv2/core/matx.hpp>
 
+#include "lesson/draw_list.h"
 #include "render/gl_objects.h"
 
 namespace lapar {
@@ -26,12 +29,14 @@ struct EndoscopeLookParams {
   double noise_sigma = 2.0;   // 8-bit levels
   double specular = 1.0;
   uint64_t seed = 1;
+  Color floor{0.09f, 0.08f, 0.08f, 1};  // shows where the plate does not cover the view
+  cv::Mat glint_mask;  // CV_8UC1 over the plate: where the wet surface can glint
 };
 
-// Where the plate is at one exposure, for the glints: they stay fixed to the plate while the
-// sheen follows the light at the lens.
+// Where the plate is at one exposure: glints stay fixed to it while the sheen follows the light
+// at the lens.
 struct PlateView {
-  cv::Matx33d frame_to_plate_mm = cv::Matx33d::eye();  // undistorted pixel -> plate mm (X, Y)
+  cv::Matx33d frame_to_plate_uv = cv::Matx33d::eye();  // undistorted pixel -> plate 0..1
   cv::Vec3d plate_normal_camera{0, 0, -1};             // unit, camera frame, towards the camera
 };
 
@@ -40,12 +45,13 @@ class EndoscopeLook {
   EndoscopeLook(int width, int height, const EndoscopeLookParams& params);
   ~EndoscopeLook();
 
-  // The plate picture with glints and sheen added (an internal texture, valid until the next
-  // call).
-  const gl::Texture& addSpecular(const gl::Texture& plate, const PlateView& view);
-  // Motion blur: clears, then each exposure is added with weight 1/count.
+  // The premultiplied plate layer over the floor, with sheen and glints (an internal texture,
+  // valid until the next call).
+  const gl::Texture& addSpecular(const gl::Texture& plate_layer, const PlateView& view);
+  // Motion blur: clears, then each exposure (a premultiplied layer over an opaque picture) is
+  // composited and added with weight 1/count.
   void beginExposures(int count);
-  void addExposure(const gl::Texture& picture);
+  void addExposure(const gl::Texture& picture, const gl::Texture& layer);
   // Distortion, vignetting and noise on the mean of the exposures; the final RGBA texture.
   const gl::Texture& finish(int64_t frame_index);
 

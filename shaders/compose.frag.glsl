@@ -17,24 +17,28 @@ uniform mat4 u_rgb_to_yuv;
 
 out vec4 frag_color;
 
+// Sampling uses explicit LOD 0 and no early returns: llvmpipe takes a much slower path for
+// implicit-derivative lookups in non-uniform control flow.
 vec3 background(vec2 p) {
 #if BACKGROUND == 0
   return u_letterbox.rgb;
 #else
   vec2 uv = (p - u_fit.xy) / (u_fit.zw - u_fit.xy);
-  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return u_letterbox.rgb;
+  bool inside = all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)));
 #if BACKGROUND == 2
-  return texture(u_bg0, uv).rgb;
+  vec3 rgb = textureLod(u_bg0, uv, 0.0).rgb;
 #else
-  vec4 yuv = vec4(texture(u_bg0, uv).r, texture(u_bg1, uv).r, texture(u_bg2, uv).r, 1.0);
-  return clamp((u_yuv_to_rgb * yuv).rgb, 0.0, 1.0);
+  vec4 yuv = vec4(textureLod(u_bg0, uv, 0.0).r, textureLod(u_bg1, uv, 0.0).r,
+                  textureLod(u_bg2, uv, 0.0).r, 1.0);
+  vec3 rgb = clamp((u_yuv_to_rgb * yuv).rgb, 0.0, 1.0);
 #endif
+  return inside ? rgb : u_letterbox.rgb;
 #endif
 }
 
 vec3 composite(vec2 p) {
 #if OVERLAY
-  vec4 over = texture(u_overlay, p / u_target_size);
+  vec4 over = textureLod(u_overlay, p / u_target_size, 0.0);
   return over.rgb + (1.0 - over.a) * background(p);
 #else
   return background(p);
@@ -47,11 +51,9 @@ void main() {
 #elif MODE == 1
   frag_color = vec4((u_rgb_to_yuv * vec4(composite(gl_FragCoord.xy), 1.0)).r, 0.0, 0.0, 1.0);
 #else
-  // One chroma sample per 2x2 luma block: the mean of the block's four composites.
-  vec2 c = gl_FragCoord.xy * 2.0;
-  vec3 rgb = 0.25 * (composite(c + vec2(-0.5, -0.5)) + composite(c + vec2(0.5, -0.5)) +
-                     composite(c + vec2(-0.5, 0.5)) + composite(c + vec2(0.5, 0.5)));
-  vec4 yuv = u_rgb_to_yuv * vec4(rgb, 1.0);
+  // One chroma sample per 2x2 luma block, taken at the block's centre: bilinear filtering there
+  // averages the block's four texels of same-size inputs in one lookup.
+  vec4 yuv = u_rgb_to_yuv * vec4(composite(gl_FragCoord.xy * 2.0), 1.0);
   frag_color = vec4(MODE == 2 ? yuv.g : yuv.b, 0.0, 0.0, 1.0);
 #endif
 }
