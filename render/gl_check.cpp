@@ -79,7 +79,17 @@ namespace {
 
 // The table of driver quirks. Keep each entry's description precise enough that someone can
 // check whether a newer driver still needs it.
-std::vector<Workaround> makeTable() { return {}; }
+std::vector<Workaround> makeTable() {
+  return {
+      // Mesa's eglTerminate dlcloses its driver (swrast_dri.so, with LLVM, for llvmpipe).
+      // Memory the driver keeps in its globals (shader variants from the first draw) then looks
+      // leaked to LeakSanitizer at exit, in unnamed frames no suppression can match, and every
+      // re-created display loads the driver and LLVM again. lapar pins the driver
+      // (RTLD_NODELETE) once EGL has loaded it. Seen with Mesa 22.3.6; used in egl_context.cpp.
+      {"mesa-egl-keep-driver-loaded",
+       "keep Mesa's EGL driver mapped after eglTerminate (no false leaks, no reloads)", true},
+  };
+}
 
 struct Registry {
   std::mutex mutex;

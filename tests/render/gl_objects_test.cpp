@@ -215,12 +215,24 @@ TEST_F(GlObjectsTest, CheckGlNamesTheErrorAndWhere) {
   EXPECT_NO_THROW(gl::checkGl("nothing"));
 }
 
+TEST(GlWorkarounds, KnownOnesAreListedAndSwitchable) {
+  ASSERT_TRUE(gl::workaroundEnabled("mesa-egl-keep-driver-loaded"));
+  gl::setWorkaroundEnabled("mesa-egl-keep-driver-loaded", false);
+  EXPECT_FALSE(gl::workaroundEnabled("mesa-egl-keep-driver-loaded"));
+  gl::setWorkaroundEnabled("mesa-egl-keep-driver-loaded", true);
+  bool listed = false;
+  for (const gl::Workaround& w : gl::workarounds())
+    listed |= std::string(w.name) == "mesa-egl-keep-driver-loaded";
+  EXPECT_TRUE(listed);
+}
+
 TEST(GlWorkarounds, UnknownNameThrowsListingKnownOnes) {
   try {
     gl::workaroundEnabled("no-such-workaround");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown GL workaround 'no-such-workaround'"),
+    EXPECT_NE(std::string(e.what()).find("unknown GL workaround 'no-such-workaround' (known: "
+                                         "mesa-egl-keep-driver-loaded"),
               std::string::npos)
         << e.what();
   }

@@ -3,7 +3,6 @@
 
 #include "render/shader_library.h"
 
-#include <regex>
 #include <vector>
 
 #include "media/error.h"
@@ -32,6 +31,13 @@ TEST(ShaderLibrary, MissingFileListsKnownNames) {
 }
 
 using ShaderLibraryTest = test::GlTest;
+
+// Mesa writes "0:3(22): error: ..."; other drivers "0(3) : error ...".
+bool mentionsLine(const std::string& log, int line) {
+  const std::string n = std::to_string(line);
+  return log.find("0:" + n + "(") != std::string::npos ||
+         log.find("0(" + n + ")") != std::string::npos;
+}
 
 TEST_F(ShaderLibraryTest, VersionLineMatchesContext) {
   // llvmpipe gives 4.5 core.
@@ -95,8 +101,7 @@ TEST_F(ShaderLibraryTest, CompileErrorNamesFileAndLine) {
     EXPECT_NE(message.find("compiling fragment shader broken.frag.glsl failed"), std::string::npos)
         << message;
     EXPECT_NE(message.find("undeclared_thing"), std::string::npos) << message;
-    // Mesa writes "0:3(22): error: ..."; other drivers "0(3) : error ...".
-    EXPECT_TRUE(std::regex_search(message, std::regex(R"(0[:(]3[(): ])"))) << message;
+    EXPECT_TRUE(mentionsLine(message, 3)) << message;
   }
 }
 
@@ -112,7 +117,7 @@ TEST_F(ShaderLibraryTest, OwnVersionLineIsKeptAndLinesStillMatch) {
   } catch (const Error& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find("own_version.frag.glsl"), std::string::npos) << message;
-    EXPECT_TRUE(std::regex_search(message, std::regex(R"(0[:(]4[(): ])"))) << message;
+    EXPECT_TRUE(mentionsLine(message, 4)) << message;
   }
 }
 
