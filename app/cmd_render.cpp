@@ -155,6 +155,7 @@ int runRender(const RenderArgs& args) {
   co.height = size.height;
   co.output_matrix = in.matrix;
   co.output_range = in.range;
+  co.rgba_output = args.window;
   Compositor compositor(co);
   I420Readback readback(size, in.matrix, in.range);
   auto writer = VideoWriter::open(args.output, writerOptions(args, in, size));

@@ -98,6 +98,7 @@ int runSynth(const SynthArgs& args) {
   EndoscopeLookParams lp;
   lp.camera_matrix = scene.cameraMatrix();
   lp.distortion_k1 = o.distortion_k1;
+  lp.render_scale = scene.renderScale();
   lp.vignetting = o.vignetting;
   lp.noise_sigma = o.noise_sigma;
   lp.specular = o.specular;

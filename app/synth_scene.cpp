@@ -92,6 +92,15 @@ SynthScene::SynthScene(const SynthOptions& options, const PlateSpec& plate)
   const double f = (options.width / 2.0) / std::tan(options.hfov_deg * kPi / 360.0);
   // OpenCV pixel convention: the image centre is at ((w - 1) / 2, (h - 1) / 2).
   camera_matrix_ = {f, 0, (options.width - 1) / 2.0, 0, f, (options.height - 1) / 2.0, 0, 0, 1};
+  if (options.distortion_k1 < 0) {
+    // Barrel distortion pulls scene from beyond the frame's corners into view: find how far
+    // (undistorted radius over distorted radius at a corner, by fixed-point iteration).
+    const double xd = (options.width / 2.0) / f, yd = (options.height / 2.0) / f;
+    const double rd = std::hypot(xd, yd);
+    double ru = rd;
+    for (int i = 0; i < 20; ++i) ru = rd / (1 + options.distortion_k1 * ru * ru);
+    render_scale_ = 1.02 * ru / rd;
+  }
 
   std::mt19937_64 rng(options.seed);
   // Eight wiggles: camera x, y, distance, roll, shake x/y/roll, and tool parameters after them.
@@ -236,6 +245,11 @@ std::optional<cv::Point2d> SynthScene::project(const CameraPose& camera,
   return cv::Point2d(p[0] / p[2], p[1] / p[2]);
 }
 
+cv::Point2f SynthScene::toRender(const cv::Point2d& p) const {
+  const cv::Point2d c(camera_matrix_(0, 2), camera_matrix_(1, 2));
+  return cv::Point2f(c + (p - c) * (1.0 / render_scale_));
+}
+
 cv::Point2d SynthScene::distort(const cv::Point2d& p) const {
   if (options_.distortion_k1 == 0) return p;
   const double f = camera_matrix_(0, 0), cx = camera_matrix_(0, 2), cy = camera_matrix_(1, 2);
@@ -289,7 +303,7 @@ void SynthScene::addPlate(const CameraPose& camera, DrawList& list) const {
           const cv::Vec3d world((corners[i].x + 0.5) * s - plate_.width_mm / 2,
                                 (corners[i].y + 0.5) * s - plate_.height_mm / 2, 0);
           in_front = in_front && (camera.rotation * world + camera.translation)[2] > kNearClipMm;
-          quad.corners[i] = cv::Point2f(applyHomography(h, corners[i]));
+          quad.corners[i] = toRender(applyHomography(h, corners[i]));
         }
         all_in_front = all_in_front && in_front;
         if (!in_front || (itemBounds(quad) & screen).area() <= 0) continue;
@@ -323,7 +337,7 @@ void SynthScene::addTool(const CameraPose& camera, const ToolPose& tool, DrawLis
     for (int i = 0; i < 4; ++i) {
       auto p = project(camera, world[i]);
       if (!p) return;
-      quad.corners[i] = cv::Point2f(*p);
+      quad.corners[i] = toRender(*p);
     }
     quad.image = image;
     list.items.push_back(std::move(quad));

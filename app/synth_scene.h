@@ -119,6 +119,9 @@ class SynthScene {
   std::optional<cv::Point2d> project(const CameraPose& camera, const cv::Vec3d& world_mm) const;
   // Applies the radial distortion to an undistorted image point.
   cv::Point2d distort(const cv::Point2d& undistorted_px) const;
+  // The DrawList is drawn for a slightly wider virtual camera when barrel distortion needs
+  // scene beyond the frame's edges: render pixel = centre + (undistorted pixel - centre) / scale.
+  double renderScale() const { return render_scale_; }
 
   const ImageSource& plateImage() const { return plate_image_; }
 
@@ -131,7 +134,9 @@ class SynthScene {
 
   SynthOptions options_;
   PlateSpec plate_;
+  cv::Point2f toRender(const cv::Point2d& undistorted_px) const;
   cv::Matx33d camera_matrix_;
+  double render_scale_ = 1.0;
   ImageSource plate_image_;
   ImageSource shaft_image_;
   ImageSource jaw_image_;

@@ -9,3 +9,8 @@ if(benchmark_FOUND AND BENCH_SRCS)
     target_link_libraries(${name} PRIVATE lapar_app benchmark::benchmark benchmark::benchmark_main)
   endforeach()
 endif()
+
+# ---- anchors (issue 3): the accuracy evaluation, a plain executable (bench/eval_anchors.sh) ----
+add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchors_metrics.cpp)
+target_include_directories(eval_anchors PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(eval_anchors PRIVATE lapar_app)

@@ -63,15 +63,20 @@ DrawList pipAndCaption(const Frame& pip, int64_t revision) {
 }
 
 struct Fixture {
-  Fixture() : compositor(options()), readback(kSize, YuvMatrix::kBt709, YuvRange::kLimited) {}
-  static CompositorOptions options() {
+  Fixture()
+      : compositor(options(true)),
+        exporter(options(false)),
+        readback(kSize, YuvMatrix::kBt709, YuvRange::kLimited) {}
+  static CompositorOptions options(bool rgba_output) {
     context().makeCurrent();
     CompositorOptions o;
     o.width = kSize.width;
     o.height = kSize.height;
+    o.rgba_output = rgba_output;
     return o;
   }
   Compositor compositor;
+  Compositor exporter;  // I420 only, as `lapar render` uses it
   I420Readback readback;
   Frame background = makeI420(kSize, 0);
   Frame pip = makeI420({640, 360}, 1);
@@ -169,6 +174,40 @@ void BM_FullFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FullFrame)->Unit(benchmark::kMillisecond);
+
+// What `lapar render` does per frame (no window): video quads go straight into the planes.
+void BM_FullFrameExport(benchmark::State& state) {
+  Fixture& f = fixture();
+  int64_t revision = 0;
+  for (auto _ : state) {
+    f.exporter.beginFrame(f.background);
+    f.exporter.uploadBackground();
+    f.exporter.draw(pipAndCaption(f.pip, ++revision));
+    f.exporter.composeI420();
+    auto frame = f.readback.push(f.exporter, 0, 0);
+    benchmark::DoNotOptimize(frame);
+  }
+}
+BENCHMARK(BM_FullFrameExport)->Unit(benchmark::kMillisecond);
+
+// The export frame's parts: 0 = nothing drawn, 1 = the video quad alone, 2 = caption alone.
+void BM_ExportParts(benchmark::State& state) {
+  Fixture& f = fixture();
+  int64_t revision = 0;
+  for (auto _ : state) {
+    DrawList list = pipAndCaption(f.pip, ++revision);
+    if (state.range(0) == 0) list.items.clear();
+    if (state.range(0) == 1) list.items.resize(1);
+    if (state.range(0) == 2) list.items.erase(list.items.begin(), list.items.begin() + 2);
+    f.exporter.beginFrame(f.background);
+    f.exporter.uploadBackground();
+    f.exporter.draw(list);
+    f.exporter.composeI420();
+    auto frame = f.readback.push(f.exporter, 0, 0);
+    benchmark::DoNotOptimize(frame);
+  }
+}
+BENCHMARK(BM_ExportParts)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lapar

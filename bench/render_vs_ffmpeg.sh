@@ -37,6 +37,7 @@ if [ ! -f "$PIP" ]; then
     --motion zoom --tools 1 --seed 8 --preset veryfast --crf 18
 fi
 CAPTION="Pattern cutting: follow the marked circle"
+CAPTION_FF=${CAPTION//:/\\\\:}  # drawtext needs ':' escaped through two parser levels
 FONT=$(fc-match -f '%{file}' 'DejaVu Sans')
 
 # Runs a command REPEATS times; prints "median_wall_s peak_rss_kb" (RSS: the largest seen).
@@ -60,7 +61,7 @@ FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 -show_entries strea
 read -r A_WALL A_RSS < <(measure "$LAPAR" render --input "$INPUT" --output "$OUT/a_lapar.mp4" \
   --overlay "$PIP" --at 1240,40,640,360 --text "$CAPTION" --preset "$PRESET" --crf "$CRF")
 read -r B_WALL B_RSS < <(measure ffmpeg -y -loglevel error -i "$INPUT" -stream_loop -1 -i "$PIP" \
-  -filter_complex "[0:v][1:v]overlay=1240:40:shortest=1,drawtext=fontfile=$FONT:text='$CAPTION':fontsize=45:fontcolor=white:box=1:boxcolor=black@0.6:boxborderw=20:x=(w-text_w)/2:y=960" \
+  -filter_complex "[0:v][1:v]overlay=1240:40:shortest=1,drawtext=fontfile=$FONT:text=$CAPTION_FF:fontsize=45:fontcolor=white:box=1:boxcolor=black@0.6:boxborderw=20:x=(w-text_w)/2:y=960" \
   -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/b_ffmpeg_overlay.mp4")
 read -r C_WALL C_RSS < <(measure ffmpeg -y -loglevel error -i "$INPUT" \
   -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/c_ffmpeg_plain.mp4")

@@ -137,6 +137,8 @@ struct Compositor::Impl {
   void startFrame(cv::Size frame_size);
   void drawRect(const cv::Rect& rect, cv::Size viewport);
   void drawQuad(const QuadItem& item);
+  bool drawQuadIntoPlanes(const QuadItem& item, const GpuImage& image,
+                          const cv::Matx33d& to_unit, const cv::Rect2f& bounds);
   void drawPolyline(const PolylineItem& item);
   void drawText(const TextItem& item);
   // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
@@ -255,6 +257,7 @@ void Compositor::Impl::drawQuad(const QuadItem& item) {
   const cv::Point2d centre = 0.25 * (dst[0] + dst[1] + dst[2] + dst[3]);
   if ((to_unit * cv::Vec3d(centre.x, centre.y, 1))[2] < 0) to_unit = -to_unit;
 
+  if (drawQuadIntoPlanes(item, image, to_unit, bounds)) return;
   const int kind = image.kind == GpuImage::Kind::kI420 ? 1 : image.kind == GpuImage::Kind::kRgb ? 2 : 0;
   const gl::Program& quad =
       variant("rect.vert.glsl", "quad.frag.glsl",
@@ -280,6 +283,54 @@ void Compositor::Impl::drawQuad(const QuadItem& item) {
   dirty.add(bounds);
 }
 
+bool Compositor::Impl::drawQuadIntoPlanes(const QuadItem& item, const GpuImage& image,
+                                           const cv::Matx33d& to_unit,
+                                           const cv::Rect2f& bounds) {
+  // Only when it is exactly equivalent: an opaque video picture over nothing drawn before it,
+  // on the fast path, with no RGBA composite wanted.
+  if (options.rgba_output || !fast_path || image.kind != GpuImage::Kind::kI420 ||
+      item.opacity < 1.0f || !item.antialias || dirty.intersects(bounds))
+    return false;
+  if (!planes_uploaded) uploadPlanes();
+  const bool convert = image.matrix != options.output_matrix || image.range != options.output_range;
+  const cv::Matx44f to_output = rgb_to_yuv * yuvToRgbMatrix(image.matrix, image.range);
+  const cv::Rect pixels(cv::Point(static_cast<int>(std::floor(bounds.x + 0.5f)) & ~1,
+                                  static_cast<int>(std::floor(bounds.y + 0.5f)) & ~1),
+                        cv::Point((static_cast<int>(std::ceil(bounds.br().x + 0.5f)) + 1) & ~1,
+                                  (static_cast<int>(std::ceil(bounds.br().y + 0.5f)) + 1) & ~1));
+  const cv::Rect clipped = pixels & cv::Rect(0, 0, size.width, size.height);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  for (int i = 0; i < 3; ++i) {
+    const gl::Program& program =
+        variant("rect.vert.glsl", "quad_plane.frag.glsl",
+                "#define PLANE " + std::to_string(i) + "\n#define CONVERT " +
+                    (convert ? "1" : "0") + "\n");
+    program.use();
+    setUniform(program, "u_pixel_to_unit", cv::Matx33f(to_unit));
+    setUniform(program, "u_source_uv", cv::Vec4f(item.source_uv.x, item.source_uv.y,
+                                                 item.source_uv.width, item.source_uv.height));
+    setUniform(program, "u_convert", to_output);
+    const char* samplers[3] = {"u_tex0", "u_tex1", "u_tex2"};
+    for (int k = 0; k < 3; ++k) {
+      setUniform(program, samplers[k], k);
+      image.planes[k].bind(k);
+    }
+    plane_fbos[i].bind();
+    const cv::Size plane_size(planes[i].width(), planes[i].height());
+    glViewport(0, 0, plane_size.width, plane_size.height);
+    const cv::Rect r = i == 0 ? clipped
+                              : cv::Rect(clipped.x / 2, clipped.y / 2, clipped.width / 2,
+                                         clipped.height / 2);
+    drawRect(r, plane_size);
+  }
+  // Back to the overlay layer for the items after this one.
+  overlay_fbo.bind();
+  glViewport(0, 0, size.width, size.height);
+  ++stats.direct_quads;
+  return true;
+}
+
 void Compositor::Impl::drawPolyline(const PolylineItem& item) {
   if (item.color.a <= 0.0f) return;
   std::vector<cv::Point2f> points;
@@ -301,12 +352,15 @@ void Compositor::Impl::drawPolyline(const PolylineItem& item) {
                                            item.gap_px * scale, item.dash_offset_px * scale));
   line_vao.bind();
   glDrawArrays(GL_TRIANGLE_STRIP, 0, static_cast<GLsizei>(mesh.strip.size()));
-  float x0 = mesh.strip[0].x, x1 = x0, y0 = mesh.strip[0].y, y1 = y0;
-  for (const auto& v : mesh.strip) {
-    x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);
-    y0 = std::min(y0, v.y), y1 = std::max(y1, v.y);
+  // One dirty rectangle per strip segment, so an outline does not mark its whole interior.
+  for (size_t k = 0; k + 3 < mesh.strip.size(); k += 2) {
+    float x0 = mesh.strip[k].x, x1 = x0, y0 = mesh.strip[k].y, y1 = y0;
+    for (size_t j = k + 1; j < k + 4; ++j) {
+      x0 = std::min(x0, mesh.strip[j].x), x1 = std::max(x1, mesh.strip[j].x);
+      y0 = std::min(y0, mesh.strip[j].y), y1 = std::max(y1, mesh.strip[j].y);
+    }
+    dirty.add(cv::Rect2f(x0 - 1, y0 - 1, x1 - x0 + 2, y1 - y0 + 2));
   }
-  dirty.add(cv::Rect2f(x0 - 1, y0 - 1, x1 - x0 + 2, y1 - y0 + 2));
 }
 
 void Compositor::Impl::drawText(const TextItem& item) {

@@ -32,12 +32,16 @@ struct CompositorOptions {
   YuvMatrix output_matrix = YuvMatrix::kBt709;
   YuvRange output_range = YuvRange::kLimited;
   std::string font = "DejaVu Sans";          // fontconfig family or a font file
+  // False when only composeI420 is used (export): then opaque video quads that nothing drawn
+  // before them overlaps go straight into the output planes, skipping the RGBA overlay.
+  bool rgba_output = true;
 };
 
 struct CompositorStats {
   int64_t frames = 0;
   int64_t fast_path_frames = 0;   // composeI420 calls that passed the video through
   int64_t skipped_items = 0;      // degenerate quads (collinear or folded corners)
+  int64_t direct_quads = 0;       // video quads drawn straight into the output planes
 };
 
 // Maps frame pixels onto output pixels (both OpenCV convention): out = scale * (p + 0.5) +

@@ -6,8 +6,9 @@
 namespace lapar {
 namespace {
 
-// Beyond this many rectangles, or this share of the target, one full rectangle is cheaper.
-constexpr size_t kMaxRects = 16;
+// Beyond this many rectangles their bounding box is used; beyond this share of the target, the
+// whole target.
+constexpr size_t kMaxRects = 64;
 constexpr double kFullShare = 0.6;
 
 int floorEven(double v) { return 2 * static_cast<int>(std::floor(v / 2.0)); }
@@ -33,30 +34,58 @@ void DirtyRegion::addAll() {
 }
 
 void DirtyRegion::add(const cv::Rect2f& bounds) {
-  if (bounds.width <= 0 || bounds.height <= 0) return;
+  const cv::Rect rect = alignedPixels(bounds);
+  if (rect.empty()) return;
+  insertDisjoint(rect);
+  if (rects_.size() > kMaxRects) {
+    // Too many pieces to draw one by one: their bounding box is cheaper.
+    cv::Rect all = rects_.front();
+    for (const cv::Rect& r : rects_) all |= r;
+    rects_.assign(1, all);
+  }
+  if (area() > kFullShare * target_.area()) addAll();
+}
+
+bool DirtyRegion::intersects(const cv::Rect2f& bounds) const {
+  const cv::Rect rect = alignedPixels(bounds);
+  for (const cv::Rect& r : rects_)
+    if ((r & rect).area() > 0) return true;
+  return false;
+}
+
+cv::Rect DirtyRegion::alignedPixels(const cv::Rect2f& bounds) const {
+  if (!(bounds.width > 0 && bounds.height > 0)) return {};
   // Bounds are in OpenCV pixel coordinates: pixel i covers [i - 0.5, i + 0.5).
   const int x0 = std::max(0, floorEven(bounds.x + 0.5)), y0 = std::max(0, floorEven(bounds.y + 0.5));
   const int x1 = std::min(target_.width, ceilEven(bounds.x + bounds.width + 0.5));
   const int y1 = std::min(target_.height, ceilEven(bounds.y + bounds.height + 0.5));
-  if (x1 <= x0 || y1 <= y0) return;
-  insertMerged(cv::Rect(x0, y0, x1 - x0, y1 - y0));
-  if (rects_.size() > kMaxRects || area() > kFullShare * target_.area()) addAll();
+  if (x1 <= x0 || y1 <= y0) return {};
+  return {x0, y0, x1 - x0, y1 - y0};
 }
 
-void DirtyRegion::insertMerged(cv::Rect rect) {
-  // Merge until the new rectangle overlaps none of the others; keeps the set disjoint.
-  for (bool merged = true; merged;) {
-    merged = false;
-    for (auto it = rects_.begin(); it != rects_.end(); ++it) {
-      if ((*it & rect).area() > 0) {
-        rect |= *it;
-        rects_.erase(it);
-        merged = true;
-        break;
+void DirtyRegion::insertDisjoint(const cv::Rect& rect) {
+  // Keep the set disjoint without growing it: add only the parts not covered yet (a rectangle
+  // minus another is at most four rectangles, all still even-aligned).
+  std::vector<cv::Rect> pieces{rect};
+  for (const cv::Rect& existing : rects_) {
+    std::vector<cv::Rect> next;
+    for (const cv::Rect& p : pieces) {
+      const cv::Rect overlap = p & existing;
+      if (overlap.area() <= 0) {
+        next.push_back(p);
+        continue;
       }
+      if (overlap.y > p.y) next.emplace_back(p.x, p.y, p.width, overlap.y - p.y);
+      if (overlap.br().y < p.br().y)
+        next.emplace_back(p.x, overlap.br().y, p.width, p.br().y - overlap.br().y);
+      if (overlap.x > p.x) next.emplace_back(p.x, overlap.y, overlap.x - p.x, overlap.height);
+      if (overlap.br().x < p.br().x)
+        next.emplace_back(overlap.br().x, overlap.y, p.br().x - overlap.br().x, overlap.height);
     }
+    pieces.swap(next);
+    if (pieces.empty()) return;
   }
-  rects_.push_back(rect);
+  rects_.insert(rects_.end(), pieces.begin(), pieces.end());
 }
 
 }  // namespace lapar

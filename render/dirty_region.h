@@ -1,7 +1,8 @@
 #pragma once
-// DirtyRegion: the part of the overlay layer that holds something, as a few disjoint rectangles
+// DirtyRegion: the part of the overlay layer that holds something, as disjoint rectangles
 // aligned to even pixels (so each maps onto whole 2x2 chroma blocks). The compositor clears only
-// these next frame and, on the export fast path, blends only these over the video.
+// these next frame and, on the export fast path, blends only these over the video. Thin items
+// (outline segments) add thin rectangles, so an outline does not mark its whole interior.
 
 #include <vector>
 
@@ -17,6 +18,8 @@ class DirtyRegion {
   void add(const cv::Rect2f& bounds);
   // Marks the whole target.
   void addAll();
+  // Whether any marked pixel lies in `bounds`.
+  bool intersects(const cv::Rect2f& bounds) const;
   void clear() { rects_.clear(); }
   bool empty() const { return rects_.empty(); }
   // Disjoint, even-aligned, inside the target.
@@ -24,7 +27,8 @@ class DirtyRegion {
   int area() const;
 
  private:
-  void insertMerged(cv::Rect rect);
+  cv::Rect alignedPixels(const cv::Rect2f& bounds) const;
+  void insertDisjoint(const cv::Rect& rect);
   cv::Size target_;
   std::vector<cv::Rect> rects_;
 };

@@ -48,6 +48,7 @@ void EndoscopeLook::Impl::setCamera(const gl::Program& program) const {
               static_cast<float>(k(1, 1)), static_cast<float>(k(0, 2)),
               static_cast<float>(k(1, 2)));
   glUniform1ui(program.uniform("u_seed"), static_cast<GLuint>(params.seed));
+  glUniform1f(program.uniform("u_render_scale"), static_cast<float>(params.render_scale));
 }
 
 EndoscopeLook::EndoscopeLook(int width, int height, const EndoscopeLookParams& params)

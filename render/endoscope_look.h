@@ -25,6 +25,7 @@ namespace lapar {
 struct EndoscopeLookParams {
   cv::Matx33d camera_matrix = cv::Matx33d::eye();  // OpenCV convention
   double distortion_k1 = 0.0;
+  double render_scale = 1.0;  // the scene was drawn for focal length / render_scale
   double vignetting = 0.45;
   double noise_sigma = 2.0;   // 8-bit levels
   double specular = 1.0;

@@ -4,6 +4,7 @@ uniform sampler2D u_scene;       // mean of the exposures, undistorted
 uniform vec2 u_size;
 uniform vec4 u_camera;           // fx, fy, cx, cy (OpenCV convention)
 uniform float u_k1;
+uniform float u_render_scale;    // the scene was drawn for focal length / u_render_scale
 uniform float u_vignetting;
 uniform float u_noise;           // sigma in 0..1 units
 uniform uint u_seed;
@@ -31,7 +32,8 @@ void main() {
 #else
   vec2 q = p;
 #endif
-  vec3 color = textureLod(u_scene, (q + 0.5) / u_size, 0.0).rgb;
+  vec2 r = u_camera.zw + (q - u_camera.zw) / u_render_scale;
+  vec3 color = textureLod(u_scene, (r + 0.5) / u_size, 0.0).rgb;
   vec2 centred = (p - 0.5 * u_size) / (0.5 * length(u_size));
   color *= 1.0 - u_vignetting * pow(clamp(dot(centred, centred), 0.0, 1.0), 1.1);
   // Sensor noise: the sum of four 8-bit uniforms from one hash is close to Gaussian.

@@ -375,6 +375,54 @@ TEST_F(CompositorTest, ReadbackRingKeepsOrderAndTimestamps) {
   }
 }
 
+TEST_F(CompositorTest, VideoQuadsGoStraightIntoThePlanesForExport) {
+  const cv::Size size(320, 240);
+  const Frame background = i420Frame(testPicture(size, 21));
+  cv::Mat clip;
+  cv::GaussianBlur(testPicture({96, 64}, 22), clip, cv::Size(0, 0), 1.0);
+  DrawList list;
+  QuadItem pip;
+  pip.image.key = "pip";
+  pip.image.revision = 1;
+  pip.image.frame = i420Frame(clip);
+  pip.corners = {cv::Point2f(150, 20), cv::Point2f(300, 30), cv::Point2f(290, 130),
+                 cv::Point2f(160, 120)};
+  list.items.push_back(pip);
+  PolylineItem border;
+  border.points.assign(pip.corners.begin(), pip.corners.end());
+  border.closed = true;
+  border.width_px = 2;
+  list.items.push_back(border);
+
+  auto render = [&](bool rgba_output, const DrawList& items, int64_t* direct) {
+    CompositorOptions o = options601(size);
+    o.rgba_output = rgba_output;
+    Compositor compositor(o);
+    compositor.beginFrame(background);
+    compositor.uploadBackground();
+    compositor.draw(items);
+    compositor.composeI420();
+    *direct = compositor.stats().direct_quads;
+    return toRgba(i420ToBgr(readPlanes(compositor)));
+  };
+  int64_t direct = 0, through_rgba = 0;
+  const cv::Mat a = render(false, list, &direct), b = render(true, list, &through_rgba);
+  EXPECT_EQ(direct, 1);
+  EXPECT_EQ(through_rgba, 0);
+  const test::ImageDiff diff = test::compareImages(a, b, 12);
+  EXPECT_LE(diff.mean_delta, 0.6);
+  EXPECT_LE(diff.fraction_over, 0.01) << "the same picture, without the RGB round trip";
+
+  // Something drawn before it underneath: the quad must go through the overlay to cover it.
+  DrawList covered = list;
+  PolylineItem below;
+  below.points = {{140, 60}, {310, 60}};
+  below.width_px = 6;
+  covered.items.insert(covered.items.begin(), below);
+  render(false, covered, &direct);
+  EXPECT_EQ(direct, 0);
+}
+
 TEST_F(CompositorTest, ComposedSceneMatchesGolden) {
   const cv::Size size(320, 180);
   Compositor compositor(options601(size));

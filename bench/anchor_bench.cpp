@@ -1,0 +1,147 @@
+// Cost of lapar's anchors on one core (cv::setNumThreads(1)): the pyramid shared per frame,
+// one anchor's registration, and whole updates with 1 / 4 / 16 anchors at 720p and 1080p.
+// Frames are a texture from Debian's opencv-doc panned back and forth (grey, as the render
+// path's Y plane), so tracking stays continuous while the benchmark loops.
+//
+// Per-anchor cost = (update with N anchors - shared pyramid) / N. Read the CPU column: the
+// wall time includes waiting for a core on a shared machine.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tracking/anchor_acquisition.h"
+#include "tracking/anchor_template.h"
+#include "tracking/anchor_tracker.h"
+#include "tracking/frame_pyramid.h"
+
+namespace lapar {
+namespace {
+
+constexpr int kFrames = 48;
+
+struct Clip {
+  std::vector<Frame> frames;  // ping-pong: frame k+1 continues frame k, the last the first
+  cv::Mat reference;
+  std::vector<AnchorSpec> anchors;
+};
+
+cv::Size sizeFor(int height) { return height == 720 ? cv::Size(1280, 720) : cv::Size(1920, 1080); }
+
+const Clip& clip(int height, int anchors) {
+  static std::map<std::pair<int, int>, Clip> clips;
+  auto key = std::make_pair(height, anchors);
+  auto it = clips.find(key);
+  if (it != clips.end()) return it->second;
+  cv::Mat texture = cv::imread("/usr/share/doc/opencv-doc/examples/data/graf1.png",
+                               cv::IMREAD_GRAYSCALE);
+  if (texture.empty()) throw std::runtime_error("needs opencv-doc's graf1.png");
+  const cv::Size size = sizeFor(height);
+  cv::resize(texture, texture, cv::Size(size.width * 3 / 2, size.height * 3 / 2), 0, 0,
+             cv::INTER_CUBIC);
+  Clip c;
+  for (int k = 0; k < kFrames; ++k) {
+    // Half a sine period there and back: 10 px per frame at most at 1080p.
+    const double phase = std::sin(2 * CV_PI * k / kFrames);
+    const double dx = 0.08 * size.width * phase, dy = 0.05 * size.height * phase;
+    const cv::Matx23d m(1, 0, -size.width / 4.0 - dx, 0, 1, -size.height / 4.0 - dy);
+    Frame f;
+    cv::warpAffine(texture, f.yuv.y, m, size, cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+    f.index = k;
+    f.pts_us = k * 33333;
+    c.frames.push_back(f);
+  }
+  c.reference = c.frames[0].yuv.y;
+  // Anchors on a grid over the middle of the frame.
+  const int cols = anchors >= 16 ? 4 : anchors >= 4 ? 2 : 1;
+  const int rows = (anchors + cols - 1) / cols;
+  const double radius = 60.0 * height / 1080.0;
+  for (int i = 0; i < anchors; ++i) {
+    const double x = size.width * (0.2 + 0.6 * ((i % cols) + 0.5) / cols);
+    const double y = size.height * (0.2 + 0.6 * ((i / cols) + 0.5) / rows);
+    c.anchors.push_back({"a" + std::to_string(i), pointRegion({x, y}, radius)});
+  }
+  return clips.emplace(key, std::move(c)).first->second;
+}
+
+void BM_SharedPyramid(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Clip& c = clip(static_cast<int>(state.range(0)), 1);
+  FramePyramid pyramid;
+  int k = 0;
+  for (auto _ : state) {
+    pyramid.build(c.frames[k++ % kFrames], PyramidParams{});
+    benchmark::DoNotOptimize(pyramid.levels().data());
+  }
+}
+BENCHMARK(BM_SharedPyramid)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond);
+
+// A whole update: shared pyramid + every anchor's flow, fit and registration.
+void BM_TrackAnchors(benchmark::State& state, TrackerMethod method) {
+  cv::setNumThreads(1);
+  const int anchors = static_cast<int>(state.range(1));
+  const Clip& c = clip(static_cast<int>(state.range(0)), anchors);
+  auto tracker = createAnchorTracker(method);
+  for (const auto& a : c.anchors) tracker->addAnchor(a, c.reference);
+  int k = 0, good = 0, total = 0;
+  for (auto _ : state) {
+    for (const auto& s : tracker->update(c.frames[k++ % kFrames])) good += hasPose(s.status);
+    total += anchors;
+  }
+  state.counters["tracking"] = total ? double(good) / total : 0.0;  // must stay 1
+}
+BENCHMARK_CAPTURE(BM_TrackAnchors, lapar, TrackerMethod::kLapar)
+    ->ArgsProduct({{720, 1080}, {1, 4, 16}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrackAnchors, thesis, TrackerMethod::kThesis)
+    ->ArgsProduct({{1080}, {4}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrackAnchors, csrt, TrackerMethod::kCsrt)
+    ->ArgsProduct({{1080}, {4}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrackAnchors, kcf, TrackerMethod::kKcf)
+    ->ArgsProduct({{1080}, {4}})
+    ->Unit(benchmark::kMillisecond);
+
+// One anchor's registration against its template (the drift correction and check).
+void BM_Registration(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Clip& c = clip(static_cast<int>(state.range(0)), 1);
+  const AnchorTemplate templ(c.anchors[0], c.reference, TemplateParams{});
+  FramePyramid pyramid;
+  pyramid.build(c.frames[0], PyramidParams{});
+  for (auto _ : state) benchmark::DoNotOptimize(templ.registerTo(pyramid, cv::Matx33d::eye()));
+}
+BENCHMARK(BM_Registration)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond);
+
+// Looking for lost anchors: ORB over the frame (once per frame) and matching one anchor.
+void BM_FrameKeypoints(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Clip& c = clip(static_cast<int>(state.range(0)), 1);
+  FramePyramid pyramid;
+  pyramid.build(c.frames[5], PyramidParams{});
+  const LaparTrackerParams p;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        detectFrameKeypoints(pyramid, p.acquire_features, p.acquire_max_side_px));
+}
+BENCHMARK(BM_FrameKeypoints)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond);
+
+void BM_MatchAnchor(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Clip& c = clip(static_cast<int>(state.range(0)), 1);
+  const AnchorTemplate templ(c.anchors[0], c.reference, TemplateParams{});
+  FramePyramid pyramid;
+  pyramid.build(c.frames[5], PyramidParams{});
+  const LaparTrackerParams p;
+  const FrameKeypoints keypoints =
+      detectFrameKeypoints(pyramid, p.acquire_features, p.acquire_max_side_px);
+  for (auto _ : state) benchmark::DoNotOptimize(matchAnchor(templ, keypoints));
+}
+BENCHMARK(BM_MatchAnchor)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace lapar

@@ -1,0 +1,550 @@
+// eval_anchors: accuracy of lapar's anchors against the thesis baseline, CSRT and KCF on
+// sequences with exact ground truth (see eval_anchors_scenes.h for the sequences and
+// eval_anchors_metrics.h for what is counted). Prints one markdown table; --csv writes the same
+// numbers machine-readably, --svg an error-vs-frame plot of the drift sequence.
+//
+//   eval_anchors --data ../shared/data [--synth-dir DIR] [--groups pan,zoom] [--methods lapar]
+#include <CLI/CLI.hpp>
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+#include <opencv2/core/persistence.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/synth_scene.h"
+#include "bench/eval_anchors_metrics.h"
+#include "bench/eval_anchors_scenes.h"
+#include "media/error.h"
+#include "media/frame_source.h"
+#include "tracking/anchor_tracker.h"
+#include "tracking/geometry.h"
+
+namespace lapar {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const cv::Vec2d kTilt{0.08, -0.05};  // a little perspective in every warped view
+
+struct Args {
+  std::string data = "../shared/data", synth_dir, groups = "all", methods = "lapar,thesis,csrt,kcf";
+  std::string size = "1920x1080", csv, svg, svg_group = "drift60";
+  std::string synth_size = "1280x720";
+  double seconds = 10.0, synth_seconds = 10.0, radius = 60.0;
+  int anchors = 4;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+cv::Mat readImage(const std::string& path) {
+  cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
+  if (m.empty()) throw Error(path + ": cannot read the image");
+  return m;
+}
+
+cv::Mat firstFrame(const std::string& path, int index) {
+  auto source = openFrameSource(path);
+  for (int i = 0; i <= index; ++i) {
+    auto f = source->read();
+    if (!f) throw Error(path + ": too few frames");
+    if (i == index) return f->image.clone();
+  }
+  return {};
+}
+
+// Real tissue: the EndoVis frame without its black pillarbox, 2x.
+cv::Mat endovisTexture(const std::string& data) {
+  const cv::Mat frame = readImage(data + "/endovis17-clip/frame.png");
+  cv::Mat out;
+  cv::resize(frame(cv::Rect(335, 45, 1250, 995)), out, cv::Size(), 2.0, 2.0, cv::INTER_CUBIC);
+  return out;
+}
+
+// OpenCV's sample pictures (graffiti, plants, a cluttered desk, a cartoon) in a 2x2 mosaic.
+cv::Mat opencvTexture(const std::string& data) {
+  const std::string d = data + "/opencv-samples/";
+  const std::vector<cv::Mat> tiles = {readImage(d + "graf1.png"), readImage(d + "aloeL.jpg"),
+                                      readImage(d + "box_in_scene.png"),
+                                      firstFrame(d + "Megamind.avi", 60)};
+  cv::Mat mosaic(1600, 2000, CV_8UC3);
+  for (int i = 0; i < 4; ++i) {
+    cv::Mat tile;
+    cv::resize(tiles[i], tile, cv::Size(1000, 800), 0, 0, cv::INTER_CUBIC);
+    tile.copyTo(mosaic(cv::Rect((i % 2) * 1000, (i / 2) * 800, 1000, 800)));
+  }
+  cv::Mat out;
+  cv::resize(mosaic, out, cv::Size(), 1.25, 1.25, cv::INTER_CUBIC);
+  return out;
+}
+
+double wave(double t, double period, double phase = 0) {
+  return std::sin(2 * kPi * t / period + phase);
+}
+
+// A shaft of `width` whose tip is at `tip`, lying along `direction` (pointing away from the tip).
+std::vector<cv::Point2d> shaft(const cv::Point2d& tip, double angle, double width) {
+  const cv::Point2d d(std::cos(angle), std::sin(angle)), n(-d.y, d.x);
+  const double length = 2500;
+  return {tip + n * (width / 2), tip + n * (width / 2) + d * length,
+          tip - n * (width / 2) + d * length, tip - n * (width / 2)};
+}
+
+// Shake: three sinusoids per axis, scaled so that the fastest frame-to-frame move is max_px.
+CameraPath shakePath(cv::Point2d c0, double fps, double seconds, double max_px) {
+  auto raw = [](double t) {
+    return cv::Point2d(std::sin(2 * kPi * 2.3 * t) + 0.6 * std::sin(2 * kPi * 3.7 * t + 1) +
+                           0.4 * std::sin(2 * kPi * 5.1 * t + 2),
+                       std::sin(2 * kPi * 2.9 * t + 0.5) + 0.6 * std::sin(2 * kPi * 4.3 * t + 2) +
+                           0.4 * std::sin(2 * kPi * 1.7 * t + 3));
+  };
+  double fastest = 0;
+  for (int k = 1; k < seconds * fps; ++k)
+    fastest = std::max(fastest, cv::norm(raw(k / fps) - raw((k - 1) / fps)));
+  const double a = max_px / fastest;
+  return [=](double t) {
+    CameraState c;
+    c.centre = c0 + raw(t) * a + cv::Point2d(100 * wave(t, 10), 0);
+    c.roll_rad = 0.05 * std::sin(2 * kPi * 3.1 * t);
+    c.perspective = kTilt;
+    return c;
+  };
+}
+
+CameraPath simplePath(cv::Point2d c0, std::function<void(double, CameraState&)> f) {
+  return [=](double t) {
+    CameraState c;
+    c.centre = c0;
+    c.perspective = kTilt;
+    f(t, c);
+    return c;
+  };
+}
+
+struct Group {
+  std::string name;
+  bool camera_motion = false;  // the accuracy targets apply
+};
+
+const std::vector<Group> kGroups = {
+    {"pan", true},         {"tilt", true},         {"diagonal", true},     {"zoom", true},
+    {"roll", true},        {"shake", true},        {"light", false},       {"blur", false},
+    {"noise", false},      {"occlusion", false},   {"full-occlusion", false},
+    {"out-of-view", false}, {"drift60", false},    {"graf", false},
+    {"synth-pan", true},   {"synth-tilt", true},   {"synth-diagonal", true}, {"synth-zoom", true},
+    {"synth-roll", true},  {"synth-shake", true},  {"synth-mixed", true},
+};
+
+WarpedOptions warpedOptions(const std::string& group, const std::string& texture_name,
+                            const cv::Mat& texture, const Args& args, cv::Size size) {
+  WarpedOptions o;
+  o.name = group + "/" + texture_name;
+  o.group = group;
+  o.texture = texture;
+  o.size = size;
+  o.frames = static_cast<int>(args.seconds * o.fps);
+  o.anchors = args.anchors;
+  o.radius_px = args.radius * size.height / 1080.0;
+  o.seed = std::hash<std::string>{}(o.name);
+  const cv::Point2d c0(texture.cols / 2.0, texture.rows / 2.0);
+  const double r = o.radius_px;
+  if (group == "pan") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) { c.centre.x += 350 * wave(t, 5); });
+  } else if (group == "tilt") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) { c.centre.y += 250 * wave(t, 5); });
+  } else if (group == "diagonal") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.centre += cv::Point2d(300, 220) * wave(t, 5);
+    });
+  } else if (group == "zoom") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.zoom = std::exp(0.5 * wave(t, 6));
+      c.centre += cv::Point2d(60 * wave(t, 7), 40 * wave(t, 9, 1));
+    });
+  } else if (group == "roll") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.roll_rad = 0.8 * wave(t, 6);
+      c.centre += cv::Point2d(60 * wave(t, 7), 40 * wave(t, 9, 1));
+    });
+  } else if (group == "shake") {
+    o.camera = shakePath(c0, o.fps, args.seconds, 60.0 * size.height / 1080.0);
+  } else if (group == "light") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) { c.centre.x += 200 * wave(t, 8); });
+    o.gain = [](double t) { return 1.0 + 0.4 * wave(t, 3); };
+  } else if (group == "blur") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.centre += cv::Point2d(200, 150) * wave(t, 8);
+    });
+    o.blur_sigma = [](double t) { return 1.5 * (1 - std::cos(2 * kPi * t / 4)); };
+  } else if (group == "noise") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) { c.centre.x += 200 * wave(t, 8); });
+    o.noise_sigma = 12.0;
+  } else if (group == "occlusion") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) { c.centre.x += 150 * wave(t, 9); });
+    // Per anchor an instrument of the region's width whose tip moves between 3 radii away and
+    // the anchor's centre (half the region covered), swaying sideways.
+    o.occluders = [r](double t, const std::vector<cv::Point2d>& points) {
+      std::vector<std::vector<cv::Point2d>> out;
+      for (size_t i = 0; i < points.size(); ++i) {
+        const double angle = 0.7 + 1.9 * i, phase = 1.3 * i;
+        const double d = r * (1.5 + 1.5 * std::cos(2 * kPi * t / 3 + phase));
+        const double sway = 0.4 * std::sin(2 * kPi * t / 2.3 + phase);
+        const cv::Point2d dir(std::cos(angle), std::sin(angle)), n(-dir.y, dir.x);
+        out.push_back(shaft(points[i] + dir * d + n * (sway * r * (d / (3 * r))), angle, 2 * r));
+      }
+      return out;
+    };
+  } else if (group == "full-occlusion") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.centre += cv::Point2d(250 * wave(t, 7), 120 * wave(t, 5));
+    });
+    // Each anchor in turn is covered completely for a second by a wide instrument.
+    o.occluders = [r](double t, const std::vector<cv::Point2d>& points) {
+      std::vector<std::vector<cv::Point2d>> out;
+      for (size_t i = 0; i < points.size(); ++i) {
+        const double start = 1.0 + 2.2 * i, local = t - start;
+        double cover = 0;  // 0: clear, 1: fully covered
+        if (local > 0 && local < 0.25) cover = local / 0.25;
+        if (local >= 0.25 && local < 1.25) cover = 1;
+        if (local >= 1.25 && local < 1.5) cover = (1.5 - local) / 0.25;
+        if (cover <= 0) continue;
+        const double angle = -kPi / 2 + 0.5 * i;  // from above
+        const cv::Point2d dir(std::cos(angle), std::sin(angle));
+        const double d = 5 * r - cover * 6.5 * r;  // tip 5 r away .. 1.5 r past the centre
+        out.push_back(shaft(points[i] + dir * d, angle, 3 * r));
+      }
+      return out;
+    };
+  } else if (group == "out-of-view") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) { c.centre.x += 1400 * wave(t, 10); });
+  } else if (group == "drift60") {
+    o.frames = static_cast<int>(60 * o.fps);
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      // Whole cycles over 60 s: the camera is back where it started at the end.
+      c.centre += cv::Point2d(300 * wave(t, 60) + 120 * wave(t, 20),
+                              200 * wave(t, 30) + 80 * wave(t, 12));
+      c.zoom = std::exp(0.3 * wave(t, 30));
+      c.roll_rad = 0.3 * wave(t, 20);
+    });
+  } else {
+    throw UsageError("no warped sequence for group " + group);
+  }
+  return o;
+}
+
+// Time this thread spent on a core: other work on a shared machine does not count.
+double threadSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + t.tv_nsec * 1e-9;
+}
+
+struct MethodRun {
+  TrackerMethod method;
+  std::unique_ptr<AnchorTracker> tracker;
+  std::vector<AnchorScorer> scorers;
+  MethodScore score;
+  std::vector<double> trace;  // mean error per frame (NaN when not reported), for the plot
+};
+
+struct Results {
+  std::map<std::string, std::map<std::string, MethodScore>> by_group;  // group -> method
+  std::map<std::string, std::vector<double>> traces;                    // method -> errors
+  double trace_fps = 30;
+};
+
+void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, bool drift,
+                 bool trace, Results& results) {
+  std::vector<MethodRun> runs;
+  for (TrackerMethod m : methods) {
+    MethodRun run;
+    run.method = m;
+    run.tracker = createAnchorTracker(m);
+    for (const auto& a : seq.anchors()) run.tracker->addAnchor(a, seq.reference());
+    run.scorers.resize(seq.anchors().size());
+    runs.push_back(std::move(run));
+  }
+  const auto started = std::chrono::steady_clock::now();
+  int frames = 0;
+  while (auto f = seq.next()) {
+    if (const char* dump = std::getenv("EVAL_DUMP"); dump && std::atoi(dump) == frames) {  // DUMP-TEMP
+      cv::Mat img = f->frame.image.clone();
+      for (size_t i = 0; i < seq.anchors().size(); ++i) {
+        auto o = seq.anchors()[i].region.outline;
+        std::vector<cv::Point> pts;
+        for (auto& p : o) { auto q = applyHomography(f->truth[i].h, p); pts.emplace_back(q.x, q.y); }
+        cv::polylines(img, pts, true, {0, 255, 0}, 2);
+        cv::putText(img, seq.anchors()[i].id + " occ " + std::to_string(f->truth[i].occluded), pts[0], 0, 1.0, {0,255,255}, 2);
+      }
+      cv::imwrite("/tmp/exp/dump_" + seq.name().substr(seq.name().find('/') + 1) + ".png", img);
+    }
+    for (auto& run : runs) {
+      const double t0 = threadSeconds();
+      const std::vector<AnchorState> states = run.tracker->update(f->frame);
+      run.score.seconds += threadSeconds() - t0;
+      ++run.score.updates;
+      run.score.anchor_updates += static_cast<int64_t>(states.size());
+      double sum = 0;
+      int n = 0;
+      for (size_t i = 0; i < states.size(); ++i) {
+        const cv::Point2d p = seq.anchors()[i].region.point;
+        run.scorers[i].add(f->truth[i], states[i], p, run.score);
+        if (hasPose(states[i].status)) {
+          sum += cv::norm(applyHomography(states[i].reference_to_frame, p) -
+                          applyHomography(f->truth[i].h, p));
+          ++n;
+        }
+      }
+      if (trace) run.trace.push_back(n ? sum / n : std::nan(""));
+    }
+    ++frames;
+  }
+  for (auto& run : runs) {
+    for (auto& s : run.scorers) s.finish(run.score, drift);
+    results.by_group[seq.group()][toString(run.method)].merge(run.score);
+    if (trace) results.traces[toString(run.method)] = run.trace;
+    std::fprintf(stderr,
+                 "  %-26s %-6s success %6.2f%%  median %6.2f px  wrong %lld  not tracking %lld/%lld"
+                 "  %.2f ms/frame\n",
+                 seq.name().c_str(), toString(run.method).c_str(), 100 * run.score.successRate(),
+                 run.score.percentile(0.5), static_cast<long long>(run.score.wrong_tracking),
+                 static_cast<long long>(run.score.not_tracking),
+                 static_cast<long long>(run.score.frames),
+                 1e3 * run.score.seconds / std::max<int64_t>(1, run.score.updates));
+  }
+  results.trace_fps = seq.fps();
+  std::fprintf(stderr, "%s: %d frames, %zu anchors, %.0f s\n", seq.name().c_str(), frames,
+               seq.anchors().size(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+}
+
+std::string fmt(const char* f, double v) {
+  if (std::isnan(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof(b), f, v);
+  return b;
+}
+
+std::string reacquireText(const MethodScore& s) {
+  if (s.reacquire_frames.empty() && s.reacquire_never == 0) return "-";
+  std::vector<int> r = s.reacquire_frames;
+  std::sort(r.begin(), r.end());
+  std::string text = r.empty() ? "never" : std::to_string(r[r.size() / 2]) + " / " +
+                                               std::to_string(r.back());
+  if (s.reacquire_never) text += " (" + std::to_string(s.reacquire_never) + " never)";
+  return text;
+}
+
+std::string driftText(const MethodScore& s) {
+  if (s.final_errors.empty() && s.final_lost == 0) return "-";
+  std::vector<double> e = s.final_errors;
+  std::sort(e.begin(), e.end());
+  std::string text = e.empty() ? "lost" : fmt("%.2f", e[e.size() / 2]) + " / " + fmt("%.2f", e.back());
+  if (s.final_lost) text += " (" + std::to_string(s.final_lost) + " lost)";
+  return text;
+}
+
+void printTable(const Results& results, const std::vector<TrackerMethod>& methods,
+                const std::vector<Group>& groups, std::FILE* out) {
+  std::fprintf(out,
+               "| group | method | within 24 px | median px | p95 px | δ_avg | tracking while "
+               "> 24 px off | re-acquire frames (median / max) | drift px (median / max) | "
+               "ms / frame |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& g : groups) {
+    auto it = results.by_group.find(g.name);
+    if (it == results.by_group.end()) continue;
+    for (TrackerMethod m : methods) {
+      auto sit = it->second.find(toString(m));
+      if (sit == it->second.end()) continue;
+      const MethodScore& s = sit->second;
+      std::fprintf(out, "| %s | %s | %s %% | %s | %s | %s | %s %% (%lld) | %s | %s | %s |\n",
+                   g.name.c_str(), toString(m).c_str(), fmt("%.2f", 100 * s.successRate()).c_str(),
+                   fmt("%.2f", s.percentile(0.5)).c_str(), fmt("%.2f", s.percentile(0.95)).c_str(),
+                   fmt("%.3f", s.deltaAvg()).c_str(), fmt("%.2f", 100 * s.wrongRate()).c_str(),
+                   static_cast<long long>(s.wrong_tracking), reacquireText(s).c_str(),
+                   driftText(s).c_str(),
+                   fmt("%.2f", 1e3 * s.seconds / std::max<int64_t>(1, s.updates)).c_str());
+    }
+  }
+}
+
+void writeCsv(const Results& results, const std::string& path) {
+  std::ofstream out(path);
+  out << "group,method,anchor_frames,trackable,success_rate,median_px,p95_px,delta_avg,"
+         "wrong_frames,wrong_rate,reacquire_events,reacquire_median,reacquire_max,"
+         "reacquire_never,drift_median_px,ms_per_frame,ms_per_anchor\n";
+  for (const auto& [group, methods] : results.by_group)
+    for (const auto& [method, s] : methods) {
+      std::vector<int> r = s.reacquire_frames;
+      std::sort(r.begin(), r.end());
+      std::vector<double> d = s.final_errors;
+      std::sort(d.begin(), d.end());
+      out << group << ',' << method << ',' << s.frames << ',' << s.trackable << ','
+          << s.successRate() << ',' << s.percentile(0.5) << ',' << s.percentile(0.95) << ','
+          << s.deltaAvg() << ',' << s.wrong_tracking << ',' << s.wrongRate() << ','
+          << r.size() + s.reacquire_never << ',' << (r.empty() ? -1 : r[r.size() / 2]) << ','
+          << (r.empty() ? -1 : r.back()) << ',' << s.reacquire_never << ','
+          << (d.empty() ? -1.0 : d[d.size() / 2]) << ','
+          << 1e3 * s.seconds / std::max<int64_t>(1, s.updates) << ','
+          << 1e3 * s.seconds / std::max<int64_t>(1, s.anchor_updates) << '\n';
+    }
+}
+
+// Error against time for each method, log scale, lost frames as gaps.
+void writeSvg(const Results& results, const std::string& path, const std::string& title) {
+  const double w = 900, h = 420, left = 60, right = 130, top = 40, bottom = 50;
+  const double lo = std::log10(0.05), hi = std::log10(500.0);
+  size_t n = 0;
+  for (const auto& [m, t] : results.traces) n = std::max(n, t.size());
+  if (n < 2) return;
+  auto x = [&](size_t k) { return left + (w - left - right) * k / double(n - 1); };
+  auto y = [&](double e) {
+    const double v = std::clamp(std::log10(std::max(e, 0.05)), lo, hi);
+    return top + (h - top - bottom) * (hi - v) / (hi - lo);
+  };
+  std::ofstream out(path);
+  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
+         "fill='white'/>\n<text x='" << left << "' y='22' font-size='14'>" << title
+      << "</text>\n";
+  for (double e : {0.1, 1.0, 10.0, 24.0, 100.0}) {
+    out << "<line x1='" << left << "' x2='" << w - right << "' y1='" << y(e) << "' y2='" << y(e)
+        << "' stroke='" << (e == 24.0 ? "#d33" : "#ddd") << "'/>\n<text x='" << left - 6
+        << "' y='" << y(e) + 4 << "' text-anchor='end'>" << e << "</text>\n";
+  }
+  const double seconds = n / results.trace_fps;
+  for (int s = 0; s <= static_cast<int>(seconds); s += std::max(1, static_cast<int>(seconds / 6)))
+    out << "<text x='" << x(static_cast<size_t>(s * results.trace_fps)) << "' y='" << h - bottom + 18
+        << "' text-anchor='middle'>" << s << " s</text>\n";
+  out << "<text x='14' y='" << top + (h - top - bottom) / 2 << "' transform='rotate(-90 14 "
+      << top + (h - top - bottom) / 2 << ")' text-anchor='middle'>error px (log)</text>\n";
+  const std::map<std::string, std::string> colours = {
+      {"lapar", "#1a7f37"}, {"thesis", "#777"}, {"csrt", "#0969da"}, {"kcf", "#bf8700"}};
+  int row = 0;
+  for (const auto& [method, trace] : results.traces) {
+    const std::string colour = colours.count(method) ? colours.at(method) : "#000";
+    std::string d;
+    bool pen = false;
+    for (size_t k = 0; k < trace.size(); ++k) {
+      if (std::isnan(trace[k])) {
+        pen = false;
+        continue;
+      }
+      d += (pen ? " L" : " M") + fmt("%.1f", x(k)) + "," + fmt("%.1f", y(trace[k]));
+      pen = true;
+    }
+    out << "<path d='" << d << "' fill='none' stroke='" << colour << "' stroke-width='1.3'/>\n";
+    out << "<text x='" << w - right + 10 << "' y='" << top + 16 + 18 * row++ << "' fill='"
+        << colour << "'>" << method << "</text>\n";
+  }
+  out << "</svg>\n";
+}
+
+int run(const Args& args) {
+  cv::setNumThreads(1);
+  std::vector<TrackerMethod> methods;
+  for (const auto& m : split(args.methods)) methods.push_back(parseTrackerMethod(m));
+  std::vector<Group> groups;
+  const auto wanted = split(args.groups);
+  for (const auto& g : kGroups)
+    if (args.groups == "all" || std::find(wanted.begin(), wanted.end(), g.name) != wanted.end())
+      groups.push_back(g);
+  int w = 0, h = 0;
+  if (std::sscanf(args.size.c_str(), "%dx%d", &w, &h) != 2) throw UsageError("--size WxH");
+  const cv::Size size(w, h);
+
+  std::vector<std::pair<std::string, cv::Mat>> textures;
+  auto needTextures = [&] {
+    if (textures.empty())
+      textures = {{"endovis", endovisTexture(args.data)}, {"opencv", opencvTexture(args.data)}};
+  };
+  Results results;
+  for (const auto& g : groups) {
+    std::fprintf(stderr, "== %s\n", g.name.c_str());
+    if (g.name == "graf") {
+      const std::string d = args.data + "/opencv-samples/";
+      cv::FileStorage fs(d + "H1to3p.xml", cv::FileStorage::READ);
+      cv::Mat hm;
+      fs.getFirstTopLevelNode() >> hm;
+      if (hm.empty()) throw Error(d + "H1to3p.xml: no matrix");
+      auto seq = makeStillSequence("graf/graf1-graf3", "graf", readImage(d + "graf1.png"),
+                                   readImage(d + "graf3.png"), cv::Matx33d(hm), 30, 50);
+      runSequence(*seq, methods, false, false, results);
+    } else if (g.name.rfind("synth-", 0) == 0) {
+      if (args.synth_dir.empty()) {
+        std::fprintf(stderr, "  skipped (no --synth-dir)\n");
+        continue;
+      }
+      const std::string motion = g.name.substr(6);
+      SynthOptions o;
+      if (std::sscanf(args.synth_size.c_str(), "%dx%d", &o.width, &o.height) != 2)
+        throw UsageError("--synth-size WxH");
+      o.seconds = args.synth_seconds;
+      o.motion = parseCameraMotion(motion);
+      o.tools = 2;
+      o.seed = 1;
+      auto scene = std::make_shared<const SynthScene>(o);
+      const std::string base = args.synth_dir + "/synth_" + motion;
+      auto seq = makeSynthSequence(g.name + "/synth", g.name, base + ".mp4", base + ".csv", scene,
+                                   args.anchors, args.radius * o.height / 1080.0 * 1.2);
+      runSequence(*seq, methods, false, false, results);
+    } else {
+      needTextures();
+      for (const auto& [tname, texture] : textures) {
+        auto seq = makeWarpedSequence(warpedOptions(g.name, tname, texture, args, size));
+        const bool trace = g.name == args.svg_group && tname == "endovis";
+        runSequence(*seq, methods, g.name == "drift60", trace, results);
+      }
+    }
+  }
+  printTable(results, methods, groups, stdout);
+  if (!args.csv.empty()) writeCsv(results, args.csv);
+  if (!args.svg.empty() && !results.traces.empty())
+    writeSvg(results, args.svg,
+             "Anchor error over time, " + args.svg_group + " (endovis texture, " + args.size +
+                 "), mean over anchors");
+  return 0;
+}
+
+}  // namespace
+}  // namespace lapar
+
+int main(int argc, char** argv) {
+  lapar::Args args;
+  CLI::App app{"Accuracy of lapar's anchors against the thesis baseline, CSRT and KCF"};
+  app.add_option("--data", args.data, "The shared data folder (default ../shared/data)");
+  app.add_option("--synth-dir", args.synth_dir,
+                 "Folder with synth_<motion>.mp4 / .csv from `lapar synth` (see eval_anchors.sh)");
+  app.add_option("--synth-size", args.synth_size, "Size the synth videos were made at");
+  app.add_option("--synth-seconds", args.synth_seconds, "Their duration");
+  app.add_option("--groups", args.groups, "Comma-separated groups, or all");
+  app.add_option("--methods", args.methods, "Comma-separated: lapar,thesis,csrt,kcf");
+  app.add_option("--size", args.size, "Frame size of the warped sequences (default 1920x1080)");
+  app.add_option("--seconds", args.seconds, "Length of each warped sequence (default 10)");
+  app.add_option("--anchors", args.anchors, "Anchors per sequence (default 4)");
+  app.add_option("--radius", args.radius, "Anchor radius at 1080p (default 60)");
+  app.add_option("--csv", args.csv, "Also write the scores as CSV");
+  app.add_option("--svg", args.svg, "Also plot error against time for --svg-group");
+  app.add_option("--svg-group", args.svg_group, "Group to plot (default drift60)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return lapar::run(args);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "eval_anchors: %s\n", e.what());
+    return 1;
+  }
+}
