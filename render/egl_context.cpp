@@ -73,22 +73,6 @@ bool hasClientExtension(const char* name) {
   return hasExtension(list, name);
 }
 
-// ---- the "mesa-egl-keep-driver-loaded" workaround (see gl_check.cpp) ----
-
-void pinMesaDriver(EGLDisplay display) {
-  const char* vendor = eglQueryString(display, EGL_VENDOR);
-  if (vendor == nullptr || std::strstr(vendor, "Mesa") == nullptr) return;
-  if (!gl::workaroundEnabled("mesa-egl-keep-driver-loaded")) return;
-  dl_iterate_phdr(
-      [](dl_phdr_info* info, size_t, void*) {
-        const char* name = info->dlpi_name;
-        if (name != nullptr && (std::strstr(name, "_dri.so") || std::strstr(name, "libgallium")))
-          dlopen(name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);  // a reference never dropped
-        return 0;
-      },
-      nullptr);
-}
-
 // ---- refcounted displays ----
 
 struct DisplayRefs {
@@ -111,7 +95,7 @@ void acquireDisplay(EGLDisplay display, const std::string& what) {
       displayRefs().count.erase(display);
       throwEgl("eglInitialize(" + what + ")");
     }
-    pinMesaDriver(display);
+    gl::keepMesaDriverLoaded(eglQueryString(display, EGL_VENDOR));
   }
   ++count;
 }

@@ -1,5 +1,10 @@
 #include "render/gl_check.h"
 
+#include <dlfcn.h>
+#include <link.h>
+
+#include <cstring>
+
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
@@ -81,13 +86,15 @@ namespace {
 // check whether a newer driver still needs it.
 std::vector<Workaround> makeTable() {
   return {
-      // Mesa's eglTerminate dlcloses its driver (swrast_dri.so, with LLVM, for llvmpipe).
-      // Memory the driver keeps in its globals (shader variants from the first draw) then looks
-      // leaked to LeakSanitizer at exit, in unnamed frames no suppression can match, and every
-      // re-created display loads the driver and LLVM again. lapar pins the driver
-      // (RTLD_NODELETE) once EGL has loaded it. Seen with Mesa 22.3.6; used in egl_context.cpp.
-      {"mesa-egl-keep-driver-loaded",
-       "keep Mesa's EGL driver mapped after eglTerminate (no false leaks, no reloads)", true},
+      // Mesa's eglTerminate (and GLX's teardown under glfwTerminate) dlcloses its driver
+      // (swrast_dri.so, with LLVM, for llvmpipe). Memory the driver keeps in its globals (shader
+      // variants from the first draw) then looks leaked to LeakSanitizer at exit, in unnamed
+      // frames no suppression can match, and every re-created display loads the driver and
+      // LLVM again. lapar pins the driver (RTLD_NODELETE) once a context has loaded it. Seen
+      // with Mesa 22.3.6; used by egl_context.cpp and glfw_window.cpp.
+      {"mesa-keep-driver-loaded",
+       "keep Mesa's driver mapped after eglTerminate / glfwTerminate (no false leaks, no reloads)",
+       true},
   };
 }
 
@@ -134,6 +141,19 @@ bool workaroundEnabled(std::string_view name) {
 void setWorkaroundEnabled(std::string_view name, bool enabled) {
   std::lock_guard lock(registry().mutex);
   registry().find(name).enabled = enabled;
+}
+
+void keepMesaDriverLoaded(const char* vendor) {
+  if (vendor == nullptr || std::strstr(vendor, "Mesa") == nullptr) return;
+  if (!workaroundEnabled("mesa-keep-driver-loaded")) return;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void*) {
+        const char* name = info->dlpi_name;
+        if (name != nullptr && (std::strstr(name, "_dri.so") || std::strstr(name, "libgallium")))
+          dlopen(name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);  // a reference never dropped
+        return 0;
+      },
+      nullptr);
 }
 
 }  // namespace lapar::gl

@@ -43,4 +43,9 @@ bool workaroundEnabled(std::string_view name);
 // Switches a workaround on or off for this process (tests, command-line flags).
 void setWorkaroundEnabled(std::string_view name, bool enabled);
 
+// The "mesa-keep-driver-loaded" workaround: when `vendor` names Mesa, pins every loaded Mesa
+// driver library (RTLD_NODELETE) so eglTerminate / glfwTerminate cannot unload it. Call once a
+// context of that driver exists.
+void keepMesaDriverLoaded(const char* vendor);
+
 }  // namespace lapar::gl

@@ -179,6 +179,7 @@ std::unique_ptr<GlfwWindow> GlfwWindow::open(const WindowOptions& options) {
   };
   window->description_ =
       "OpenGL " + str(GL_VERSION) + ", " + str(GL_RENDERER) + ", GLFW " + glfwGetVersionString();
+  gl::keepMesaDriverLoaded(reinterpret_cast<const char*>(glGetString(GL_VERSION)));
   if (options.gl.debug) gl::installDebugOutput();
   return window;
 }

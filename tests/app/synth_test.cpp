@@ -98,7 +98,7 @@ TEST(SynthScene, ToolsAreWithdrawnOutOfViewNowAndThen) {
   const SynthScene scene(o);
   int visible = 0, hidden = 0;
   for (int64_t f = 0; f < scene.frameCount(); ++f) {
-    const ToolTruth& left = scene.truth(f).tools[0];
+    const ToolTruth left = scene.truth(f).tools[0];
     (left.visible ? visible : hidden)++;
   }
   EXPECT_GT(visible, scene.frameCount() / 2);

@@ -216,13 +216,13 @@ TEST_F(GlObjectsTest, CheckGlNamesTheErrorAndWhere) {
 }
 
 TEST(GlWorkarounds, KnownOnesAreListedAndSwitchable) {
-  ASSERT_TRUE(gl::workaroundEnabled("mesa-egl-keep-driver-loaded"));
-  gl::setWorkaroundEnabled("mesa-egl-keep-driver-loaded", false);
-  EXPECT_FALSE(gl::workaroundEnabled("mesa-egl-keep-driver-loaded"));
-  gl::setWorkaroundEnabled("mesa-egl-keep-driver-loaded", true);
+  ASSERT_TRUE(gl::workaroundEnabled("mesa-keep-driver-loaded"));
+  gl::setWorkaroundEnabled("mesa-keep-driver-loaded", false);
+  EXPECT_FALSE(gl::workaroundEnabled("mesa-keep-driver-loaded"));
+  gl::setWorkaroundEnabled("mesa-keep-driver-loaded", true);
   bool listed = false;
   for (const gl::Workaround& w : gl::workarounds())
-    listed |= std::string(w.name) == "mesa-egl-keep-driver-loaded";
+    listed |= std::string(w.name) == "mesa-keep-driver-loaded";
   EXPECT_TRUE(listed);
 }
 
@@ -232,7 +232,7 @@ TEST(GlWorkarounds, UnknownNameThrowsListingKnownOnes) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("unknown GL workaround 'no-such-workaround' (known: "
-                                         "mesa-egl-keep-driver-loaded"),
+                                         "mesa-keep-driver-loaded"),
               std::string::npos)
         << e.what();
   }
