@@ -48,7 +48,9 @@ endfunction()
 lapar_module_sources(MEDIA_SRCS media)
 add_library(lapar_media STATIC ${MEDIA_SRCS})
 target_include_directories(lapar_media PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lapar_media PUBLIC opencv_core opencv_imgproc opencv_imgcodecs
+# No opencv_imgcodecs: Debian's pulls in GDAL, GDCM, HDF5 (~300 libraries, ~45 MB resident);
+# images go through FFmpeg instead (media/image_io.h). Tests may use it.
+target_link_libraries(lapar_media PUBLIC opencv_core opencv_imgproc
   PRIVATE PkgConfig::FFMPEG Threads::Threads)
 
 # ---- tracking: anchors, tools, geometry, metrics -> SceneState (no GL) ----

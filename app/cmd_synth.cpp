@@ -5,7 +5,6 @@
 #include <fstream>
 
 #include <opencv2/core/persistence.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/cli_util.h"
@@ -14,6 +13,7 @@
 #include "app/progress.h"
 #include "app/synth_scene.h"
 #include "media/error.h"
+#include "media/image_io.h"
 #include "media/video_writer.h"
 #include "render/compositor.h"
 #include "render/endoscope_look.h"
@@ -83,8 +83,7 @@ int runSynth(const SynthArgs& args) {
   if (!args.reference.empty()) {
     cv::Mat bgr;
     cv::cvtColor(scene.plateImage().rgba, bgr, cv::COLOR_RGBA2BGR);
-    if (!cv::imwrite(args.reference, bgr))
-      throw Error("--reference " + args.reference + ": cannot write the image");
+    writePng(args.reference, bgr);
   }
   if (!args.camera.empty()) writeCameraFile(args.camera, scene);
 

@@ -2,10 +2,8 @@
 
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "media/error.h"
+#include "media/image_io.h"
 #include "media/video_reader.h"
 
 namespace lapar {
@@ -18,20 +16,6 @@ bool looksLikeImage(const std::string& path) {
          ext == ".tif" || ext == ".tiff";
 }
 
-cv::Mat loadRgba(const std::string& path) {
-  cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw Error("overlay " + path + ": cannot decode the image");
-  if (image.depth() != CV_8U) image.convertTo(image, CV_8U, 1.0 / 257.0);
-  cv::Mat rgba;
-  switch (image.channels()) {
-    case 1: cv::cvtColor(image, rgba, cv::COLOR_GRAY2RGBA); break;
-    case 3: cv::cvtColor(image, rgba, cv::COLOR_BGR2RGBA); break;
-    case 4: cv::cvtColor(image, rgba, cv::COLOR_BGRA2RGBA); break;
-    default: throw Error("overlay " + path + ": unsupported channel count");
-  }
-  return rgba;
-}
-
 }  // namespace
 
 std::unique_ptr<OverlayClip> OverlayClip::open(const std::string& path) {
@@ -39,8 +23,7 @@ std::unique_ptr<OverlayClip> OverlayClip::open(const std::string& path) {
   clip->path_ = path;
   clip->current_.key = "overlay:" + path;
   if (looksLikeImage(path)) {
-    if (!std::filesystem::exists(path)) throw Error("overlay " + path + ": no such file");
-    clip->current_.rgba = loadRgba(path);
+    clip->current_.rgba = readImage(path, PixelFormat::kRgba8);
     clip->current_.revision = 1;
     clip->size_ = clip->current_.rgba.size();
     return clip;

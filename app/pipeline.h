@@ -26,7 +26,7 @@ class DecodeThread {
  public:
   // Reads frames [first, first + max_frames) (max_frames < 0: to the end) into a queue.
   DecodeThread(FrameSource& source, StageProfiler* profiler, int64_t max_frames = -1,
-               size_t queue_size = 4);
+               size_t queue_size = 3);
   ~DecodeThread();
   // The next frame, or nullopt at the end (or after an interrupt or error).
   std::optional<Frame> next() { return queue_.pop(); }
@@ -47,7 +47,7 @@ class DecodeThread {
 
 class EncodeThread {
  public:
-  EncodeThread(FrameSink& sink, StageProfiler* profiler, size_t queue_size = 4);
+  EncodeThread(FrameSink& sink, StageProfiler* profiler, size_t queue_size = 3);
   ~EncodeThread();
   // Queues a frame (waits while the queue is full). Rethrows an encoder error early.
   void push(Frame frame);

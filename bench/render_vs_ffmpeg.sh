@@ -4,8 +4,9 @@
 #   (b) the peer: ffmpeg's overlay + drawtext filters, same overlay and caption
 #   (c) the floor: a plain ffmpeg transcode
 # All three use libx264 with the same preset and crf. Each runs REPEATS times; medians are
-# reported with fps, peak RSS and the ratios a/b and a/c. Results: a table on stdout and one
-# JSON object in $OUT/results.json.
+# reported with fps, peak RSS and the ratios a/b and a/c; runs are interleaved so background
+# load falls on all three alike. Results: a table on stdout and one JSON object in
+# $OUT/results.json; the outputs' quality is compared with ffmpeg's psnr filter.
 #
 #   bench/render_vs_ffmpeg.sh [--preset medium] [--crf 20] [--repeats 3] [--seconds 10]
 set -euo pipefail
@@ -40,31 +41,38 @@ CAPTION="Pattern cutting: follow the marked circle"
 CAPTION_FF=${CAPTION//:/\\\\:}  # drawtext needs ':' escaped through two parser levels
 FONT=$(fc-match -f '%{file}' 'DejaVu Sans')
 
-# Runs a command REPEATS times; prints "median_wall_s peak_rss_kb" (RSS: the largest seen).
-measure() {
-  local walls=() rss_max=0
-  for _ in $(seq "$REPEATS"); do
-    /usr/bin/time -f "%e %M" -o "$OUT/time.txt" "$@" >/dev/null 2>"$OUT/last_stderr.txt" || {
-      cat "$OUT/last_stderr.txt" >&2; exit 1; }
-    read -r wall rss < "$OUT/time.txt"
-    walls+=("$wall")
-    [ "$rss" -gt "$rss_max" ] && rss_max=$rss
-  done
-  local median
-  median=$(printf '%s\n' "${walls[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
-  echo "$median $rss_max"
+# One timed run: appends "wall_s peak_rss_kb" to $OUT/<name>.runs.
+timed() {
+  local name=$1; shift
+  /usr/bin/time -f "%e %M" -o "$OUT/time.txt" "$@" >/dev/null 2>"$OUT/last_stderr.txt" || {
+    cat "$OUT/last_stderr.txt" >&2; exit 1; }
+  cat "$OUT/time.txt" >> "$OUT/$name.runs"
+}
+# Median wall time and largest peak RSS of a run's repeats.
+summary() {
+  local walls rss
+  walls=$(awk '{print $1}' "$OUT/$1.runs" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+  rss=$(awk 'BEGIN {m = 0} $2 > m {m = $2} END {print m}' "$OUT/$1.runs")
+  echo "$walls $rss"
 }
 
 FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 -show_entries stream=nb_read_packets \
   -of csv=p=0 "$INPUT")
-
-read -r A_WALL A_RSS < <(measure "$LAPAR" render --input "$INPUT" --output "$OUT/a_lapar.mp4" \
-  --overlay "$PIP" --at 1240,40,640,360 --text "$CAPTION" --preset "$PRESET" --crf "$CRF")
-read -r B_WALL B_RSS < <(measure ffmpeg -y -loglevel error -i "$INPUT" -stream_loop -1 -i "$PIP" \
-  -filter_complex "[0:v][1:v]overlay=1240:40:shortest=1,drawtext=fontfile=$FONT:text=$CAPTION_FF:fontsize=45:fontcolor=white:box=1:boxcolor=black@0.6:boxborderw=20:x=(w-text_w)/2:y=960" \
-  -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/b_ffmpeg_overlay.mp4")
-read -r C_WALL C_RSS < <(measure ffmpeg -y -loglevel error -i "$INPUT" \
-  -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/c_ffmpeg_plain.mp4")
+rm -f "$OUT"/{a,b,c}.runs
+# Interleaved (a, b, c, a, b, c, ...) so that background load falls on all three alike.
+for r in $(seq "$REPEATS"); do
+  echo "round $r of $REPEATS..." >&2
+  timed a "$LAPAR" render --input "$INPUT" --output "$OUT/a_lapar.mp4" \
+    --overlay "$PIP" --at 1240,40,640,360 --text "$CAPTION" --preset "$PRESET" --crf "$CRF"
+  timed b ffmpeg -y -loglevel error -i "$INPUT" -stream_loop -1 -i "$PIP" \
+    -filter_complex "[0:v][1:v]overlay=1240:40:shortest=1,drawtext=fontfile=$FONT:text=$CAPTION_FF:fontsize=45:fontcolor=white:box=1:boxcolor=black@0.6:boxborderw=20:x=(w-text_w)/2:y=960" \
+    -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/b_ffmpeg_overlay.mp4"
+  timed c ffmpeg -y -loglevel error -i "$INPUT" \
+    -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/c_ffmpeg_plain.mp4"
+done
+read -r A_WALL A_RSS < <(summary a)
+read -r B_WALL B_RSS < <(summary b)
+read -r C_WALL C_RSS < <(summary c)
 
 OUT_FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 \
   -show_entries stream=nb_read_packets -of csv=p=0 "$OUT/a_lapar.mp4")
@@ -89,5 +97,12 @@ awk -v f="$FRAMES" -v of="$OUT_FRAMES" -v a="$A_WALL" -v b="$B_WALL" -v c="$C_WA
          "\"ffmpeg_overlay_peak_rss_mb\": %.1f, \"ffmpeg_plain_peak_rss_mb\": %.1f}\n",
          f, of, preset, crf, reps, a, b, c, a / b, a / c, ar / 1024, br / 1024, cr / 1024 > out
 }'
+echo "quality against the input, outside the overlay (Y PSNR, dB):"
+for f in a_lapar b_ffmpeg_overlay c_ffmpeg_plain; do
+  printf '  %-18s ' "$f"
+  ffmpeg -hide_banner -i "$OUT/$f.mp4" -i "$INPUT" \
+    -lavfi "[0]crop=1200:900:0:0[x];[1]crop=1200:900:0:0[y];[x][y]psnr" -f null - 2>&1 |
+    grep -o 'y:[0-9.]*' | head -1
+done
 echo "lapar --profile (one run):"
 grep -A9 "^stage" "$OUT/profile.txt" || true

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cctype>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
+#include "media/image_io.h"
 
 namespace lapar {
 
@@ -125,12 +125,12 @@ std::vector<fs::path> imagesInFolder(const fs::path& folder) {
 }
 
 cv::Mat loadImage(const std::string& spec, const fs::path& file, size_t index) {
-  cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
-  if (image.empty()) {
+  try {
+    return readImage(file, PixelFormat::kBgr8);
+  } catch (const Error& e) {
     throw Error("image sequence " + inQuotes(spec) + ": cannot decode image " + inQuotes(file) +
-                " (frame " + std::to_string(index) + ")");
+                " (frame " + std::to_string(index) + "): " + e.what());
   }
-  return image;
 }
 
 // OpenCV's BGR -> I420 is BT.601 limited range (Y = 16 + 0.257 R + 0.504 G + 0.098 B) and wants

@@ -179,8 +179,6 @@ Compositor::Impl::Impl(const CompositorOptions& o) : options(o), size(o.width, o
   overlay_fbo = gl::Framebuffer::createWithColor(overlay);
   glClearColor(0, 0, 0, 0);
   glClear(GL_COLOR_BUFFER_BIT);
-  rgba = makeTarget(GL_RGBA8, size.width, size.height);
-  rgba_fbo = gl::Framebuffer::createWithColor(rgba);
   for (int i = 0; i < 3; ++i) {
     const int div = i == 0 ? 1 : 2;
     planes[i] = makeTarget(GL_R8, size.width / div, size.height / div);
@@ -532,6 +530,10 @@ void Compositor::draw(const DrawList& list) {
 
 const gl::Texture& Compositor::composeRgba() {
   Impl& d = *impl_;
+  if (!d.rgba) {  // made on first use: export-only pipelines never need it
+    d.rgba = makeTarget(GL_RGBA8, d.size.width, d.size.height);
+    d.rgba_fbo = gl::Framebuffer::createWithColor(d.rgba);
+  }
   d.useCompose(0, nullptr);
   d.rgba_fbo.bind();
   glViewport(0, 0, d.size.width, d.size.height);
@@ -563,6 +565,7 @@ const gl::Framebuffer& Compositor::planeFramebuffer(int index) const {
 
 cv::Mat Compositor::readRgba() {
   Impl& d = *impl_;
+  if (!d.rgba) throw Error("Compositor::readRgba: call composeRgba first");
   cv::Mat out(d.size, CV_8UC4);
   d.rgba_fbo.bind(GL_READ_FRAMEBUFFER);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -573,6 +576,7 @@ cv::Mat Compositor::readRgba() {
 
 void Compositor::present(int window_width, int window_height) {
   Impl& d = *impl_;
+  if (!d.rgba) throw Error("Compositor::present: call composeRgba first");
   const cv::Size window(window_width, window_height);
   const FrameFit fit = fitFrame(d.size, window);
   const cv::Rect2d r = fit.outputRect();

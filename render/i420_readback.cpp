@@ -12,7 +12,7 @@ I420Readback::I420Readback(cv::Size size, YuvMatrix matrix, YuvRange range, int 
       matrix_(matrix),
       range_(range),
       bytes_(static_cast<size_t>(size.area()) * 3 / 2),
-      pool_(static_cast<size_t>(size.area()) * 3 / 2) {
+      pool_(static_cast<size_t>(size.area()) * 3 / 2, /*max_idle=*/4) {
   if (ring_size < 1) throw Error("I420Readback: ring size must be at least 1");
   const size_t luma = static_cast<size_t>(size.area());
   plane_offsets_[0] = 0;

@@ -6,7 +6,7 @@ include(GoogleTest)
 file(GLOB SUPPORT_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(lapar_test_support STATIC ${SUPPORT_SRCS})
 target_include_directories(lapar_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(lapar_test_support PUBLIC lapar_media GTest::gtest GTest::gmock)
+target_link_libraries(lapar_test_support PUBLIC lapar_media opencv_imgcodecs GTest::gtest GTest::gmock)
 target_compile_definitions(lapar_test_support PUBLIC
   LAPAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LAPAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
