@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "media/image_io.h"
 #include "media/video_reader.h"
 #include "media/video_writer.h"
 #include "tests/support/test_support.h"
@@ -145,6 +146,23 @@ TEST(RenderCommand, ReportsBadInputAndUsage) {
                               (dir / "no" / "such" / "dir.mp4").string()}));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("dir.mp4"), std::string::npos) << r.output;
+}
+
+TEST(RenderCommand, ReadsImageSequencesAndReportsMissingCameras) {
+  const auto dir = test::scratchDir("render_sources");
+  std::filesystem::create_directories(dir / "shots");
+  for (int i = 0; i < 5; ++i) {
+    cv::Mat image(120, 160, CV_8UC3, cv::Scalar(i * 50, 80, 200 - i * 40));
+    writePng(dir / "shots" / ("shot_" + std::to_string(i) + ".png"), image);
+  }
+  auto r = test::runCommand(lapar({"render", "--input", (dir / "shots").string(), "--output",
+                                   (dir / "out.mp4").string(), "--text", "sequence"}));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(decodeAll(dir / "out.mp4").size(), 5u);
+  r = test::runCommand(lapar({"render", "--input", "/dev/video97", "--output",
+                              (dir / "cam.mp4").string()}));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("/dev/video97"), std::string::npos) << r.output;
 }
 
 TEST(RenderCommand, ShowsFramesInAWindow) {
