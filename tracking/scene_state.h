@@ -17,9 +17,17 @@ enum class AnchorStatus { kAcquiring, kTracking, kLost, kReacquired };
 struct AnchorState {
   std::string id;
   AnchorStatus status = AnchorStatus::kAcquiring;
-  cv::Matx33d reference_to_frame = cv::Matx33d::eye();  // valid when tracking / reacquired
-  double confidence = 0.0;                               // 0..1
+  // Valid when tracking / reacquired; when lost it still holds the last good model.
+  cv::Matx33d reference_to_frame = cv::Matx33d::eye();
+  double confidence = 0.0;        // 0..1; 0 unless tracking / reacquired
+  int inliers = 0;                // features that agreed with the model this frame
+  double time_since_good_s = 0;   // since the last tracking / reacquired frame (0 on one)
 };
+
+// True for the statuses whose reference_to_frame may be drawn with.
+inline bool hasPose(AnchorStatus status) {
+  return status == AnchorStatus::kTracking || status == AnchorStatus::kReacquired;
+}
 
 enum class ToolVisibility { kVisible, kOccluded, kOutOfView };
 

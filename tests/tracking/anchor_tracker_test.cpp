@@ -1,0 +1,285 @@
+// AnchorTracker on synthetic sequences with exact truth: accuracy under camera motion, never
+// "tracking" while covered, re-acquisition, acquisition on another view, and the baselines.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "media/error.h"
+#include "tests/tracking/anchor_test_scenes.h"
+#include "tracking/anchor_geometry.h"
+#include "tracking/anchor_tracker.h"
+#include "tracking/geometry.h"
+
+namespace lapar {
+namespace {
+
+using test::pointError;
+using test::renderSequence;
+using test::SceneFrame;
+using test::viewOf;
+
+const cv::Size kFrame(480, 360);
+
+const cv::Mat& texture() {
+  static const cv::Mat t = test::proceduralTexture({1000, 800}, 7);
+  return t;
+}
+
+AnchorSpec pointAnchor(const std::string& id, cv::Point2d p, double r = 40) {
+  return {id, pointRegion(p, r)};
+}
+
+// Pan, zoom, roll and tilt together, smooth, up to ~6 px per frame.
+cv::Matx33d wanderingView(int k) {
+  const double t = k / 30.0;
+  return viewOf(kFrame, {500 + 60 * std::sin(t * 2.1), 400 + 35 * std::sin(t * 1.3)},
+                1.0 + 0.2 * std::sin(t * 1.7), 0.35 * std::sin(t * 1.1),
+                {0.08 * std::sin(t), 0.05});
+}
+
+TEST(LaparAnchors, StayWithinAPixelUnderCameraMotion) {
+  const auto frames = renderSequence(texture(), kFrame, 60, wanderingView);
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  const std::vector<AnchorSpec> anchors = {
+      pointAnchor("a", {170, 130}), pointAnchor("b", {320, 230}),
+      {"c", polygonRegion({{200, 100}, {290, 110}, {250, 180}})}};
+  for (const auto& a : anchors) tracker->addAnchor(a, frames[0].frame.image);
+  std::vector<double> errors;
+  for (const SceneFrame& f : frames) {
+    const auto states = tracker->update(f.frame);
+    ASSERT_EQ(states.size(), anchors.size());
+    for (size_t i = 0; i < states.size(); ++i) {
+      const double inside =
+          fractionInside(mapPoints(f.truth, anchors[i].region.outline), kFrame);
+      if (inside < 0.98) continue;  // partly out of the picture: either answer is fine
+      ASSERT_TRUE(hasPose(states[i].status)) << "frame " << f.frame.index << " " << states[i].id;
+      errors.push_back(pointError(states[i].reference_to_frame, f.truth, anchors[i].region.point));
+      EXPECT_GT(states[i].inliers, 10);
+      EXPECT_GT(states[i].confidence, 0.3);
+      EXPECT_EQ(states[i].time_since_good_s, 0.0);
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  ASSERT_GT(errors.size(), 150u);
+  EXPECT_LT(errors[errors.size() / 2], 0.3);
+  EXPECT_LT(errors.back(), 1.5);
+}
+
+TEST(LaparAnchors, FastShakeOfThirtyPixelsPerFrame) {
+  // Alternating jumps: the worst case for a constant-velocity prediction.
+  auto view = [](int k) {
+    const double dx = (k % 2 ? 15.0 : -15.0) + 40 * std::sin(k * 0.3);
+    return viewOf(kFrame, {500 + dx, 400 + 0.5 * dx});
+  };
+  const auto frames = renderSequence(texture(), kFrame, 30, view);
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  const AnchorSpec a = pointAnchor("a", {240, 180});
+  tracker->addAnchor(a, frames[0].frame.image);
+  for (const SceneFrame& f : frames) {
+    const AnchorState s = tracker->update(f.frame)[0];
+    ASSERT_TRUE(hasPose(s.status)) << "frame " << f.frame.index;
+    EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 1.0);
+  }
+}
+
+// A textured patch (another part of the texture) slides over the anchor, covers it fully for
+// frames 12..23, and leaves; the camera keeps panning.
+void paintOccluder(int k, cv::Mat& image, const cv::Matx33d& truth, cv::Point2d anchor) {
+  const double cover = k < 8 ? 0 : k < 12 ? (k - 8) / 4.0 : k < 24 ? 1 : k < 28 ? (28 - k) / 4.0 : 0;
+  if (cover <= 0) return;
+  const cv::Point2d p = applyHomography(truth, anchor);
+  const int w = 110, h = 110;
+  const cv::Rect box(cvRound(p.x - w / 2.0), cvRound(p.y - h / 2.0 - (1 - cover) * 120), w, h);
+  const cv::Rect clipped = box & cv::Rect(0, 0, image.cols, image.rows);
+  if (clipped.empty()) return;
+  texture()(cv::Rect(20, 20, w, h))(clipped - box.tl()).copyTo(image(clipped));
+}
+
+TEST(LaparAnchors, FullyCoveredIsNeverTrackingAndIsReacquired) {
+  const AnchorSpec a = pointAnchor("a", {240, 180});
+  auto view = [](int k) { return viewOf(kFrame, {500 + 2.0 * k, 400 + 1.0 * k}); };
+  std::vector<SceneFrame> frames = renderSequence(texture(), kFrame, 40, view);
+  for (auto& f : frames) {
+    cv::Mat image = f.frame.image;
+    paintOccluder(static_cast<int>(f.frame.index), image, f.truth, a.region.point);
+  }
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  tracker->addAnchor(a, frames[0].frame.image);
+  int first_good_after = -1, lost_frames = 0;
+  for (const SceneFrame& f : frames) {
+    const AnchorState s = tracker->update(f.frame)[0];
+    const int k = static_cast<int>(f.frame.index);
+    const double error = pointError(s.reference_to_frame, f.truth, a.region.point);
+    if (hasPose(s.status)) {
+      EXPECT_LT(error, 2.0) << "tracking but wrong at frame " << k;
+    }
+    if (k >= 12 && k < 24) {
+      EXPECT_EQ(s.status, AnchorStatus::kLost) << "frame " << k;
+      EXPECT_EQ(s.confidence, 0.0);
+      ++lost_frames;
+    }
+    if (k == 23) {
+      EXPECT_GT(s.time_since_good_s, 0.3);
+    }
+    if (k >= 28 && first_good_after < 0 && hasPose(s.status)) first_good_after = k;
+  }
+  EXPECT_EQ(lost_frames, 12);
+  ASSERT_GE(first_good_after, 0) << "never re-acquired";
+  EXPECT_LE(first_good_after - 28, 5) << "re-acquired " << first_good_after - 28
+                                      << " frames after the region came back";
+}
+
+TEST(LaparAnchors, LeavesTheViewAndIsFoundWhenItReturns) {
+  // The camera pans 300 px away and back; anchor "a" leaves the frame, "b" stays in view.
+  auto view = [](int k) {
+    return viewOf(kFrame, {500 + 300 * std::sin(CV_PI * k / 50.0), 400});
+  };
+  const auto frames = renderSequence(texture(), kFrame, 50, view);
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  const AnchorSpec a = pointAnchor("a", {120, 180}, 35), b = pointAnchor("b", {400, 180}, 35);
+  tracker->addAnchor(a, frames[0].frame.image);
+  tracker->addAnchor(b, frames[0].frame.image);
+  bool was_lost = false, back = false;
+  for (const SceneFrame& f : frames) {
+    const AnchorState s = tracker->update(f.frame)[0];
+    const cv::Point2d p = applyHomography(f.truth, a.region.point);
+    if (p.x < -40) {
+      EXPECT_FALSE(hasPose(s.status)) << "frame " << f.frame.index;
+      was_lost = true;
+    }
+    if (hasPose(s.status)) {
+      EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 2.0);
+      if (was_lost) back = true;
+    }
+  }
+  EXPECT_TRUE(was_lost);
+  EXPECT_TRUE(back);
+}
+
+TEST(LaparAnchors, AcquiresOnAnotherViewOfTheScene) {
+  // The reference is one picture of the scene; the video starts elsewhere, rotated and zoomed.
+  cv::Mat reference;
+  const cv::Matx33d ref_view = viewOf(kFrame, {450, 380});
+  cv::warpPerspective(texture(), reference, ref_view, kFrame);
+  auto view = [](int k) { return viewOf(kFrame, {530.0 + k, 430}, 1.3, 0.5, {0.1, 0.0}); };
+  const auto frames = renderSequence(texture(), kFrame, 8, view);
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  const AnchorSpec a = {"a", rectRegion({180, 120, 120, 100})};
+  tracker->addAnchor(a, reference);
+  for (const SceneFrame& f : frames) {
+    const AnchorState s = tracker->update(f.frame)[0];
+    ASSERT_TRUE(hasPose(s.status)) << "frame " << f.frame.index << ": " << toString(s.status);
+    const cv::Matx33d truth = view(static_cast<int>(f.frame.index)) * ref_view.inv();
+    EXPECT_LT(pointError(s.reference_to_frame, truth, a.region.point), 1.0);
+  }
+}
+
+TEST(LaparAnchors, NeverFindsAnAnchorThatIsNotThere) {
+  cv::Mat reference;
+  cv::warpPerspective(texture(), reference, viewOf(kFrame, {450, 380}), kFrame);
+  // A different texture entirely.
+  const cv::Mat other = test::proceduralTexture({1000, 800}, 123);
+  const auto frames = renderSequence(other, kFrame, 10, [](int) {
+    return viewOf(kFrame, {500, 400});
+  });
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  tracker->addAnchor(pointAnchor("a", {240, 180}), reference);
+  for (const SceneFrame& f : frames)
+    EXPECT_EQ(tracker->update(f.frame)[0].status, AnchorStatus::kAcquiring);
+}
+
+TEST(LaparAnchors, InstrumentMaskKeepsFeaturesOffTheInstrument) {
+  const AnchorSpec a = pointAnchor("a", {240, 180});
+  const auto frames = renderSequence(texture(), kFrame, 20, [](int k) {
+    return viewOf(kFrame, {500 + 2.0 * k, 400});
+  });
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  tracker->addAnchor(a, frames[0].frame.image);
+  cv::Mat mask = cv::Mat::zeros(kFrame, CV_8U);
+  cv::rectangle(mask, cv::Rect(240, 0, 240, 360), 255, cv::FILLED);  // the right half
+  for (const SceneFrame& f : frames) {
+    const AnchorState s = tracker->update(f.frame, mask)[0];
+    ASSERT_TRUE(hasPose(s.status));
+    EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 1.0);
+  }
+  for (const auto& p : tracker->debug()[0].features) EXPECT_LT(p.x, 241.0);
+}
+
+TEST(LaparAnchors, RejectsUntrackableAndDuplicateAnchors) {
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  const cv::Mat flat(kFrame, CV_8UC1, cv::Scalar(90));
+  try {
+    tracker->addAnchor(pointAnchor("flat", {240, 180}), flat);
+    FAIL() << "a flat region was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("too little texture"), std::string::npos) << e.what();
+  }
+  cv::Mat image;
+  cv::warpPerspective(texture(), image, viewOf(kFrame, {500, 400}), kFrame);
+  tracker->addAnchor(pointAnchor("a", {240, 180}), image);
+  EXPECT_THROW(tracker->addAnchor(pointAnchor("a", {100, 100}), image), UsageError);
+  tracker->removeAnchor("a");
+  Frame f;
+  f.image = image;
+  EXPECT_TRUE(tracker->update(f).empty());
+}
+
+TEST(LaparAnchors, TracksOnTheYPlaneWhenTheFrameHasOne) {
+  const auto frames = renderSequence(texture(), kFrame, 5, [](int k) {
+    return viewOf(kFrame, {500 + 3.0 * k, 400});
+  });
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  tracker->addAnchor(pointAnchor("a", {240, 180}), frames[0].frame.image);
+  for (const SceneFrame& f : frames) {
+    Frame yuv_only;
+    yuv_only.yuv.y = f.frame.image;  // as `lapar render` decodes: planes, no BGR image
+    yuv_only.pts_us = f.frame.pts_us;
+    ASSERT_TRUE(hasPose(tracker->update(yuv_only)[0].status));
+  }
+}
+
+TEST(Baselines, ThesisFollowsAPointAndCannotRecover) {
+  const AnchorSpec a = pointAnchor("a", {240, 180});
+  const auto frames = renderSequence(texture(), kFrame, 20, [](int k) {
+    return viewOf(kFrame, {500 + 4.0 * k, 400 - 2.0 * k});
+  });
+  auto tracker = createAnchorTracker(TrackerMethod::kThesis);
+  EXPECT_EQ(tracker->name(), "thesis");
+  tracker->addAnchor(a, frames[0].frame.image);
+  for (const SceneFrame& f : frames) {
+    const AnchorState s = tracker->update(f.frame)[0];
+    ASSERT_EQ(s.status, AnchorStatus::kTracking);
+    EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 1.0);
+    EXPECT_EQ(s.reference_to_frame(0, 0), 1.0);  // no model: a shift only
+  }
+  // Out of the picture: lost, and it stays lost.
+  Frame black;
+  black.image = cv::Mat::zeros(kFrame, CV_8UC1);
+  for (int i = 0; i < 3; ++i) tracker->update(black);
+  EXPECT_EQ(tracker->update(frames[0].frame)[0].status, AnchorStatus::kLost);
+}
+
+TEST(Baselines, CsrtAndKcfRunBehindTheSameInterface) {
+  const AnchorSpec a = pointAnchor("a", {240, 180});
+  const auto frames = renderSequence(texture(), kFrame, 10, [](int k) {
+    return viewOf(kFrame, {500 + 3.0 * k, 400});
+  });
+  for (TrackerMethod m : {TrackerMethod::kCsrt, TrackerMethod::kKcf}) {
+    auto tracker = createAnchorTracker(m);
+    EXPECT_EQ(tracker->name(), toString(m));
+    tracker->addAnchor(a, frames[0].frame.image);
+    for (const SceneFrame& f : frames) {
+      const AnchorState s = tracker->update(f.frame)[0];
+      ASSERT_TRUE(hasPose(s.status)) << toString(m) << " frame " << f.frame.index;
+      EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 4.0) << toString(m);
+    }
+    EXPECT_EQ(tracker->debug()[0].region.size(), a.region.outline.size());
+  }
+  EXPECT_EQ(parseTrackerMethod("kcf"), TrackerMethod::kKcf);
+  EXPECT_THROW(parseTrackerMethod("sift"), UsageError);
+}
+
+}  // namespace
+}  // namespace lapar
