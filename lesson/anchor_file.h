@@ -1,0 +1,40 @@
+#pragma once
+// anchors.json: the anchors of `lapar track` (and of a lesson's "anchors" list), in pixels of
+// their reference frame:
+//
+//   {"reference_frame": 0,
+//    "anchors": [{"id": "a0", "point": [x, y], "radius": 40},
+//                {"id": "a1", "rect": [x, y, w, h], "model": "similarity"},
+//                {"id": "a2", "polygon": [[x, y], [x, y], [x, y]]}]}
+//
+// "model" is homography (default), similarity or translation; "radius" defaults to 40 px.
+// Every error throws lapar::Error saying the file, the JSON path and what was expected, e.g.
+// "anchors.json: /anchors/1/polygon: needs at least 3 points". Parsing does not know the
+// frame size: checkAnchorsInFrame() checks the regions against it once the video is open.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "tracking/anchor_region.h"
+
+namespace lapar {
+
+constexpr double kDefaultAnchorRadiusPx = 40.0;
+
+struct AnchorFile {
+  std::string source;           // the file name, for messages
+  int64_t reference_frame = 0;  // index of the frame the anchors were marked on
+  std::vector<AnchorSpec> anchors;
+};
+
+AnchorFile readAnchorFile(const std::string& path);
+AnchorFile parseAnchorJson(const std::string& text, const std::string& source);
+
+// Throws when an anchor's point lies outside a frame of `size`, or less than half of its
+// region does.
+void checkAnchorsInFrame(const AnchorFile& file, cv::Size size);
+
+}  // namespace lapar
