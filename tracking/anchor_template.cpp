@@ -20,6 +20,9 @@ constexpr int kCells = 4;
 constexpr double kMinCellVariance = 16.0;  // cells flatter than this say nothing
 constexpr double kClearCellNcc = 0.85;
 constexpr int kMinForHomography = 24;  // measured corners for a homography correction
+constexpr size_t kMaxScales = 3;
+constexpr double kMinScaleExtentPx = 40;  // a coarser scale keeps the support at least this big
+constexpr double kMinTemplateScale = 0.6;  // frame pixels per template pixel before going coarser
 
 // Sums for the normalised cross-correlation of paired samples a (template), b (frame).
 struct Moments {
@@ -70,71 +73,89 @@ AnchorTemplate::AnchorTemplate(const AnchorSpec& spec, const cv::Mat& reference,
   support_ = grownToAtLeast(spec.region, params.min_support_px);
   const cv::Rect2d box = boundingBox(support_);
   quad_ = boxCorners(box);
-  template_scale_ = std::min(1.0, params.max_template_px / std::max(box.width, box.height));
-  const double t = template_scale_;
-  const int margin = params.window.width + 4;
+  // Halving scales while the support keeps some size: down to 1/4 of the finest.
+  const double finest = std::min(1.0, params.max_template_px / std::max(box.width, box.height));
+  for (double t = finest; scales_.size() < kMaxScales; t /= 2) {
+    if (!scales_.empty() && std::min(box.width, box.height) * t < kMinScaleExtentPx) break;
+    scales_.push_back(makeScale(reference, t));
+  }
+  detectCorners();
+  computeDescriptors(reference);
+}
+
+AnchorTemplate::Scale AnchorTemplate::makeScale(const cv::Mat& reference, double t) const {
+  Scale sc;
+  sc.t = t;
+  const cv::Rect2d box = boundingBox(support_);
+  const int margin = params_.window.width + 4;
   const double ox = std::floor(box.x - margin / t), oy = std::floor(box.y - margin / t);
-  template_to_reference_ = {1 / t, 0, ox, 0, 1 / t, oy, 0, 0, 1};
+  sc.to_reference = {1 / t, 0, ox, 0, 1 / t, oy, 0, 0, 1};
   const cv::Size size(static_cast<int>(std::ceil(box.width * t)) + 2 * margin + 1,
                       static_cast<int>(std::ceil(box.height * t)) + 2 * margin + 1);
   cv::Mat source = reference;
   if (t < 1) cv::GaussianBlur(reference, source, cv::Size(), 0.5 / t);  // no aliasing
-  cv::warpAffine(source, patch_, cv::Mat(cv::Matx23d(1 / t, 0, ox, 0, 1 / t, oy)), size,
+  cv::warpAffine(source, sc.patch, cv::Mat(cv::Matx23d(1 / t, 0, ox, 0, 1 / t, oy)), size,
                  cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT_101);
-  support_mask_ = cv::Mat::zeros(size, CV_8U);
-  cv::fillPoly(support_mask_,
-               std::vector<std::vector<cv::Point>>{toIntPolygon(template_to_reference_.inv(),
-                                                                support_)},
+  sc.support_mask = cv::Mat::zeros(size, CV_8U);
+  cv::fillPoly(sc.support_mask,
+               std::vector<std::vector<cv::Point>>{toIntPolygon(sc.to_reference.inv(), support_)},
                255);
-  for (const double sigma : params.blur_levels_px) {
+  for (const double sigma : params_.blur_levels_px) {
     Blurred b;
-    cv::Mat blurred;  // a new buffer: blurring into a header of patch_ would blur patch_
+    cv::Mat blurred;  // a new buffer: blurring into a header of patch would blur the patch
     if (sigma > 0)
-      cv::GaussianBlur(patch_, blurred, cv::Size(), sigma);
+      cv::GaussianBlur(sc.patch, blurred, cv::Size(), sigma);
     else
-      blurred = patch_;
-    b.sharpness = sharpness(blurred);
-    cv::buildOpticalFlowPyramid(blurred, b.pyramid, params.window, params.max_level, true,
+      blurred = sc.patch;
+    b.sharpness = sharpness(blurred, sc.support_mask);
+    cv::buildOpticalFlowPyramid(blurred, b.pyramid, params_.window, params_.max_level, true,
                                 cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
-    blurred_.push_back(std::move(b));
+    sc.blurred.push_back(std::move(b));
   }
-  detectCorners(reference);
-  computeDescriptors(reference);
+  return sc;
 }
 
-void AnchorTemplate::detectCorners(const cv::Mat&) {
+void AnchorTemplate::detectCorners() {
+  const cv::Mat& patch = scales_.front().patch;
+  std::vector<cv::Point2f> picked;
   cv::Mat mask;
-  cv::erode(support_mask_, mask, cv::Mat(), cv::Point(-1, -1), 2);
+  cv::erode(scales_.front().support_mask, mask, cv::Mat(), cv::Point(-1, -1), 2);
   const double area = cv::countNonZero(mask);
   const double min_distance = std::clamp(std::sqrt(area / (params_.max_corners * 2.0)), 3.0, 12.0);
   // Candidates down to a weak response, then taken round-robin from a 4 x 4 grid (strongest
   // first in each cell): features spread over the region, so that an instrument over the
   // most textured part does not take all of them away.
   std::vector<cv::Point2f> candidates;
-  cv::goodFeaturesToTrack(patch_, candidates, params_.max_corners * 4, 0.002, min_distance, mask,
+  cv::goodFeaturesToTrack(patch, candidates, params_.max_corners * 4, 0.002, min_distance, mask,
                           3);
   std::array<std::vector<cv::Point2f>, kCells * kCells> cells;
   for (const auto& c : candidates)
-    cells[std::min(kCells - 1, static_cast<int>(c.y * kCells / patch_.rows)) * kCells +
-          std::min(kCells - 1, static_cast<int>(c.x * kCells / patch_.cols))]
+    cells[std::min(kCells - 1, static_cast<int>(c.y * kCells / patch.rows)) * kCells +
+          std::min(kCells - 1, static_cast<int>(c.x * kCells / patch.cols))]
         .push_back(c);
-  for (size_t rank = 0; static_cast<int>(template_corners_.size()) < params_.max_corners; ++rank) {
+  for (size_t rank = 0; static_cast<int>(picked.size()) < params_.max_corners; ++rank) {
     bool any = false;
     for (const auto& cell : cells) {
       if (rank >= cell.size()) continue;
       any = true;
-      if (static_cast<int>(template_corners_.size()) < params_.max_corners)
-        template_corners_.push_back(cell[rank]);
+      if (static_cast<int>(picked.size()) < params_.max_corners)
+        picked.push_back(cell[rank]);
     }
     if (!any) break;
   }
   const int needed = minCorners(spec_.model);
-  if (static_cast<int>(template_corners_.size()) < needed)
+  if (static_cast<int>(picked.size()) < needed)
     throw Error("anchor '" + spec_.id + "': too little texture inside the region (" +
-                std::to_string(template_corners_.size()) + " corner features, at least " +
+                std::to_string(picked.size()) + " corner features, at least " +
                 std::to_string(needed) + " needed); pick a textured spot or a larger region");
-  for (const auto& c : template_corners_)
-    corners_.emplace_back(applyHomography(template_to_reference_, cv::Point2d(c)));
+  // The same corners at every scale, so that a registration's per-corner results line up.
+  for (const auto& c : picked)
+    corners_.emplace_back(applyHomography(scales_.front().to_reference, cv::Point2d(c)));
+  for (auto& sc : scales_) {
+    const cv::Matx33d to_template = sc.to_reference.inv();
+    for (const auto& c : corners_)
+      sc.corners.emplace_back(applyHomography(to_template, cv::Point2d(c)));
+  }
 }
 
 void AnchorTemplate::computeDescriptors(const cv::Mat& reference) {
@@ -153,24 +174,40 @@ void AnchorTemplate::computeDescriptors(const cv::Mat& reference) {
                std::vector<std::vector<cv::Point>>{
                    toIntPolygon(translation(-crop.x, -crop.y), grown)},
                255);
-  auto orb = cv::ORB::create(params_.acquire_features, 1.2f, 8, 31, 0, 2, cv::ORB::HARRIS_SCORE,
-                             31, 10);
-  std::vector<cv::KeyPoint> keypoints;
-  orb->detectAndCompute(reference(crop), mask, keypoints, descriptors_);
-  for (const auto& k : keypoints) keypoint_positions_.emplace_back(k.pt.x + crop.x, k.pt.y + crop.y);
+  // ORB's own pyramid spans 1.2^7 = 3.6x; a reference much sharper than the video (a plate
+  // photo, a zoomed-in frame) is described at 1/3 and 1/9 of its size as well.
+  int features = params_.acquire_features;
+  for (double scale = 1.0; std::min(crop.width, crop.height) * scale >= 64; scale /= 3) {
+    cv::Mat pixels = reference(crop), m = mask;
+    if (scale < 1) {
+      cv::resize(pixels, pixels, cv::Size(), scale, scale, cv::INTER_AREA);
+      cv::resize(mask, m, pixels.size(), 0, 0, cv::INTER_NEAREST);
+    }
+    auto orb = cv::ORB::create(features, 1.2f, 8, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 10);
+    std::vector<cv::KeyPoint> keypoints;
+    cv::Mat descriptors;
+    orb->detectAndCompute(pixels, m, keypoints, descriptors);
+    if (descriptors.empty()) break;
+    for (const auto& k : keypoints)  // pixel centres through the resize
+      keypoint_positions_.emplace_back((k.pt.x + 0.5) / scale - 0.5 + crop.x,
+                                       (k.pt.y + 0.5) / scale - 0.5 + crop.y);
+    descriptors_.push_back(descriptors);
+    features = std::max(50, features / 2);
+  }
 }
 
-double AnchorTemplate::sharpness(const cv::Mat& patch) const {
+double AnchorTemplate::sharpness(const cv::Mat& patch, const cv::Mat& mask) const {
   cv::Mat gx, gy;
   cv::Sobel(patch, gx, CV_32F, 1, 0);
   cv::Sobel(patch, gy, CV_32F, 0, 1);
-  return cv::mean(gx.mul(gx) + gy.mul(gy), support_mask_)[0];
+  return cv::mean(gx.mul(gx) + gy.mul(gy), mask)[0];
 }
 
-const AnchorTemplate::Blurred& AnchorTemplate::matchingBlur(const cv::Mat& warped) const {
-  const double target = std::max(sharpness(warped), 1e-6);
-  const Blurred* best = &blurred_.front();
-  for (const auto& b : blurred_)
+const AnchorTemplate::Blurred& AnchorTemplate::matchingBlur(const Scale& scale,
+                                                            const cv::Mat& warped) const {
+  const double target = std::max(sharpness(warped, scale.support_mask), 1e-6);
+  const Blurred* best = &scale.blurred.front();
+  for (const auto& b : scale.blurred)
     if (std::abs(std::log(b.sharpness / target)) < std::abs(std::log(best->sharpness / target)))
       best = &b;
   return *best;
@@ -188,14 +225,21 @@ Registration AnchorTemplate::registerTo(const FramePyramid& frame, const cv::Mat
 Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::Matx33d& guess,
                                           const cv::Mat& mask, int max_level) const {
   Registration result;
-  result.corners = static_cast<int>(template_corners_.size());
-  result.frame_points.assign(template_corners_.size(), cv::Point2f());
-  result.measured.assign(template_corners_.size(), 0);
-  result.inlier.assign(template_corners_.size(), 0);
-  const cv::Matx33d g = guess * template_to_reference_;  // template -> frame level 0
-  const cv::Point2d centre(patch_.cols / 2.0, patch_.rows / 2.0);
-  const double s = localScale(g, centre);
+  const size_t n_corners = corners_.size();
+  result.corners = static_cast<int>(n_corners);
+  result.frame_points.assign(n_corners, cv::Point2f());
+  result.measured.assign(n_corners, 0);
+  result.inlier.assign(n_corners, 0);
+  // The template scale on which the frame shows the region at about one pixel per pixel (or
+  // finer), then the frame's pyramid level that is not much finer than the template.
+  size_t k = 0;
+  double s = localScale(guess * scales_[0].to_reference, {scales_[0].patch.cols / 2.0,
+                                                          scales_[0].patch.rows / 2.0});
   if (!(s > 1e-3) || !std::isfinite(s)) return result;
+  while (k + 1 < scales_.size() && s < kMinTemplateScale) s *= scales_[k].t / scales_[k + 1].t, ++k;
+  const Scale& sc = scales_[k];
+  const cv::Mat& patch = sc.patch;
+  const cv::Matx33d g = guess * sc.to_reference;  // template -> frame level 0
   int level = 0;
   while (level + 1 < frame.levelCount() && s / (1 << level) > kMaxLevelScale) ++level;
   const double f = 1.0 / (1 << level);
@@ -204,33 +248,33 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
 
   // Which corners the frame shows (with room for their window), and a gain / bias correction
   // from the support's pixels that it shows.
-  std::vector<uchar> usable(template_corners_.size(), 0);
+  std::vector<uchar> usable(n_corners, 0);
   const double window_margin = params_.window.width / 2.0 * s * f;
-  for (size_t j = 0; j < template_corners_.size(); ++j) {
-    usable[j] = inside(applyHomography(m, cv::Point2d(template_corners_[j])), source.size(),
+  for (size_t j = 0; j < n_corners; ++j) {
+    usable[j] = inside(applyHomography(m, cv::Point2d(sc.corners[j])), source.size(),
                        window_margin);
     result.visible += usable[j];
     if (usable[j] && !mask.empty()) {
-      const cv::Point2d p = applyHomography(g, cv::Point2d(template_corners_[j]));
+      const cv::Point2d p = applyHomography(g, cv::Point2d(sc.corners[j]));
       const cv::Point ip(cvRound(p.x), cvRound(p.y));
       if (cv::Rect(0, 0, mask.cols, mask.rows).contains(ip) && mask.at<uchar>(ip)) usable[j] = 0;
     }
   }
   if (result.visible < minCorners(spec_.model)) return result;
   cv::Mat warped;
-  cv::warpPerspective(source, warped, m, patch_.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+  cv::warpPerspective(source, warped, m, patch.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                       cv::BORDER_REPLICATE);
   // Appearance: over the whole visible support, and per cell of a 4 x 4 grid, so that a region
   // half under an instrument still shows its other half matching well.
   Moments all;
   std::array<Moments, kCells * kCells> cells{};
-  for (int y = 0; y < patch_.rows; y += kGainGridStepPx)
-    for (int x = 0; x < patch_.cols; x += kGainGridStepPx) {
-      if (!support_mask_.at<uchar>(y, x)) continue;
+  for (int y = 0; y < patch.rows; y += kGainGridStepPx)
+    for (int x = 0; x < patch.cols; x += kGainGridStepPx) {
+      if (!sc.support_mask.at<uchar>(y, x)) continue;
       if (!inside(applyHomography(m, cv::Point2d(x, y)), source.size(), 0)) continue;
-      const double a = patch_.at<uchar>(y, x), b = warped.at<uchar>(y, x);
+      const double a = patch.at<uchar>(y, x), b = warped.at<uchar>(y, x);
       all.add(a, b);
-      cells[(y * kCells / patch_.rows) * kCells + x * kCells / patch_.cols].add(a, b);
+      cells[(y * kCells / patch.rows) * kCells + x * kCells / patch.cols].add(a, b);
     }
   if (all.n < 16) return result;
   const double mt = all.meanA(), mw = all.meanB(), vt = all.varA(), vw = all.varB();
@@ -246,7 +290,7 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
   const double gain = std::clamp(std::sqrt(vt / vw), 0.3, 3.0);
   warped.convertTo(warped, CV_8U, gain, mt - gain * mw);
 
-  const std::vector<cv::Mat>& patch_pyramid = matchingBlur(warped).pyramid;
+  const std::vector<cv::Mat>& patch_pyramid = matchingBlur(sc, warped).pyramid;
   std::vector<cv::Mat> warped_pyramid;
   cv::buildOpticalFlowPyramid(warped, warped_pyramid, params_.window, max_level, true,
                               cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
@@ -255,21 +299,21 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
   std::vector<cv::Point2f> found, back;
   std::vector<uchar> st_fwd, st_bwd;
   std::vector<float> err;
-  cv::calcOpticalFlowPyrLK(patch_pyramid, warped_pyramid, template_corners_, found, st_fwd, err,
+  cv::calcOpticalFlowPyrLK(patch_pyramid, warped_pyramid, sc.corners, found, st_fwd, err,
                            params_.window, levels, criteria);
-  back = template_corners_;
+  back = sc.corners;
   cv::calcOpticalFlowPyrLK(warped_pyramid, patch_pyramid, found, back, st_bwd, err,
                            params_.window, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
 
   const double max_shift = params_.window.width / 2.0 * (1 << levels);
   std::vector<cv::Point2f> src, dst;
   std::vector<int> index;
-  for (size_t j = 0; j < template_corners_.size(); ++j) {
+  for (size_t j = 0; j < n_corners; ++j) {
     if (!usable[j] || !st_fwd[j] || !st_bwd[j]) continue;
-    if (cv::norm(back[j] - template_corners_[j]) > params_.max_fb_px) continue;
-    if (cv::norm(found[j] - template_corners_[j]) > max_shift) continue;
+    if (cv::norm(back[j] - sc.corners[j]) > params_.max_fb_px) continue;
+    if (cv::norm(found[j] - sc.corners[j]) > max_shift) continue;
     src.push_back(corners_[j]);
-    dst.emplace_back(applyHomography(template_to_reference_, cv::Point2d(found[j])));
+    dst.emplace_back(applyHomography(sc.to_reference, cv::Point2d(found[j])));
     index.push_back(static_cast<int>(j));
   }
   // With few corners left (an instrument over most of them) a full homography correction is
@@ -279,17 +323,17 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
                                          static_cast<int>(src.size()) < kMinForHomography
                                      ? MotionModel::kSimilarity
                                      : spec_.model;
-  const ModelFit fit = fitModel(correction, src, dst, params_.fit_threshold_px / template_scale_);
+  const ModelFit fit = fitModel(correction, src, dst, params_.fit_threshold_px / sc.t);
   if (!fit.ok) return result;
   result.ok = true;
   result.h = normalizeHomography(guess * fit.h);
   result.inliers = fit.inlier_count;
-  result.rms_px = fit.rms_px * template_scale_;
-  for (size_t k = 0; k < index.size(); ++k) {
-    const int j = index[k];
-    result.frame_points[j] = cv::Point2f(applyHomography(guess, cv::Point2d(dst[k])));
+  result.rms_px = fit.rms_px * sc.t;
+  for (size_t i = 0; i < index.size(); ++i) {
+    const int j = index[i];
+    result.frame_points[j] = cv::Point2f(applyHomography(guess, cv::Point2d(dst[i])));
     result.measured[j] = 1;
-    result.inlier[j] = fit.inliers[k];
+    result.inlier[j] = fit.inliers[i];
   }
   return result;
 }

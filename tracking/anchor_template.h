@@ -82,25 +82,30 @@ class AnchorTemplate {
     std::vector<cv::Mat> pyramid;  // LK pyramid with derivatives
     double sharpness = 0.0;        // mean squared gradient over the support
   };
+  // The template at one resolution: a region seen much smaller in the frame than in the
+  // reference is registered on a coarser one.
+  struct Scale {
+    double t = 1.0;                         // template pixels per reference pixel
+    cv::Matx33d to_reference;               // template pixels -> reference pixels
+    cv::Mat patch;                          // grey, support bbox + margin
+    cv::Mat support_mask;                   // 255 inside the support
+    std::vector<Blurred> blurred;           // per blur level, the sharpest first
+    std::vector<cv::Point2f> corners;       // the corner features, template pixels
+  };
+  Scale makeScale(const cv::Mat& reference, double t) const;
   Registration registerOnce(const FramePyramid& frame, const cv::Matx33d& guess,
                             const cv::Mat& mask, int max_level) const;
-  void detectCorners(const cv::Mat& reference);
+  void detectCorners();
   void computeDescriptors(const cv::Mat& reference);
-  double sharpness(const cv::Mat& patch) const;
-  const Blurred& matchingBlur(const cv::Mat& warped) const;
+  double sharpness(const cv::Mat& patch, const cv::Mat& mask) const;
+  const Blurred& matchingBlur(const Scale& scale, const cv::Mat& warped) const;
 
   AnchorSpec spec_;
   TemplateParams params_;
   cv::Size reference_size_;
   std::vector<cv::Point2d> support_;
   std::vector<cv::Point2d> quad_;
-  cv::Matx33d template_to_reference_;   // template pixels -> reference pixels
-  double template_scale_ = 1.0;         // template pixels per reference pixel
-  cv::Mat patch_;                       // template image (grey, support bbox + margin)
-  cv::Mat support_mask_;                // 255 inside the support, template pixels
-  std::vector<Blurred> blurred_;        // per blur level, the sharpest first
-
-  std::vector<cv::Point2f> template_corners_;  // template pixels
+  std::vector<Scale> scales_;                  // finest first
   std::vector<cv::Point2f> corners_;           // reference pixels
   std::vector<cv::Point2f> keypoint_positions_;
   cv::Mat descriptors_;
