@@ -15,5 +15,6 @@ using CommandRunner = std::function<int()>;
 CommandRunner addInfoCommand(CLI::App& app);
 CommandRunner addRenderCommand(CLI::App& app);
 CommandRunner addSynthCommand(CLI::App& app);
+CommandRunner addTrackCommand(CLI::App& app);
 
 }  // namespace lapar

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   runners["info"] = lapar::addInfoCommand(app);
   runners["render"] = lapar::addRenderCommand(app);
   runners["synth"] = lapar::addSynthCommand(app);
+  runners["track"] = lapar::addTrackCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

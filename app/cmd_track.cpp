@@ -1,0 +1,141 @@
+// `lapar track`: follows the anchors of an anchors.json through a video and writes, per frame
+// and anchor, its status, confidence and where its point is (tracks.csv), so that anyone can
+// evaluate the anchors against their own ground truth.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/commands.h"
+#include "app/pipeline.h"
+#include "app/progress.h"
+#include "lesson/anchor_file.h"
+#include "media/error.h"
+#include "media/frame_source.h"
+#include "tracking/anchor_tracker.h"
+#include "tracking/geometry.h"
+
+namespace lapar {
+namespace {
+
+struct TrackArgs {
+  std::string input, anchors, output, method = "lapar", reference;
+  int64_t frames = -1;
+};
+
+constexpr const char* kTracksHeader = "frame,t_s,anchor,status,confidence,x_px,y_px\n";
+
+// The reference picture: --reference, or the anchors' reference frame of the video itself.
+cv::Mat referenceImage(const TrackArgs& args, int64_t reference_frame) {
+  if (!args.reference.empty()) {
+    cv::Mat image = cv::imread(args.reference, cv::IMREAD_COLOR);
+    if (image.empty())
+      throw Error("--reference " + args.reference + ": cannot read the image");
+    return image;
+  }
+  auto source = openFrameSource(args.input);
+  while (auto frame = source->read())
+    if (frame->index == reference_frame) return frame->image.clone();
+  throw Error(args.anchors + ": /reference_frame: " + std::to_string(reference_frame) +
+              " is past the end of " + args.input);
+}
+
+std::unique_ptr<AnchorTracker> makeTracker(const TrackArgs& args, const AnchorFile& file,
+                                           const cv::Mat& reference) {
+  auto tracker = createAnchorTracker(parseTrackerMethod(args.method));
+  for (size_t i = 0; i < file.anchors.size(); ++i) {
+    try {
+      tracker->addAnchor(file.anchors[i], reference);
+    } catch (const Error& e) {
+      throw Error(file.source + ": /anchors/" + std::to_string(i) + ": " + e.what());
+    }
+  }
+  return tracker;
+}
+
+std::string csvRow(const Frame& frame, double t_s, const AnchorState& state,
+                   const cv::Point2d& point) {
+  char buffer[256];
+  int n = std::snprintf(buffer, sizeof(buffer), "%lld,%.6f,%s,%s,%.3f,",
+                        static_cast<long long>(frame.index), t_s, state.id.c_str(),
+                        toString(state.status).c_str(), state.confidence);
+  std::string row(buffer, n);
+  if (hasPose(state.status)) {
+    const cv::Point2d p = applyHomography(state.reference_to_frame, point);
+    n = std::snprintf(buffer, sizeof(buffer), "%.3f,%.3f", p.x, p.y);
+    row.append(buffer, n);
+  } else {
+    row.append(",");
+  }
+  return row + "\n";
+}
+
+int runTrack(const TrackArgs& args) {
+  installInterruptHandler();
+  const AnchorFile file = readAnchorFile(args.anchors);
+  const TrackerMethod method = parseTrackerMethod(args.method);
+  const cv::Mat reference = referenceImage(args, file.reference_frame);
+  // Anchors are in the reference picture's pixels; check them there.
+  checkAnchorsInFrame(file, reference.size());
+  auto tracker = makeTracker(args, file, reference);
+
+  std::ofstream out(args.output);
+  if (!out) throw Error("--output " + args.output + ": cannot write the file");
+  out << kTracksHeader;
+  auto source = openFrameSource(args.input);
+  const int64_t total = args.frames >= 0 ? args.frames : source->info().frame_count;
+  ProgressReporter progress("track", total);
+  std::map<std::string, int64_t> tracked;
+  int64_t count = 0, first_pts = -1;
+  while (!g_interrupted.load() && (args.frames < 0 || count < args.frames)) {
+    auto frame = source->read();
+    if (!frame) break;
+    if (first_pts < 0) first_pts = frame->pts_us;
+    const double t_s = (frame->pts_us - first_pts) / 1e6;
+    const std::vector<AnchorState> states = tracker->update(*frame);
+    for (size_t i = 0; i < states.size(); ++i) {
+      out << csvRow(*frame, t_s, states[i], file.anchors[i].region.point);
+      tracked[states[i].id] += hasPose(states[i].status);
+    }
+    progress.update(++count);
+  }
+  out.close();
+  if (!out) throw Error("--output " + args.output + ": write failed");
+  progress.finish(count);
+  for (const auto& a : file.anchors)
+    std::fprintf(stderr, "%s: tracked in %lld of %lld frames\n", a.id.c_str(),
+                 static_cast<long long>(tracked[a.id]), static_cast<long long>(count));
+  std::fprintf(stderr, "wrote %lld frames x %zu anchors (%s) to %s\n",
+               static_cast<long long>(count), file.anchors.size(), toString(method).c_str(),
+               args.output.c_str());
+  return g_interrupted.load() ? 130 : 0;
+}
+
+}  // namespace
+
+CommandRunner addTrackCommand(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Follow anchors through a video and write their positions (tracks.csv)");
+  cmd->add_option("--input,-i", args->input, "Input video, image sequence or camera")->required();
+  cmd->add_option("--anchors", args->anchors,
+                  "anchors.json: {\"reference_frame\": 0, \"anchors\": [{\"id\": \"a0\", "
+                  "\"point\": [x, y], \"radius\": 40}, {\"id\": \"a1\", \"polygon\": [[x, y], "
+                  "...]}]} (optional \"model\": homography, similarity or translation)")
+      ->required();
+  cmd->add_option("--output,-o", args->output,
+                  "tracks.csv: frame,t_s,anchor,status,confidence,x_px,y_px")
+      ->required();
+  cmd->add_option("--method", args->method,
+                  "lapar (default), thesis (the 2014 thesis's point LK), csrt or kcf");
+  cmd->add_option("--reference", args->reference,
+                  "The picture the anchors were marked on, when it is not a frame of this video "
+                  "(another day's recording); its pixels are the anchors' coordinates");
+  cmd->add_option("--frames", args->frames, "Track at most this many frames");
+  return [args] { return runTrack(*args); };
+}
+
+}  // namespace lapar
