@@ -195,16 +195,22 @@ WarpedOptions warpedOptions(const std::string& group, const std::string& texture
     o.noise_sigma = 12.0;
   } else if (group == "occlusion") {
     o.camera = simplePath(c0, [](double t, CameraState& c) { c.centre.x += 150 * wave(t, 9); });
-    // Per anchor an instrument of the region's width whose tip moves between 3 radii away and
-    // the anchor's centre (half the region covered), swaying sideways.
-    o.occluders = [r](double t, const std::vector<cv::Point2d>& points) {
+    // Per anchor an instrument as wide as the region, coming from the frame's edge, whose tip
+    // moves between 3 radii away and the anchor's centre (half the region covered), swaying.
+    const cv::Point2d mid(size.width / 2.0, size.height / 2.0);
+    o.occluders = [r, mid](double t, const std::vector<cv::Point2d>& points) {
       std::vector<std::vector<cv::Point2d>> out;
       for (size_t i = 0; i < points.size(); ++i) {
-        const double angle = 0.7 + 1.9 * i, phase = 1.3 * i;
-        const double d = r * (1.5 + 1.5 * std::cos(2 * kPi * t / 3 + phase));
-        const double sway = 0.4 * std::sin(2 * kPi * t / 2.3 + phase);
+        // Slides in from far away over 0.5 s, then goes back and forth.
+        const double start = 0.5 + 0.5 * i, local = t - start;
+        if (local < -0.5) continue;
+        const double angle = std::atan2(points[i].y - mid.y, points[i].x - mid.x) + 0.3;
+        const double d = local < 0 ? r * (3 - 24 * local)
+                                   : r * (1.5 + 1.5 * std::cos(2 * kPi * local / 3));
+        const double sway = 0.4 * std::sin(2 * kPi * std::max(local, 0.0) / 2.3) *
+                            std::min(1.0, d / (3 * r));
         const cv::Point2d dir(std::cos(angle), std::sin(angle)), n(-dir.y, dir.x);
-        out.push_back(shaft(points[i] + dir * d + n * (sway * r * (d / (3 * r))), angle, 2 * r));
+        out.push_back(shaft(points[i] + dir * d + n * (sway * r), angle, 2 * r));
       }
       return out;
     };
@@ -212,8 +218,10 @@ WarpedOptions warpedOptions(const std::string& group, const std::string& texture
     o.camera = simplePath(c0, [](double t, CameraState& c) {
       c.centre += cv::Point2d(250 * wave(t, 7), 120 * wave(t, 5));
     });
-    // Each anchor in turn is covered completely for a second by a wide instrument.
-    o.occluders = [r](double t, const std::vector<cv::Point2d>& points) {
+    // Each anchor in turn is covered completely for a second by a wide instrument from the
+    // frame's edge, while the camera moves on.
+    const cv::Point2d mid(size.width / 2.0, size.height / 2.0);
+    o.occluders = [r, mid](double t, const std::vector<cv::Point2d>& points) {
       std::vector<std::vector<cv::Point2d>> out;
       for (size_t i = 0; i < points.size(); ++i) {
         const double start = 1.0 + 2.2 * i, local = t - start;
@@ -222,7 +230,7 @@ WarpedOptions warpedOptions(const std::string& group, const std::string& texture
         if (local >= 0.25 && local < 1.25) cover = 1;
         if (local >= 1.25 && local < 1.5) cover = (1.5 - local) / 0.25;
         if (cover <= 0) continue;
-        const double angle = -kPi / 2 + 0.5 * i;  // from above
+        const double angle = std::atan2(points[i].y - mid.y, points[i].x - mid.x);
         const cv::Point2d dir(std::cos(angle), std::sin(angle));
         const double d = 5 * r - cover * 6.5 * r;  // tip 5 r away .. 1.5 r past the centre
         out.push_back(shaft(points[i] + dir * d, angle, 3 * r));
@@ -281,17 +289,6 @@ void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, b
   const auto started = std::chrono::steady_clock::now();
   int frames = 0;
   while (auto f = seq.next()) {
-    if (const char* dump = std::getenv("EVAL_DUMP"); dump && std::atoi(dump) == frames) {  // DUMP-TEMP
-      cv::Mat img = f->frame.image.clone();
-      for (size_t i = 0; i < seq.anchors().size(); ++i) {
-        auto o = seq.anchors()[i].region.outline;
-        std::vector<cv::Point> pts;
-        for (auto& p : o) { auto q = applyHomography(f->truth[i].h, p); pts.emplace_back(q.x, q.y); }
-        cv::polylines(img, pts, true, {0, 255, 0}, 2);
-        cv::putText(img, seq.anchors()[i].id + " occ " + std::to_string(f->truth[i].occluded), pts[0], 0, 1.0, {0,255,255}, 2);
-      }
-      cv::imwrite("/tmp/exp/dump_" + seq.name().substr(seq.name().find('/') + 1) + ".png", img);
-    }
     for (auto& run : runs) {
       const double t0 = threadSeconds();
       const std::vector<AnchorState> states = run.tracker->update(f->frame);
@@ -382,26 +379,32 @@ void printTable(const Results& results, const std::vector<TrackerMethod>& method
   }
 }
 
-void writeCsv(const Results& results, const std::string& path) {
+// One row per group and method, with the table's own text for re-acquisition and drift, so
+// that runs over different groups can be merged into one table (eval_anchors.sh).
+void writeCsv(const Results& results, const std::vector<TrackerMethod>& methods,
+              const std::vector<Group>& groups, const std::string& path) {
   std::ofstream out(path);
-  out << "group,method,anchor_frames,trackable,success_rate,median_px,p95_px,delta_avg,"
-         "wrong_frames,wrong_rate,reacquire_events,reacquire_median,reacquire_max,"
-         "reacquire_never,drift_median_px,ms_per_frame,ms_per_anchor\n";
-  for (const auto& [group, methods] : results.by_group)
-    for (const auto& [method, s] : methods) {
-      std::vector<int> r = s.reacquire_frames;
-      std::sort(r.begin(), r.end());
-      std::vector<double> d = s.final_errors;
-      std::sort(d.begin(), d.end());
-      out << group << ',' << method << ',' << s.frames << ',' << s.trackable << ','
-          << s.successRate() << ',' << s.percentile(0.5) << ',' << s.percentile(0.95) << ','
-          << s.deltaAvg() << ',' << s.wrong_tracking << ',' << s.wrongRate() << ','
-          << r.size() + s.reacquire_never << ',' << (r.empty() ? -1 : r[r.size() / 2]) << ','
-          << (r.empty() ? -1 : r.back()) << ',' << s.reacquire_never << ','
-          << (d.empty() ? -1.0 : d[d.size() / 2]) << ','
+  out << "order,group,camera_motion,method,anchor_frames,trackable,success_rate,median_px,p95_px,"
+         "delta_avg,wrong_frames,wrong_rate,reacquire,drift,ms_per_frame,ms_per_anchor\n";
+  for (size_t g = 0; g < kGroups.size(); ++g) {
+    if (std::none_of(groups.begin(), groups.end(),
+                     [&](const Group& x) { return x.name == kGroups[g].name; }))
+      continue;
+    auto it = results.by_group.find(kGroups[g].name);
+    if (it == results.by_group.end()) continue;
+    for (TrackerMethod m : methods) {
+      auto sit = it->second.find(toString(m));
+      if (sit == it->second.end()) continue;
+      const MethodScore& s = sit->second;
+      out << g * 10 + static_cast<int>(m) << ',' << kGroups[g].name << ','
+          << (kGroups[g].camera_motion ? 1 : 0) << ',' << toString(m) << ',' << s.frames << ','
+          << s.trackable << ',' << s.successRate() << ',' << s.percentile(0.5) << ','
+          << s.percentile(0.95) << ',' << s.deltaAvg() << ',' << s.wrong_tracking << ','
+          << s.wrongRate() << ',' << reacquireText(s) << ',' << driftText(s) << ','
           << 1e3 * s.seconds / std::max<int64_t>(1, s.updates) << ','
           << 1e3 * s.seconds / std::max<int64_t>(1, s.anchor_updates) << '\n';
     }
+  }
 }
 
 // Error against time for each method, log scale, lost frames as gaps.
@@ -512,7 +515,7 @@ int run(const Args& args) {
     }
   }
   printTable(results, methods, groups, stdout);
-  if (!args.csv.empty()) writeCsv(results, args.csv);
+  if (!args.csv.empty()) writeCsv(results, methods, groups, args.csv);
   if (!args.svg.empty() && !results.traces.empty())
     writeSvg(results, args.svg,
              "Anchor error over time, " + args.svg_group + " (endovis texture, " + args.size +

@@ -283,18 +283,30 @@ std::vector<AnchorSpec> pickAnchors(const cv::Mat& bgr, int count, double radius
     }
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  // The best candidate of each cell of a grid with about `count` cells, so that anchors spread
+  // over the picture, then the next best anywhere, all at least 4 radii apart.
+  const int cols = std::max(1, static_cast<int>(std::ceil(std::sqrt(count * 16.0 / 9))));
+  const int rows = std::max(1, (count + cols - 1) / cols);
+  auto cellOf = [&](const cv::Point2d& p) {
+    return std::min(rows - 1, static_cast<int>(p.y * rows / bgr.rows)) * cols +
+           std::min(cols - 1, static_cast<int>(p.x * cols / bgr.cols));
+  };
   std::vector<AnchorSpec> out;
-  for (const auto& c : candidates) {
-    if (static_cast<int>(out.size()) >= count) break;
+  std::vector<int> used;
+  auto take = [&](const Candidate& c) {
     const bool far = std::all_of(out.begin(), out.end(), [&](const AnchorSpec& a) {
       return cv::norm(a.region.point - c.p) > 4 * radius_px;
     });
-    if (!far) continue;
+    if (!far || static_cast<int>(out.size()) >= count) return;
     AnchorSpec spec;
     spec.id = "a" + std::to_string(out.size());
     spec.region = pointRegion(c.p, radius_px);
     out.push_back(spec);
-  }
+    used.push_back(cellOf(c.p));
+  };
+  for (const auto& c : candidates)
+    if (std::find(used.begin(), used.end(), cellOf(c.p)) == used.end()) take(c);
+  for (const auto& c : candidates) take(c);
   return out;
 }
 

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Anchor accuracy evaluation (issue 3): lapar's anchors against the 2014 thesis's point LK, CSRT
+# and KCF, on
+#   - `lapar synth` scenes, one per camera motion (pan tilt diagonal zoom roll shake mixed), with
+#     two instruments, glints, vignetting, motion blur and H.264;
+#   - real textures (the EndoVis'17 frame, OpenCV's sample pictures) warped along known camera
+#     paths: pans, zoom, roll, shake up to 60 px/frame at 1080p, lighting +-40 %, blur, noise,
+#     instruments over up to half of a region, full occlusion, leaving the view and returning,
+#     60 s back to the start pose (drift);
+#   - graf1 -> graf3 with its true homography H1to3p.
+# Prints one markdown table (group x method) and leaves per-run CSVs and an error-vs-time plot.
+#
+#   bench/eval_anchors.sh [BUILD_DIR] [OUT_DIR]      (env: LAPAR_DATA, EVAL_SECONDS, EVAL_SIZE)
+#
+# The data is read from ../shared/data (LAPAR_DATA overrides); the project's tests never do.
+# Two evaluation processes run side by side, one core each; timings are per thread (CPU time).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+BUILD=${1:-$ROOT/build}
+OUT=${2:-$BUILD/eval_anchors}
+DATA=${LAPAR_DATA:-$ROOT/../shared/data}
+SECS=${EVAL_SECONDS:-10}
+SIZE=${EVAL_SIZE:-1920x1080}
+SYNTH_SIZE=${EVAL_SYNTH_SIZE:-1280x720}
+LAPAR=$BUILD/lapar
+EVAL=$BUILD/bench/eval_anchors
+[ -x "$LAPAR" ] && [ -x "$EVAL" ] || {
+  echo "build lapar and eval_anchors first: cmake --build $BUILD --target lapar eval_anchors" >&2
+  exit 1
+}
+[ -d "$DATA" ] || { echo "no data folder $DATA (set LAPAR_DATA)" >&2; exit 1; }
+mkdir -p "$OUT"
+
+# The synthetic scenes, made once (seed 1, two instruments; the truth CSV is exact).
+for motion in pan tilt diagonal zoom roll shake mixed; do
+  if [ ! -s "$OUT/synth_$motion.csv" ]; then
+    echo "lapar synth --motion $motion ($SYNTH_SIZE, $SECS s)" >&2
+    "$LAPAR" synth --output "$OUT/partial_$motion.mp4" --truth "$OUT/partial_$motion.csv" \
+      --seconds "$SECS" --size "$SYNTH_SIZE" --motion "$motion" --tools 2 --seed 1 2>/dev/null
+    mv "$OUT/partial_$motion.mp4" "$OUT/synth_$motion.mp4"
+    mv "$OUT/partial_$motion.csv" "$OUT/synth_$motion.csv"  # last: marks the pair complete
+  fi
+done
+
+common=(--data "$DATA" --synth-dir "$OUT" --synth-size "$SYNTH_SIZE" --synth-seconds "$SECS"
+        --seconds "$SECS" --size "$SIZE" --methods lapar,thesis,csrt,kcf)
+# Two halves of about equal cost (CSRT dominates), one core each.
+"$EVAL" "${common[@]}" --csv "$OUT/part1.csv" \
+  --groups pan,tilt,diagonal,zoom,roll,shake,light,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
+  > "$OUT/part1.md" 2> "$OUT/part1.log" &
+p1=$!
+"$EVAL" "${common[@]}" --csv "$OUT/part2.csv" --svg "$OUT/drift60.svg" \
+  --groups blur,noise,occlusion,full-occlusion,out-of-view,drift60,graf,synth-roll,synth-shake,synth-mixed \
+  > "$OUT/part2.md" 2> "$OUT/part2.log" &
+p2=$!
+wait $p1 $p2
+
+# One table, in the evaluation's group order.
+{
+  echo "| group | method | within 24 px | median px | p95 px | δ_avg | tracking while > 24 px off | re-acquire frames (median / max) | drift px (median / max) | ms / frame |"
+  echo "|---|---|---|---|---|---|---|---|---|---|"
+  tail -q -n +2 "$OUT/part1.csv" "$OUT/part2.csv" | sort -t, -k1,1n | awk -F, '{
+    median = ($8 == "nan" ? "-" : sprintf("%.2f", $8)); p95 = ($9 == "nan" ? "-" : sprintf("%.2f", $9))
+    printf "| %s%s | %s | %.2f %% | %s | %s | %.3f | %.2f %% (%d) | %s | %s | %.2f |\n",
+      $2, ($3 == 1 ? " *" : ""), $4, 100 * $7, median, p95, $10, 100 * $12, $11, $13, $14, $15
+  }'
+} | tee "$OUT/table.md"
+echo "(* camera-motion class: the issue's accuracy targets apply)" | tee -a "$OUT/table.md"
+echo "results in $OUT (table.md, part*.csv, part*.log, drift60.svg)" >&2
