@@ -32,7 +32,7 @@ struct RenderArgs {
   std::string overlay, at, text;
   double start_s = 0.0;
   int64_t frames = -1;
-  bool profile = false, window = false, fragmented = false;
+  bool profile = false, window = false, fragmented = false, overlay_border = false;
 };
 
 // The DrawList of `lapar render --overlay/--text`: a screen-fixed picture-in-picture and a
@@ -47,6 +47,7 @@ class SimpleOverlays {
       throw UsageError("--at needs --overlay");
     }
     text_ = args.text;
+    border_ = args.overlay_border;
   }
 
   DrawList at(int64_t t_us) {
@@ -57,8 +58,10 @@ class SimpleOverlays {
       quad.image = clip_->at(t_us);
       quad.corners = pixelRectCorners(at_.x, at_.y, at_.width, at_.height);
       list.items.push_back(std::move(quad));
+    }
+    if (clip_ && border_) {
+      const auto c = pixelRectCorners(at_.x, at_.y, at_.width, at_.height);
       PolylineItem border;
-      const auto c = quad.corners;
       border.points.assign(c.begin(), c.end());
       border.closed = true;
       border.color = {1, 1, 1, 0.85f};
@@ -92,6 +95,7 @@ class SimpleOverlays {
   std::unique_ptr<OverlayClip> clip_;
   cv::Rect at_;
   std::string text_;
+  bool border_ = false;
 };
 
 WriterOptions writerOptions(const RenderArgs& args, const StreamInfo& in, cv::Size size) {
@@ -256,6 +260,7 @@ CommandRunner addRenderCommand(CLI::App& app) {
   cmd->add_option("--overlay", args->overlay, "Picture-in-picture: an image or a video (looped)");
   cmd->add_option("--at", args->at, "Where the overlay goes: x,y,w,h in input pixels "
                                     "(default: top right, 30% of the width)");
+  cmd->add_flag("--overlay-border", args->overlay_border, "Draw a thin white frame around it");
   cmd->add_option("--text", args->text, "A caption at the bottom (UTF-8)");
   cmd->add_option("--start", args->start_s, "Start at this time of the input, in seconds");
   cmd->add_option("--frames", args->frames, "Render at most this many frames");

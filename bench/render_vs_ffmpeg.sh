@@ -41,19 +41,21 @@ CAPTION="Pattern cutting: follow the marked circle"
 CAPTION_FF=${CAPTION//:/\\\\:}  # drawtext needs ':' escaped through two parser levels
 FONT=$(fc-match -f '%{file}' 'DejaVu Sans')
 
-# One timed run: appends "wall_s peak_rss_kb" to $OUT/<name>.runs.
+# One timed run: appends "wall_s peak_rss_kb cpu_s" to $OUT/<name>.runs.
 timed() {
   local name=$1; shift
-  /usr/bin/time -f "%e %M" -o "$OUT/time.txt" "$@" >/dev/null 2>"$OUT/last_stderr.txt" || {
+  /usr/bin/time -f "%e %M %U %S" -o "$OUT/time.txt" "$@" >/dev/null 2>"$OUT/last_stderr.txt" || {
     cat "$OUT/last_stderr.txt" >&2; exit 1; }
-  cat "$OUT/time.txt" >> "$OUT/$name.runs"
+  awk '{print $1, $2, $3 + $4}' "$OUT/time.txt" >> "$OUT/$name.runs"
 }
-# Median wall time and largest peak RSS of a run's repeats.
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+# Median wall time, largest peak RSS and median CPU time of a run's repeats.
 summary() {
-  local walls rss
-  walls=$(awk '{print $1}' "$OUT/$1.runs" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
+  local walls rss cpu
+  walls=$(awk '{print $1}' "$OUT/$1.runs" | median)
   rss=$(awk 'BEGIN {m = 0} $2 > m {m = $2} END {print m}' "$OUT/$1.runs")
-  echo "$walls $rss"
+  cpu=$(awk '{print $3}' "$OUT/$1.runs" | median)
+  echo "$walls $rss $cpu"
 }
 
 FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 -show_entries stream=nb_read_packets \
@@ -70,9 +72,9 @@ for r in $(seq "$REPEATS"); do
   timed c ffmpeg -y -loglevel error -i "$INPUT" \
     -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/c_ffmpeg_plain.mp4"
 done
-read -r A_WALL A_RSS < <(summary a)
-read -r B_WALL B_RSS < <(summary b)
-read -r C_WALL C_RSS < <(summary c)
+read -r A_WALL A_RSS A_CPU < <(summary a)
+read -r B_WALL B_RSS B_CPU < <(summary b)
+read -r C_WALL C_RSS C_CPU < <(summary c)
 
 OUT_FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 \
   -show_entries stream=nb_read_packets -of csv=p=0 "$OUT/a_lapar.mp4")
@@ -81,21 +83,25 @@ OUT_FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 \
   2>"$OUT/profile.txt" >/dev/null
 
 awk -v f="$FRAMES" -v of="$OUT_FRAMES" -v a="$A_WALL" -v b="$B_WALL" -v c="$C_WALL" \
+    -v ac="$A_CPU" -v bc="$B_CPU" -v cc="$C_CPU" \
     -v ar="$A_RSS" -v br="$B_RSS" -v cr="$C_RSS" -v preset="$PRESET" -v crf="$CRF" \
     -v reps="$REPEATS" -v cpu="$(nproc)" -v out="$OUT/results.json" 'BEGIN {
   printf "input: %d frames 1920x1080 30 fps, libx264 preset %s crf %d, %d runs each, %d cores\n",
          f, preset, crf, reps, cpu
-  printf "%-34s %9s %8s %10s\n", "run", "wall s", "fps", "peak MB"
-  printf "%-34s %9.2f %8.1f %10.0f\n", "(a) lapar render (pip + caption)", a, f / a, ar / 1024
-  printf "%-34s %9.2f %8.1f %10.0f\n", "(b) ffmpeg overlay + drawtext", b, f / b, br / 1024
-  printf "%-34s %9.2f %8.1f %10.0f\n", "(c) ffmpeg plain transcode", c, f / c, cr / 1024
+  printf "%-34s %9s %8s %10s %9s\n", "run", "wall s", "fps", "peak MB", "CPU s"
+  printf "%-34s %9.2f %8.1f %10.0f %9.1f\n", "(a) lapar render (pip + caption)", a, f / a, ar / 1024, ac
+  printf "%-34s %9.2f %8.1f %10.0f %9.1f\n", "(b) ffmpeg overlay + drawtext", b, f / b, br / 1024, bc
+  printf "%-34s %9.2f %8.1f %10.0f %9.1f\n", "(c) ffmpeg plain transcode", c, f / c, cr / 1024, cc
   printf "a/b = %.3f (target <= 1.0)   a/c = %.3f (target <= 1.10)   lapar output frames: %d\n",
          a / b, a / c, of
+  printf "CPU time: a/b = %.3f   a/c = %.3f\n", ac / bc, ac / cc
   printf "{\"frames\": %d, \"output_frames\": %d, \"preset\": \"%s\", \"crf\": %d, \"repeats\": %d, " \
          "\"lapar_s\": %.3f, \"ffmpeg_overlay_s\": %.3f, \"ffmpeg_plain_s\": %.3f, " \
-         "\"a_over_b\": %.4f, \"a_over_c\": %.4f, \"lapar_peak_rss_mb\": %.1f, " \
+         "\"a_over_b\": %.4f, \"a_over_c\": %.4f, \"cpu_a_over_b\": %.4f, \"cpu_a_over_c\": %.4f, " \
+         "\"lapar_peak_rss_mb\": %.1f, " \
          "\"ffmpeg_overlay_peak_rss_mb\": %.1f, \"ffmpeg_plain_peak_rss_mb\": %.1f}\n",
-         f, of, preset, crf, reps, a, b, c, a / b, a / c, ar / 1024, br / 1024, cr / 1024 > out
+         f, of, preset, crf, reps, a, b, c, a / b, a / c, ac / bc, ac / cc, ar / 1024, br / 1024,
+         cr / 1024 > out
 }'
 echo "quality against the input, outside the overlay (Y PSNR, dB):"
 for f in a_lapar b_ffmpeg_overlay c_ffmpeg_plain; do
