@@ -71,7 +71,15 @@ struct TextItem {
   TextAlign align = TextAlign::kLeft;
 };
 
-using DrawItem = std::variant<QuadItem, PolylineItem, TextItem>;
+// A filled rectangle with rounded corners (HUD panels, highlighted target regions), in frame
+// pixels: `rect` spans pixel edges, as pixelRectCorners does.
+struct RectItem {
+  cv::Rect2f rect;
+  Color fill{0, 0, 0, 0.5f};
+  float corner_radius_px = 0.0f;
+};
+
+using DrawItem = std::variant<QuadItem, PolylineItem, TextItem, RectItem>;
 
 struct DrawList {
   int64_t pts_us = 0;

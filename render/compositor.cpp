@@ -141,6 +141,8 @@ struct Compositor::Impl {
                           const cv::Matx33d& to_unit, const cv::Rect2f& bounds);
   void drawPolyline(const PolylineItem& item);
   void drawText(const TextItem& item);
+  void drawRoundedRect(const cv::Rect2f& box, float radius, const Color& fill);
+  void drawRectItem(const RectItem& item);
   // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
   // for the compose variant (0 none, 1 I420, 2 RGB).
   int bindBackgroundTextures(const gl::Texture* replacement, cv::Matx44f* yuv_to_rgb);
@@ -366,19 +368,33 @@ void Compositor::Impl::drawText(const TextItem& item) {
   const float scale = static_cast<float>(fit.scale);
   TextRenderer::Placed placed = text->layout(item, fit.toOutput(item.position), scale);
   if (placed.box.area() <= 0) return;
-  if (item.background.a > 0.0f) {
-    rounded_rect.use();
-    const cv::Rect2f& b = placed.box;
-    setUniform(rounded_rect, "u_box", cv::Vec4f(b.x, b.y, b.x + b.width, b.y + b.height));
-    setUniform(rounded_rect, "u_radius", std::min(b.height / 2, item.size_px * scale * 0.25f));
-    setUniform(rounded_rect, "u_color", premultiply(item.background));
-    const cv::Rect pixels(cv::Point(static_cast<int>(std::floor(b.x)), static_cast<int>(std::floor(b.y))),
-                          cv::Point(static_cast<int>(std::ceil(b.br().x + 1)),
-                                    static_cast<int>(std::ceil(b.br().y + 1))));
-    drawRect(pixels & cv::Rect(0, 0, size.width, size.height), size);
-  }
+  if (item.background.a > 0.0f)
+    drawRoundedRect(placed.box, item.size_px * scale * 0.25f, item.background);
   text->draw(placed, premultiply(item.color), size);
   dirty.add(placed.box);
+}
+
+// `box` in output pixels, its edges (OpenCV convention: pixel i spans i - 0.5 .. i + 0.5).
+void Compositor::Impl::drawRoundedRect(const cv::Rect2f& box, float radius, const Color& fill) {
+  if (fill.a <= 0.0f || box.width <= 0 || box.height <= 0) return;
+  rounded_rect.use();
+  setUniform(rounded_rect, "u_box",
+             cv::Vec4f(box.x, box.y, box.x + box.width, box.y + box.height));
+  setUniform(rounded_rect, "u_radius", std::clamp(radius, 0.0f, std::min(box.width, box.height) / 2));
+  setUniform(rounded_rect, "u_color", premultiply(fill));
+  const cv::Rect pixels(cv::Point(static_cast<int>(std::floor(box.x)),
+                                  static_cast<int>(std::floor(box.y))),
+                        cv::Point(static_cast<int>(std::ceil(box.br().x + 1)),
+                                  static_cast<int>(std::ceil(box.br().y + 1))));
+  drawRect(pixels & cv::Rect(0, 0, size.width, size.height), size);
+  dirty.add(box);
+}
+
+void Compositor::Impl::drawRectItem(const RectItem& item) {
+  const cv::Point2f a = fit.toOutput(item.rect.tl()), b = fit.toOutput(item.rect.br());
+  // toOutput maps pixel centres; the rectangle's edges scale about the same fit.
+  const float scale = static_cast<float>(fit.scale);
+  drawRoundedRect(cv::Rect2f(a, b), item.corner_radius_px * scale, item.fill);
 }
 
 int Compositor::Impl::bindBackgroundTextures(const gl::Texture* replacement,
@@ -524,6 +540,7 @@ void Compositor::draw(const DrawList& list) {
     if (const auto* q = std::get_if<QuadItem>(&item)) d.drawQuad(*q);
     else if (const auto* l = std::get_if<PolylineItem>(&item)) d.drawPolyline(*l);
     else if (const auto* t = std::get_if<TextItem>(&item)) d.drawText(*t);
+    else if (const auto* r = std::get_if<RectItem>(&item)) d.drawRectItem(*r);
   }
   glDisable(GL_BLEND);
 }

@@ -423,6 +423,28 @@ TEST_F(CompositorTest, VideoQuadsGoStraightIntoThePlanesForExport) {
   EXPECT_EQ(direct, 0);
 }
 
+TEST_F(CompositorTest, RoundedRectanglesFillTheirPixels) {
+  const cv::Size size(100, 80);
+  Compositor compositor(options601(size));
+  compositor.beginFrame(size);
+  DrawList list;
+  RectItem panel;
+  panel.rect = cv::Rect2f(9.5f, 9.5f, 60, 40);  // the edges of pixels 10..69 x 10..49
+  panel.fill = {1, 1, 1, 1};
+  panel.corner_radius_px = 10;
+  list.items.push_back(panel);
+  compositor.draw(list);
+  compositor.composeRgba();
+  cv::Mat gray;
+  cv::cvtColor(compositor.readRgba(), gray, cv::COLOR_RGBA2GRAY);
+  EXPECT_GE(gray.at<uchar>(30, 10), 250);   // left edge, middle: inside
+  EXPECT_LE(gray.at<uchar>(30, 9), 5);      // just outside
+  EXPECT_GE(gray.at<uchar>(49, 40), 250);   // bottom row inside
+  EXPECT_LE(gray.at<uchar>(50, 40), 5);
+  EXPECT_LE(gray.at<uchar>(10, 10), 5);     // the corner is rounded off
+  EXPECT_GE(gray.at<uchar>(20, 20), 250);
+}
+
 TEST_F(CompositorTest, ComposedSceneMatchesGolden) {
   const cv::Size size(320, 180);
   Compositor compositor(options601(size));
