@@ -138,7 +138,7 @@ struct Compositor::Impl {
   void drawRect(const cv::Rect& rect, cv::Size viewport);
   void drawQuad(const QuadItem& item);
   bool drawQuadIntoPlanes(const QuadItem& item, const GpuImage& image,
-                          const cv::Matx33d& to_unit, const cv::Rect2f& bounds);
+                          const cv::Matx33d& to_unit, const cv::Rect2f& bounds, bool mipmaps);
   void drawPolyline(const PolylineItem& item);
   void drawText(const TextItem& item);
   void drawRoundedRect(const cv::Rect2f& box, float radius, const Color& fill);
@@ -247,7 +247,8 @@ void Compositor::Impl::drawQuad(const QuadItem& item) {
   // Minified pictures need a mip chain to avoid shimmering.
   const double shown_px = cv::norm(corners[1] - corners[0]) + cv::norm(corners[2] - corners[3]);
   const double source_px = item.image.width() * item.source_uv.width * 2.0;
-  const GpuImage& image = cache.get(item.image, source_px > 1.5 * shown_px);
+  const bool minified = source_px > 1.5 * shown_px;
+  const GpuImage& image = cache.get(item.image, minified);
 
   const std::array<cv::Point2d, 4> unit = {cv::Point2d(0, 0), cv::Point2d(1, 0), cv::Point2d(1, 1),
                                            cv::Point2d(0, 1)};
@@ -257,7 +258,7 @@ void Compositor::Impl::drawQuad(const QuadItem& item) {
   const cv::Point2d centre = 0.25 * (dst[0] + dst[1] + dst[2] + dst[3]);
   if ((to_unit * cv::Vec3d(centre.x, centre.y, 1))[2] < 0) to_unit = -to_unit;
 
-  if (drawQuadIntoPlanes(item, image, to_unit, bounds)) return;
+  if (drawQuadIntoPlanes(item, image, to_unit, bounds, image.mipmapped)) return;
   const int kind = image.kind == GpuImage::Kind::kI420 ? 1 : image.kind == GpuImage::Kind::kRgb ? 2 : 0;
   const gl::Program& quad =
       variant("rect.vert.glsl", "quad.frag.glsl",
@@ -284,8 +285,8 @@ void Compositor::Impl::drawQuad(const QuadItem& item) {
 }
 
 bool Compositor::Impl::drawQuadIntoPlanes(const QuadItem& item, const GpuImage& image,
-                                           const cv::Matx33d& to_unit,
-                                           const cv::Rect2f& bounds) {
+                                           const cv::Matx33d& to_unit, const cv::Rect2f& bounds,
+                                           bool mipmaps) {
   // Only when it is exactly equivalent: an opaque video picture over nothing drawn before it,
   // on the fast path, with no RGBA composite wanted.
   if (options.rgba_output || !fast_path || image.kind != GpuImage::Kind::kI420 ||
@@ -305,7 +306,7 @@ bool Compositor::Impl::drawQuadIntoPlanes(const QuadItem& item, const GpuImage& 
     const gl::Program& program =
         variant("rect.vert.glsl", "quad_plane.frag.glsl",
                 "#define PLANE " + std::to_string(i) + "\n#define CONVERT " +
-                    (convert ? "1" : "0") + "\n");
+                    (convert ? "1" : "0") + "\n#define MIPMAPS " + (mipmaps ? "1" : "0") + "\n");
     program.use();
     setUniform(program, "u_pixel_to_unit", cv::Matx33f(to_unit));
     setUniform(program, "u_source_uv", cv::Vec4f(item.source_uv.x, item.source_uv.y,

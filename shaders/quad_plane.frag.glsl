@@ -2,7 +2,8 @@
 // the same plane of the output (no trip through RGB and the overlay layer), projective-correct
 // and anti-aliased like quad.frag.glsl, blended with (ONE, ONE_MINUS_SRC_ALPHA).
 // Variants: PLANE 0 Y, 1 U, 2 V; CONVERT 1 when the picture's colour tags differ from the
-// output's (then all three planes are read and converted).
+// output's (then the planes the output value depends on are read and converted); MIPMAPS 1 when
+// the picture is drawn smaller than it is (else level 0 is sampled directly, which is cheaper).
 uniform mat3 u_pixel_to_unit;  // luma pixel (OpenCV convention) -> unit square, homogeneous
 uniform vec4 u_source_uv;
 uniform sampler2D u_tex0;
@@ -21,17 +22,23 @@ void main() {
   vec3 q = u_pixel_to_unit * vec3(p, 1.0);
   vec2 unit = q.xy / max(q.z, 1e-6);
   vec2 uv = u_source_uv.xy + unit * u_source_uv.zw;
+#if MIPMAPS
   vec2 dx = dFdx(uv), dy = dFdy(uv);
-#if CONVERT
-  vec4 yuv = vec4(textureGrad(u_tex0, uv, dx, dy).r, textureGrad(u_tex1, uv, dx, dy).r,
-                  textureGrad(u_tex2, uv, dx, dy).r, 1.0);
-  float value = (u_convert * yuv)[PLANE];
-#elif PLANE == 0
-  float value = textureGrad(u_tex0, uv, dx, dy).r;
-#elif PLANE == 1
-  float value = textureGrad(u_tex1, uv, dx, dy).r;
+#define SAMPLE(t) textureGrad(t, uv, dx, dy).r
 #else
-  float value = textureGrad(u_tex2, uv, dx, dy).r;
+#define SAMPLE(t) textureLod(t, uv, 0.0).r
+#endif
+#if CONVERT && PLANE == 0
+  float value = (u_convert * vec4(SAMPLE(u_tex0), SAMPLE(u_tex1), SAMPLE(u_tex2), 1.0)).x;
+#elif CONVERT
+  // Output chroma never depends on Y' (greys stay grey in every matrix and range): two reads.
+  float value = (u_convert * vec4(0.0, SAMPLE(u_tex1), SAMPLE(u_tex2), 1.0))[PLANE];
+#elif PLANE == 0
+  float value = SAMPLE(u_tex0);
+#elif PLANE == 1
+  float value = SAMPLE(u_tex1);
+#else
+  float value = SAMPLE(u_tex2);
 #endif
   vec2 per_pixel = vec2(length(vec2(dFdx(unit.x), dFdy(unit.x))),
                         length(vec2(dFdx(unit.y), dFdy(unit.y))));
