@@ -40,6 +40,7 @@ struct Args {
   std::string synth_size = "1280x720";
   double seconds = 10.0, synth_seconds = 10.0, radius = 60.0;
   int anchors = 4;
+  bool log_failures = false;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -275,8 +276,23 @@ struct Results {
   double trace_fps = 30;
 };
 
+// One line per anchor-frame that counts against a method: trackable but not within 24 px, or
+// reported while off by more than 24 px.
+void logFailure(const EvalSequence& seq, TrackerMethod m, int frame, const AnchorTruth& truth,
+                const AnchorState& state, const cv::Point2d& p) {
+  const bool pose = hasPose(state.status);
+  const double error =
+      pose ? cv::norm(applyHomography(state.reference_to_frame, p) - applyHomography(truth.h, p))
+           : -1;
+  const bool trackable = truth.inside >= 0.98 && truth.occluded <= 0.5;
+  if ((trackable && !(pose && error <= kSuccessPx)) || (pose && error > kSuccessPx))
+    std::fprintf(stderr, "failure %s %s frame %d %s %s error %.1f inside %.2f covered %.2f\n",
+                 seq.name().c_str(), toString(m).c_str(), frame, state.id.c_str(),
+                 toString(state.status).c_str(), error, truth.inside, truth.occluded);
+}
+
 void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, bool drift,
-                 bool trace, Results& results) {
+                 bool trace, bool log_failures, Results& results) {
   std::vector<MethodRun> runs;
   for (TrackerMethod m : methods) {
     MethodRun run;
@@ -300,6 +316,7 @@ void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, b
       for (size_t i = 0; i < states.size(); ++i) {
         const cv::Point2d p = seq.anchors()[i].region.point;
         run.scorers[i].add(f->truth[i], states[i], p, run.score);
+        if (log_failures) logFailure(seq, run.method, frames, f->truth[i], states[i], p);
         if (hasPose(states[i].status)) {
           sum += cv::norm(applyHomography(states[i].reference_to_frame, p) -
                           applyHomography(f->truth[i].h, p));
@@ -486,7 +503,7 @@ int run(const Args& args) {
       if (hm.empty()) throw Error(d + "H1to3p.xml: no matrix");
       auto seq = makeStillSequence("graf/graf1-graf3", "graf", readImage(d + "graf1.png"),
                                    readImage(d + "graf3.png"), cv::Matx33d(hm), 30, 50);
-      runSequence(*seq, methods, false, false, results);
+      runSequence(*seq, methods, false, false, args.log_failures, results);
     } else if (g.name.rfind("synth-", 0) == 0) {
       if (args.synth_dir.empty()) {
         std::fprintf(stderr, "  skipped (no --synth-dir)\n");
@@ -504,13 +521,13 @@ int run(const Args& args) {
       const std::string base = args.synth_dir + "/synth_" + motion;
       auto seq = makeSynthSequence(g.name + "/synth", g.name, base + ".mp4", base + ".csv", scene,
                                    args.anchors, args.radius * o.height / 1080.0 * 1.2);
-      runSequence(*seq, methods, false, false, results);
+      runSequence(*seq, methods, false, false, args.log_failures, results);
     } else {
       needTextures();
       for (const auto& [tname, texture] : textures) {
         auto seq = makeWarpedSequence(warpedOptions(g.name, tname, texture, args, size));
         const bool trace = g.name == args.svg_group && tname == "endovis";
-        runSequence(*seq, methods, g.name == "drift60", trace, results);
+        runSequence(*seq, methods, g.name == "drift60", trace, args.log_failures, results);
       }
     }
   }
@@ -543,6 +560,8 @@ int main(int argc, char** argv) {
   app.add_option("--csv", args.csv, "Also write the scores as CSV");
   app.add_option("--svg", args.svg, "Also plot error against time for --svg-group");
   app.add_option("--svg-group", args.svg_group, "Group to plot (default drift60)");
+  app.add_flag("--log-failures", args.log_failures,
+               "Print every anchor-frame that counts against a method (stderr)");
   CLI11_PARSE(app, argc, argv);
   try {
     return lapar::run(args);

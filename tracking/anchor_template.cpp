@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <tuple>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -37,8 +38,39 @@ struct Moments {
     const double v = varA() * varB();
     return v > 1e-9 ? (sab / n - meanA() * meanB()) / std::sqrt(v) : 0.0;
   }
+  void merge(const Moments& o) {
+    sa += o.sa, saa += o.saa, sb += o.sb, sbb += o.sbb, sab += o.sab, n += o.n;
+  }
 };
+
+// frame -> template intensity (gain, bias) that matches the means and spreads of `m`.
+std::pair<double, double> exposureOf(const Moments& m) {
+  const double gain = std::clamp(std::sqrt(m.varA() / m.varB()), 0.3, 3.0);
+  return {gain, m.meanA() - gain * m.meanB()};
+}
 constexpr double kMaxLevelScale = 1.5;  // sample the frame level whose scale is closest to 1
+
+// frame -> template intensity mapping (gain, bias) matching means and spreads, refitted on the
+// samples it explains: a dark instrument over part of the region must not set the exposure of
+// the rest.
+std::pair<double, double> robustGain(const std::vector<cv::Point2f>& samples, double mt,
+                                     double mw, double vt, double vw) {
+  double gain = std::clamp(std::sqrt(vt / vw), 0.3, 3.0), bias = mt - gain * mw;
+  std::vector<float> residual(samples.size());
+  for (int round = 0; round < 3; ++round) {
+    for (size_t i = 0; i < samples.size(); ++i)
+      residual[i] = std::abs(samples[i].x - static_cast<float>(gain * samples[i].y + bias));
+    std::vector<float> sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double cut = std::max(6.0, 2.5 * 1.4826 * sorted[sorted.size() / 2]);
+    Moments in;
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (residual[i] <= cut) in.add(samples[i].x, samples[i].y);
+    if (in.n < 16 || in.varB() < 4.0 || in.varA() < 4.0) break;
+    std::tie(gain, bias) = exposureOf(in);
+  }
+  return {gain, bias};
+}
 
 int minCorners(MotionModel model) { return std::max(8, 2 * minimalSampleSize(model) + 2); }
 
@@ -268,6 +300,7 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
   // half under an instrument still shows its other half matching well.
   Moments all;
   std::array<Moments, kCells * kCells> cells{};
+  std::vector<cv::Point2f> samples;  // (template, frame) intensity pairs
   for (int y = 0; y < patch.rows; y += kGainGridStepPx)
     for (int x = 0; x < patch.cols; x += kGainGridStepPx) {
       if (!sc.support_mask.at<uchar>(y, x)) continue;
@@ -275,20 +308,27 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
       const double a = patch.at<uchar>(y, x), b = warped.at<uchar>(y, x);
       all.add(a, b);
       cells[(y * kCells / patch.rows) * kCells + x * kCells / patch.cols].add(a, b);
+      samples.emplace_back(static_cast<float>(a), static_cast<float>(b));
     }
   if (all.n < 16) return result;
   const double mt = all.meanA(), mw = all.meanB(), vt = all.varA(), vw = all.varB();
   if (vw < 4.0 || vt < 4.0) return result;  // a featureless patch (covered, or blown out)
   result.ncc = all.ncc();
   int textured = 0, clear = 0;
+  Moments matching;  // the cells that look like the reference: they set the exposure
   for (const auto& c : cells) {
     if (c.n < 12 || c.varA() < kMinCellVariance) continue;
     ++textured;
-    clear += c.ncc() >= kClearCellNcc;
+    if (c.ncc() < kClearCellNcc) continue;
+    ++clear;
+    matching.merge(c);
   }
   result.clear_fraction = textured ? static_cast<double>(clear) / textured : 0.0;
-  const double gain = std::clamp(std::sqrt(vt / vw), 0.3, 3.0);
-  warped.convertTo(warped, CV_8U, gain, mt - gain * mw);
+  const auto [gain, bias] =
+      clear >= 2 && matching.varB() >= 4.0
+          ? exposureOf(matching)
+          : robustGain(samples, mt, mw, vt, vw);
+  warped.convertTo(warped, CV_8U, gain, bias);
 
   const std::vector<cv::Mat>& patch_pyramid = matchingBlur(sc, warped).pyramid;
   std::vector<cv::Mat> warped_pyramid;
