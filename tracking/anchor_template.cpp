@@ -296,26 +296,41 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
   cv::Mat warped;
   cv::warpPerspective(source, warped, m, patch.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                       cv::BORDER_REPLICATE);
-  // Appearance: over the whole visible support, and per cell of a 4 x 4 grid, so that a region
-  // half under an instrument still shows its other half matching well.
+  // Where the support shows in the frame: the samples for exposure and appearance.
+  std::vector<cv::Point> grid;
+  for (int y = 0; y < patch.rows; y += kGainGridStepPx)
+    for (int x = 0; x < patch.cols; x += kGainGridStepPx)
+      if (sc.support_mask.at<uchar>(y, x) &&
+          inside(applyHomography(m, cv::Point2d(x, y)), source.size(), 0))
+        grid.emplace_back(x, y);
+  if (grid.size() < 16) return result;
+  // A first exposure from all samples picks the template blur that matches the frame; the
+  // appearance is then compared with that template, over the whole support and per cell of a
+  // 4 x 4 grid (so that a region half under an instrument still shows its other half
+  // matching), and the cells that match set the final exposure.
+  std::vector<cv::Point2f> samples;  // (template, frame) intensity pairs
+  Moments sharp;
+  for (const auto& q : grid) {
+    samples.emplace_back(patch.at<uchar>(q), warped.at<uchar>(q));
+    sharp.add(samples.back().x, samples.back().y);
+  }
+  if (sharp.varB() < 4.0 || sharp.varA() < 4.0) return result;  // featureless (covered?)
+  const auto [gain0, bias0] =
+      robustGain(samples, sharp.meanA(), sharp.meanB(), sharp.varA(), sharp.varB());
+  cv::Mat exposed;
+  warped.convertTo(exposed, CV_8U, gain0, bias0);
+  const Blurred& blur = matchingBlur(sc, exposed);
+  const cv::Mat& blurred = blur.pyramid[0];
   Moments all;
   std::array<Moments, kCells * kCells> cells{};
-  std::vector<cv::Point2f> samples;  // (template, frame) intensity pairs
-  for (int y = 0; y < patch.rows; y += kGainGridStepPx)
-    for (int x = 0; x < patch.cols; x += kGainGridStepPx) {
-      if (!sc.support_mask.at<uchar>(y, x)) continue;
-      if (!inside(applyHomography(m, cv::Point2d(x, y)), source.size(), 0)) continue;
-      const double a = patch.at<uchar>(y, x), b = warped.at<uchar>(y, x);
-      all.add(a, b);
-      cells[(y * kCells / patch.rows) * kCells + x * kCells / patch.cols].add(a, b);
-      samples.emplace_back(static_cast<float>(a), static_cast<float>(b));
-    }
-  if (all.n < 16) return result;
-  const double mt = all.meanA(), mw = all.meanB(), vt = all.varA(), vw = all.varB();
-  if (vw < 4.0 || vt < 4.0) return result;  // a featureless patch (covered, or blown out)
+  for (const auto& q : grid) {
+    const double a = blurred.at<uchar>(q), b = warped.at<uchar>(q);
+    all.add(a, b);
+    cells[(q.y * kCells / patch.rows) * kCells + q.x * kCells / patch.cols].add(a, b);
+  }
   result.ncc = all.ncc();
   int textured = 0, clear = 0;
-  Moments matching;  // the cells that look like the reference: they set the exposure
+  Moments matching;
   for (const auto& c : cells) {
     if (c.n < 12 || c.varA() < kMinCellVariance) continue;
     ++textured;
@@ -324,13 +339,13 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
     matching.merge(c);
   }
   result.clear_fraction = textured ? static_cast<double>(clear) / textured : 0.0;
-  const auto [gain, bias] =
-      clear >= 2 && matching.varB() >= 4.0
-          ? exposureOf(matching)
-          : robustGain(samples, mt, mw, vt, vw);
-  warped.convertTo(warped, CV_8U, gain, bias);
-
-  const std::vector<cv::Mat>& patch_pyramid = matchingBlur(sc, warped).pyramid;
+  if (clear >= 2 && matching.varB() >= 4.0) {
+    const auto [gain, bias] = exposureOf(matching);
+    warped.convertTo(warped, CV_8U, gain, bias);
+  } else {
+    warped = exposed;
+  }
+  const std::vector<cv::Mat>& patch_pyramid = blur.pyramid;
   std::vector<cv::Mat> warped_pyramid;
   cv::buildOpticalFlowPyramid(warped, warped_pyramid, params_.window, max_level, true,
                               cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
