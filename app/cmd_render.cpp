@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "app/anchor_overlays.h"
 #include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/overlay_clip.h"
@@ -33,17 +34,19 @@ struct RenderArgs {
   double start_s = 0.0;
   int64_t frames = -1;
   bool profile = false, window = false, fragmented = false, overlay_border = false;
+  AnchorOverlayOptions anchors;
 };
 
 // The DrawList of `lapar render --overlay/--text`: a screen-fixed picture-in-picture and a
 // caption, in input-frame pixels.
 class SimpleOverlays {
  public:
-  SimpleOverlays(const RenderArgs& args, cv::Size frame) : frame_(frame) {
-    if (!args.overlay.empty()) {
+  // `pinned`: the overlay is attached to an anchor (AnchorOverlays draws it), not screen-fixed.
+  SimpleOverlays(const RenderArgs& args, cv::Size frame, bool pinned) : frame_(frame) {
+    if (!args.overlay.empty() && !pinned) {
       clip_ = OverlayClip::open(args.overlay);
       at_ = args.at.empty() ? defaultPlacement(clip_->size()) : parseRect("--at", args.at);
-    } else if (!args.at.empty()) {
+    } else if (!args.at.empty() && args.overlay.empty()) {
       throw UsageError("--at needs --overlay");
     }
     text_ = args.text;
@@ -140,7 +143,8 @@ int runRender(const RenderArgs& args) {
     video->seek(static_cast<int64_t>(args.start_s * 1e6));
   }
   const cv::Size size = outputSize(args, in);
-  SimpleOverlays overlays(args, {in.width, in.height});
+  AnchorOverlays anchors(args.anchors, args.overlay, args.at, {in.width, in.height});
+  SimpleOverlays overlays(args, {in.width, in.height}, anchors.attached());
 
   std::unique_ptr<GlfwWindow> window;
   std::unique_ptr<GlContext> headless;
@@ -178,6 +182,12 @@ int runRender(const RenderArgs& args) {
     frame->pts_us = t_us;
     frame->index = count;
     DrawList list = overlays.at(t_us);
+    if (anchors.enabled()) {
+      // Tracking runs on this thread for now: it needs the frame before anything is drawn.
+      DrawList pinned = anchors.items(*frame);
+      list.items.insert(list.items.begin(), std::make_move_iterator(pinned.items.begin()),
+                        std::make_move_iterator(pinned.items.end()));
+    }
     compositor.beginFrame(*frame);
     {
       ScopedStage s(prof, Stage::kUpload);
@@ -264,6 +274,7 @@ CommandRunner addRenderCommand(CLI::App& app) {
   cmd->add_option("--text", args->text, "A caption at the bottom (UTF-8)");
   cmd->add_option("--start", args->start_s, "Start at this time of the input, in seconds");
   cmd->add_option("--frames", args->frames, "Render at most this many frames");
+  addAnchorOverlayOptions(cmd, args->anchors);
   cmd->add_flag("--fragmented", args->fragmented,
                 "Write fragmented MP4/MOV: a crash still leaves a playable file");
   cmd->add_flag("--window", args->window, "Show the frames in a window while exporting");

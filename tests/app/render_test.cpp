@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <fstream>
+#include <sstream>
 #include <cstdlib>
 
 #include <opencv2/imgcodecs.hpp>
@@ -163,6 +165,41 @@ TEST(RenderCommand, ReadsImageSequencesAndReportsMissingCameras) {
                               (dir / "cam.mp4").string()}));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("/dev/video97"), std::string::npos) << r.output;
+}
+
+TEST(RenderCommand, AttachedOverlayFollowsThePlate) {
+  const auto dir = test::scratchDir("render_attach");
+  auto r = test::runCommand(lapar({"synth", "--output", (dir / "in.mp4").string(), "--truth",
+                                   (dir / "truth.csv").string(), "--seconds", "2", "--size",
+                                   "640x360", "--tools", "0", "--motion", "pan"}));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  writePng(dir / "red.png", cv::Mat(20, 20, CV_8UC3, cv::Scalar(0, 0, 255)));
+  r = test::runCommand(lapar({"render", "--input", (dir / "in.mp4").string(), "--output",
+                              (dir / "out.mp4").string(), "--anchor", "320,180,50", "--overlay",
+                              (dir / "red.png").string(), "--attach", "--at", "300,160,40,40"}));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto frames = decodeAll(dir / "out.mp4");
+  ASSERT_EQ(frames.size(), 60u);
+  // Where the overlay's centre (320, 180 on frame 0) is on the last frame, from the truth.
+  std::ifstream truth(dir / "truth.csv");
+  std::string line, first, last;
+  std::getline(truth, line);
+  std::getline(truth, first);
+  while (std::getline(truth, line)) last = line;
+  auto homography = [](const std::string& row) {
+    std::stringstream s(row);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(s, cell, ',')) v.push_back(std::stod(cell));
+    return cv::Matx33d(v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10]);
+  };
+  const cv::Matx33d h = homography(last) * homography(first).inv();
+  const cv::Vec3d q = h * cv::Vec3d(320, 180, 1);
+  const cv::Point expected(cvRound(q[0] / q[2]), cvRound(q[1] / q[2]));
+  ASSERT_GT(cv::norm(expected - cv::Point(320, 180)), 30) << "the camera must have moved";
+  const cv::Vec3b px = frames.back().image.at<cv::Vec3b>(expected);
+  EXPECT_GT(px[2], 200) << "red overlay at the plate point " << expected;
+  EXPECT_LT(px[1], 60);
 }
 
 TEST(RenderCommand, ShowsFramesInAWindow) {
