@@ -91,6 +91,8 @@ double localScale(const cv::Matx33d& h, const cv::Point2d& p) {
   return std::sqrt(std::abs(signedArea(mapPoints(h, sq))) / (d * d));
 }
 
+bool finitePoint(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+
 bool inside(const cv::Point2d& p, cv::Size size, double margin) {
   return p.x >= margin && p.y >= margin && p.x <= size.width - 1 - margin &&
          p.y <= size.height - 1 - margin;
@@ -364,8 +366,8 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
   std::vector<cv::Point2f> src, dst;
   std::vector<int> index;
   for (size_t j = 0; j < n_corners; ++j) {
-    if (!usable[j] || !st_fwd[j] || !st_bwd[j]) continue;
-    if (cv::norm(back[j] - sc.corners[j]) > params_.max_fb_px) continue;
+    if (!usable[j] || !st_fwd[j] || !st_bwd[j] || !finitePoint(found[j])) continue;
+    if (!(cv::norm(back[j] - sc.corners[j]) <= params_.max_fb_px)) continue;
     if (cv::norm(found[j] - sc.corners[j]) > max_shift) continue;
     src.push_back(corners_[j]);
     dst.emplace_back(applyHomography(sc.to_reference, cv::Point2d(found[j])));

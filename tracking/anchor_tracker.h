@@ -71,6 +71,11 @@ struct LaparTrackerParams {
   double min_inlier_fraction = 0.2;   // registration inliers / corners the frame shows
   double min_visible_fraction = 0.3;  // corners the frame shows / all corners
   double acquire_min_clear = 0.5;     // Registration::clear_fraction needed to (re)acquire
+  // For this many frames after a loss, a registration that lands within local_search_px of
+  // where the anchor should be needs only the tracking criterion (an instrument is still half
+  // over it); anywhere else, and later, the stricter appearance criterion above.
+  int local_search_frames = 15;
+  double local_search_px = 12.0;
   int acquire_features = 1500;        // ORB keypoints per frame while an anchor is lost
   int first_acquire_features = 2500;  // ... while one has never been found
   int acquire_max_side_px = 1280;     // ORB runs on the first pyramid level at most this wide

@@ -1,6 +1,7 @@
 #include "tracking/lk_anchor_tracker.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <opencv2/video/tracking.hpp>
@@ -36,6 +37,7 @@ struct LkAnchorTracker::Track {
   std::vector<cv::Point2f> points;     // per corner, where the previous frame showed it
   std::vector<uchar> alive;
   int inliers = 0;
+  int lost_frames = 0;                 // since the last good frame
   double confidence = 0.0;
   int64_t first_seen_us = kNever;
   int64_t last_good_us = kNever;
@@ -124,7 +126,9 @@ std::optional<cv::Matx33d> LkAnchorTracker::flowGuess(Track& track, const cv::Ma
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<cv::Point2f> src, dst;
   for (size_t k = 0; k < from.size(); ++k) {
-    if (!st_fwd[k] || !st_bwd[k] || cv::norm(back[k] - from[k]) > params_.max_fb_px) continue;
+    if (!st_fwd[k] || !st_bwd[k] || !std::isfinite(to[k].x) || !std::isfinite(to[k].y) ||
+        !(cv::norm(back[k] - from[k]) <= params_.max_fb_px))
+      continue;
     if (masked(mask, to[k])) continue;
     src.push_back(track.templ->corners()[index[k]]);
     dst.push_back(to[k]);
@@ -161,30 +165,37 @@ bool LkAnchorTracker::follow(Track& track, const cv::Mat& mask) {
 
 bool LkAnchorTracker::acquire(Track& track, const cv::Mat& mask) {
   const AnchorTemplate& templ = *track.templ;
-  std::vector<cv::Matx33d> guesses;
+  struct Guess {
+    cv::Matx33d h;
+    bool local;  // where the anchor just was: the tracking criterion is enough there
+  };
+  std::vector<Guess> guesses;
   // Where the camera's motion has carried it, where it was (an instrument passed over it), or
   // in place on a same-size reference; then anywhere, by its descriptors.
+  const bool recent = track.lost_frames < params_.local_search_frames;
   bool may_be_in_view = true;
   if (track.predicted) {
-    guesses.push_back(*track.predicted);
+    guesses.push_back({*track.predicted, recent});
     may_be_in_view = fractionInside(mapPoints(*track.predicted, templ.support()),
                                     current_.size()) >= params_.min_visible_fraction;
   }
   if (track.ever_found)
-    guesses.push_back(track.h);
+    guesses.push_back({track.h, recent && !track.predicted});
   else if (templ.referenceSize() == current_.size())
-    guesses.push_back(cv::Matx33d::eye());
+    guesses.push_back({cv::Matx33d::eye(), false});
   for (int attempt = 0; attempt < 2; ++attempt) {
     // While the camera's motion says the region is out of view, ORB need not look for it.
     if (attempt == 1 && may_be_in_view)
       if (auto candidate = matchAnchor(templ, frameKeypoints(!track.ever_found)))
-        guesses.push_back(*candidate);
+        guesses.push_back({*candidate, false});
     for (const auto& guess : guesses) {
-      const Registration first = templ.registerTo(current_, guess, mask);
+      const Registration first = templ.registerTo(current_, guess.h, mask);
       if (!first.ok) continue;
       // A second registration from the refined model measures the appearance match exactly.
       const Registration reg = templ.registerTo(current_, first.h, mask);
-      if (!acceptable(track, reg, true)) continue;
+      const bool near_guess = cornerShift(guess.h, reg.h, templ.quad()) <=
+                              params_.local_search_px;
+      if (!acceptable(track, reg, !(guess.local && near_guess))) continue;
       const bool was_found = track.ever_found;
       adopt(track, reg, false);
       track.status = was_found ? AnchorStatus::kReacquired : AnchorStatus::kTracking;
@@ -206,7 +217,8 @@ bool LkAnchorTracker::acceptable(const Track& track, const Registration& reg,
     return false;
   if (checkGeometry(reg.h, track.templ->quad()) != GeometryFault::kNone) return false;
   if (acquiring) return reg.clear_fraction >= params_.acquire_min_clear;
-  return areaChange(track.h, reg.h, track.templ->quad()) <= params_.max_area_change;
+  return track.lost_frames > 0 ||
+         areaChange(track.h, reg.h, track.templ->quad()) <= params_.max_area_change;
 }
 
 void LkAnchorTracker::adopt(Track& track, const Registration& reg, bool continuing) {
@@ -219,6 +231,7 @@ void LkAnchorTracker::adopt(Track& track, const Registration& reg, bool continui
   track.good_last_frame = true;
   track.ever_found = true;
   track.predicted.reset();
+  track.lost_frames = 0;
   track.last_good_us = current_.ptsUs();
   for (const auto& p : mapPoints(track.h, track.templ->spec().region.outline))
     track.debug.region.emplace_back(p);
@@ -233,6 +246,7 @@ void LkAnchorTracker::recordFailure(Track& track) {
   track.good_last_frame = false;
   track.followed = false;
   track.status = track.ever_found ? AnchorStatus::kLost : AnchorStatus::kAcquiring;
+  ++track.lost_frames;
   track.inliers = 0;
   track.confidence = 0.0;
 }

@@ -204,7 +204,9 @@ TEST(LaparAnchors, InstrumentMaskKeepsFeaturesOffTheInstrument) {
     ASSERT_TRUE(hasPose(s.status));
     EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 1.0);
   }
-  for (const auto& p : tracker->debug()[0].features) EXPECT_LT(p.x, 241.0);
+  const std::vector<AnchorDebug> debug = tracker->debug();
+  ASSERT_GT(debug[0].features.size(), 10u);
+  for (const auto& p : debug[0].features) EXPECT_LT(p.x, 241.0);
 }
 
 TEST(LaparAnchors, RejectsUntrackableAndDuplicateAnchors) {
