@@ -197,7 +197,8 @@ TEST(MotionLive, OutOfViewAndOutOfOrderSamples) {
   for (int i = 0; i < 60; ++i) live.add("left", {i / 30.0, {100.0 + i, 200, 0}, true});
   for (int i = 60; i < 90; ++i) live.add("left", {i / 30.0, {}, false});
   live.add("left", {1.0, {0, 0, 0}, true});  // back in time
-  const LiveToolMetrics& t = *live.live().tool("left");
+  const LiveMetrics now = live.live();
+  const LiveToolMetrics& t = *now.tool("left");
   EXPECT_FALSE(t.visible);
   EXPECT_NEAR(t.unseen_for_s, 29 / 30.0 - 1 / 30.0 + 1 / 30.0, 0.04);
   EXPECT_EQ(live.droppedOutOfOrder(), 1);
