@@ -1,7 +1,7 @@
 // eval_anchors: accuracy of lapar's anchors against the thesis baseline, CSRT and KCF on
 // sequences with exact ground truth (see eval_anchors_scenes.h for the sequences and
 // eval_anchors_metrics.h for what is counted). Prints one markdown table; --csv writes the same
-// numbers machine-readably, --svg an error-vs-frame plot of the drift sequence.
+// numbers machine-readably, --plot an error-vs-time plot (PNG) of the drift sequence.
 //
 //   eval_anchors --data ../shared/data [--synth-dir DIR] [--groups pan,zoom] [--methods lapar]
 #include <CLI/CLI.hpp>
@@ -36,7 +36,7 @@ const cv::Vec2d kTilt{0.08, -0.05};  // a little perspective in every warped vie
 
 struct Args {
   std::string data = "../shared/data", synth_dir, groups = "all", methods = "lapar,thesis,csrt,kcf";
-  std::string size = "1920x1080", csv, svg, svg_group = "drift60";
+  std::string size = "1920x1080", csv, plot, plot_group = "drift60";
   std::string synth_size = "1280x720";
   double seconds = 10.0, synth_seconds = 10.0, radius = 60.0;
   int anchors = 4;
@@ -424,54 +424,49 @@ void writeCsv(const Results& results, const std::vector<TrackerMethod>& methods,
   }
 }
 
-// Error against time for each method, log scale, lost frames as gaps.
-void writeSvg(const Results& results, const std::string& path, const std::string& title) {
-  const double w = 900, h = 420, left = 60, right = 130, top = 40, bottom = 50;
-  const double lo = std::log10(0.05), hi = std::log10(500.0);
+// Error against time for each method (PNG), log scale, frames without a position left blank.
+void writePlot(const Results& results, const std::string& path, const std::string& title) {
+  const int w = 1000, h = 460, left = 70, right = 120, top = 44, bottom = 46;
+  const double lo = std::log10(0.01), hi = std::log10(500.0);
   size_t n = 0;
   for (const auto& [m, t] : results.traces) n = std::max(n, t.size());
   if (n < 2) return;
-  auto x = [&](size_t k) { return left + (w - left - right) * k / double(n - 1); };
+  auto x = [&](size_t k) { return left + (w - left - right) * double(k) / double(n - 1); };
   auto y = [&](double e) {
-    const double v = std::clamp(std::log10(std::max(e, 0.05)), lo, hi);
+    const double v = std::clamp(std::log10(std::max(e, 0.01)), lo, hi);
     return top + (h - top - bottom) * (hi - v) / (hi - lo);
   };
-  std::ofstream out(path);
-  out << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
-      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
-         "fill='white'/>\n<text x='" << left << "' y='22' font-size='14'>" << title
-      << "</text>\n";
-  for (double e : {0.1, 1.0, 10.0, 24.0, 100.0}) {
-    out << "<line x1='" << left << "' x2='" << w - right << "' y1='" << y(e) << "' y2='" << y(e)
-        << "' stroke='" << (e == 24.0 ? "#d33" : "#ddd") << "'/>\n<text x='" << left - 6
-        << "' y='" << y(e) + 4 << "' text-anchor='end'>" << e << "</text>\n";
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(img, title, {left, 26}, font, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
+  for (double e : {0.01, 0.1, 1.0, 10.0, 24.0, 100.0}) {
+    const int yy = cvRound(y(e));
+    cv::line(img, {left, yy}, {w - right, yy},
+             e == 24.0 ? cv::Scalar(60, 60, 220) : cv::Scalar(220, 220, 220), 1, cv::LINE_AA);
+    cv::putText(img, fmt(e < 1 ? "%.2f" : "%.0f", e), {8, yy + 5}, font, 0.45, {0, 0, 0}, 1,
+                cv::LINE_AA);
   }
   const double seconds = n / results.trace_fps;
-  for (int s = 0; s <= static_cast<int>(seconds); s += std::max(1, static_cast<int>(seconds / 6)))
-    out << "<text x='" << x(static_cast<size_t>(s * results.trace_fps)) << "' y='" << h - bottom + 18
-        << "' text-anchor='middle'>" << s << " s</text>\n";
-  out << "<text x='14' y='" << top + (h - top - bottom) / 2 << "' transform='rotate(-90 14 "
-      << top + (h - top - bottom) / 2 << ")' text-anchor='middle'>error px (log)</text>\n";
-  const std::map<std::string, std::string> colours = {
-      {"lapar", "#1a7f37"}, {"thesis", "#777"}, {"csrt", "#0969da"}, {"kcf", "#bf8700"}};
+  const int step = std::max(1, static_cast<int>(seconds / 6));
+  for (int s = 0; s <= static_cast<int>(seconds); s += step)
+    cv::putText(img, std::to_string(s) + " s",
+                {cvRound(x(static_cast<size_t>(s * results.trace_fps))) - 12, h - bottom + 22},
+                font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  const std::map<std::string, cv::Scalar> colours = {{"lapar", {55, 127, 26}},
+                                                     {"thesis", {120, 120, 120}},
+                                                     {"csrt", {218, 105, 9}},
+                                                     {"kcf", {0, 135, 191}}};
   int row = 0;
   for (const auto& [method, trace] : results.traces) {
-    const std::string colour = colours.count(method) ? colours.at(method) : "#000";
-    std::string d;
-    bool pen = false;
-    for (size_t k = 0; k < trace.size(); ++k) {
-      if (std::isnan(trace[k])) {
-        pen = false;
-        continue;
-      }
-      d += (pen ? " L" : " M") + fmt("%.1f", x(k)) + "," + fmt("%.1f", y(trace[k]));
-      pen = true;
-    }
-    out << "<path d='" << d << "' fill='none' stroke='" << colour << "' stroke-width='1.3'/>\n";
-    out << "<text x='" << w - right + 10 << "' y='" << top + 16 + 18 * row++ << "' fill='"
-        << colour << "'>" << method << "</text>\n";
+    const cv::Scalar colour = colours.count(method) ? colours.at(method) : cv::Scalar(0, 0, 0);
+    for (size_t k = 1; k < trace.size(); ++k)
+      if (!std::isnan(trace[k]) && !std::isnan(trace[k - 1]))
+        cv::line(img, {cvRound(x(k - 1)), cvRound(y(trace[k - 1]))},
+                 {cvRound(x(k)), cvRound(y(trace[k]))}, colour, 1, cv::LINE_AA);
+    cv::putText(img, method, {w - right + 12, top + 18 + 22 * row++}, font, 0.55, colour, 1,
+                cv::LINE_AA);
   }
-  out << "</svg>\n";
+  if (!cv::imwrite(path, img)) throw Error(path + ": cannot write the plot");
 }
 
 int run(const Args& args) {
@@ -526,17 +521,17 @@ int run(const Args& args) {
       needTextures();
       for (const auto& [tname, texture] : textures) {
         auto seq = makeWarpedSequence(warpedOptions(g.name, tname, texture, args, size));
-        const bool trace = g.name == args.svg_group && tname == "endovis";
+        const bool trace = g.name == args.plot_group && tname == "endovis";
         runSequence(*seq, methods, g.name == "drift60", trace, args.log_failures, results);
       }
     }
   }
   printTable(results, methods, groups, stdout);
   if (!args.csv.empty()) writeCsv(results, methods, groups, args.csv);
-  if (!args.svg.empty() && !results.traces.empty())
-    writeSvg(results, args.svg,
-             "Anchor error over time, " + args.svg_group + " (endovis texture, " + args.size +
-                 "), mean over anchors");
+  if (!args.plot.empty() && !results.traces.empty())
+    writePlot(results, args.plot,
+             "Anchor error (px, log scale): " + args.plot_group + ", EndoVis texture, " +
+                 args.size + ", mean over the anchors with a position");
   return 0;
 }
 
@@ -558,8 +553,8 @@ int main(int argc, char** argv) {
   app.add_option("--anchors", args.anchors, "Anchors per sequence (default 4)");
   app.add_option("--radius", args.radius, "Anchor radius at 1080p (default 60)");
   app.add_option("--csv", args.csv, "Also write the scores as CSV");
-  app.add_option("--svg", args.svg, "Also plot error against time for --svg-group");
-  app.add_option("--svg-group", args.svg_group, "Group to plot (default drift60)");
+  app.add_option("--plot", args.plot, "Also plot error against time for --plot-group (PNG)");
+  app.add_option("--plot-group", args.plot_group, "Group to plot (default drift60)");
   app.add_flag("--log-failures", args.log_failures,
                "Print every anchor-frame that counts against a method (stderr)");
   CLI11_PARSE(app, argc, argv);

@@ -49,7 +49,7 @@ common=(--data "$DATA" --synth-dir "$OUT" --synth-size "$SYNTH_SIZE" --synth-sec
   --groups pan,tilt,diagonal,zoom,roll,shake,light,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
   > "$OUT/part1.md" 2> "$OUT/part1.log" &
 p1=$!
-"$EVAL" "${common[@]}" --csv "$OUT/part2.csv" --svg "$OUT/drift60.svg" \
+"$EVAL" "${common[@]}" --csv "$OUT/part2.csv" --plot "$OUT/drift60.png" \
   --groups blur,noise,occlusion,full-occlusion,out-of-view,drift60,graf,synth-roll,synth-shake,synth-mixed \
   > "$OUT/part2.md" 2> "$OUT/part2.log" &
 p2=$!
@@ -66,4 +66,4 @@ wait $p1 $p2
   }'
 } | tee "$OUT/table.md"
 echo "(* camera-motion class: the issue's accuracy targets apply)" | tee -a "$OUT/table.md"
-echo "results in $OUT (table.md, part*.csv, part*.log, drift60.svg)" >&2
+echo "results in $OUT (table.md, part*.csv, part*.log, drift60.png)" >&2
