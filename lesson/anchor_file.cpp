@@ -14,16 +14,37 @@ namespace {
 
 using Json = nlohmann::json;
 
+// One problem found deep in a value; caught where the problem is reported, so each part of an
+// anchor (keys, id, region, model) is checked even when another part is wrong.
+struct Problem {
+  std::string path, what;
+};
+
 class Context {
  public:
-  explicit Context(std::string source) : source_(std::move(source)) {}
   [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-    throw Error(source_ + ": " + (path.empty() ? "/" : path) + ": " + what);
+    throw Problem{path, what};
   }
-
- private:
-  std::string source_;
 };
+
+// Runs `check`, handing a problem it raises to `report`. Returns whether it went through.
+template <typename F>
+bool reported(const JsonProblemSink& report, F&& check) {
+  try {
+    check();
+    return true;
+  } catch (const Problem& p) {
+    report(p.path, p.what);
+    return false;
+  }
+}
+
+// The sink of anchors.json: the first problem throws, with the file's name.
+JsonProblemSink throwingSink(const std::string& source) {
+  return [source](const std::string& path, const std::string& what) {
+    throw Error(source + ": " + (path.empty() ? "/" : path) + ": " + what);
+  };
+}
 
 double number(const Json& j, const std::string& path, const Context& c) {
   if (!j.is_number()) c.fail(path, "must be a number, not " + std::string(j.type_name()));
@@ -75,66 +96,90 @@ AnchorRegion region(const Json& a, const std::string& path, const Context& c) {
   }
 }
 
-AnchorSpec anchor(const Json& a, const std::string& path, const Context& c) {
-  if (!a.is_object()) c.fail(path, "must be an object with \"id\" and a region");
+void checkKeys(const Json& a, const std::string& path, const JsonProblemSink& report) {
   static const std::set<std::string> kKeys = {"id", "point", "radius", "rect", "polygon",
                                               "model"};
   for (const auto& item : a.items())
     if (!kKeys.count(item.key()))
-      c.fail(path + "/" + item.key(),
+      report(path + "/" + item.key(),
              "unknown key; expected id, point, radius, rect, polygon or model");
+}
+
+std::string anchorId(const Json& a, const std::string& path, const Context& c) {
   if (!a.contains("id")) c.fail(path, "needs an \"id\"");
   if (!a["id"].is_string() || a["id"].get<std::string>().empty())
     c.fail(path + "/id", "must be a non-empty string");
-  AnchorSpec spec;
-  spec.id = a["id"].get<std::string>();
-  spec.region = region(a, path, c);
-  if (a.contains("model")) {
-    if (!a["model"].is_string()) c.fail(path + "/model", "must be a string");
-    try {
-      spec.model = parseMotionModel(a["model"].get<std::string>());
-    } catch (const UsageError&) {
-      c.fail(path + "/model", "unknown model \"" + a["model"].get<std::string>() +
-                                  "\": expected homography, similarity or translation");
-    }
+  return a["id"].get<std::string>();
+}
+
+MotionModel motionModel(const Json& a, const std::string& path, const Context& c) {
+  if (!a.contains("model")) return MotionModel::kHomography;
+  if (!a["model"].is_string()) c.fail(path + "/model", "must be a string");
+  try {
+    return parseMotionModel(a["model"].get<std::string>());
+  } catch (const UsageError&) {
+    c.fail(path + "/model", "unknown model \"" + a["model"].get<std::string>() +
+                                "\": expected homography, similarity or translation");
   }
-  return spec;
 }
 
 }  // namespace
 
 AnchorFile parseAnchorJson(const std::string& text, const std::string& source) {
-  const Context c(source);
+  const JsonProblemSink fail = throwingSink(source);
   Json root;
   try {
     root = Json::parse(text);
   } catch (const Json::parse_error& e) {
     throw Error(source + ": not valid JSON: " + e.what());
   }
-  if (!root.is_object()) c.fail("", "must be an object with \"anchors\"");
+  if (!root.is_object()) fail("", "must be an object with \"anchors\"");
   for (const auto& item : root.items())
     if (item.key() != "reference_frame" && item.key() != "anchors")
-      c.fail("/" + item.key(), "unknown key; expected reference_frame or anchors");
+      fail("/" + item.key(), "unknown key; expected reference_frame or anchors");
   AnchorFile file;
   file.source = source;
   if (root.contains("reference_frame")) {
     const Json& r = root["reference_frame"];
     if (!r.is_number_integer() || r.get<int64_t>() < 0)
-      c.fail("/reference_frame", "must be a frame index (an integer >= 0)");
+      fail("/reference_frame", "must be a frame index (an integer >= 0)");
     file.reference_frame = r.get<int64_t>();
   }
-  if (!root.contains("anchors")) c.fail("", "needs \"anchors\"");
+  if (!root.contains("anchors")) fail("", "needs \"anchors\"");
   const Json& anchors = root["anchors"];
-  if (!anchors.is_array()) c.fail("/anchors", "must be a list of anchors");
-  if (anchors.empty()) c.fail("/anchors", "needs at least one anchor");
+  if (!anchors.is_array()) fail("/anchors", "must be a list of anchors");
+  if (anchors.empty()) fail("/anchors", "needs at least one anchor");
   std::set<std::string> ids;
   for (size_t i = 0; i < anchors.size(); ++i) {
     const std::string path = "/anchors/" + std::to_string(i);
-    AnchorSpec spec = anchor(anchors[i], path, c);
-    if (!ids.insert(spec.id).second) c.fail(path + "/id", "\"" + spec.id + "\" is used twice");
+    AnchorSpec spec = *parseAnchorSpec(anchors[i], path, fail);
+    if (!ids.insert(spec.id).second) fail(path + "/id", "\"" + spec.id + "\" is used twice");
     file.anchors.push_back(std::move(spec));
   }
   return file;
+}
+
+std::optional<AnchorRegion> parseAnchorRegion(const Json& j, const std::string& path,
+                                              const JsonProblemSink& report) {
+  std::optional<AnchorRegion> out;
+  reported(report, [&] { out = region(j, path, Context()); });
+  return out;
+}
+
+std::optional<AnchorSpec> parseAnchorSpec(const Json& a, const std::string& path,
+                                          const JsonProblemSink& report) {
+  if (!a.is_object()) {
+    report(path, "must be an object with \"id\" and a region");
+    return std::nullopt;
+  }
+  const Context c;
+  AnchorSpec spec;
+  checkKeys(a, path, report);
+  bool ok = reported(report, [&] { spec.id = anchorId(a, path, c); });
+  ok = reported(report, [&] { spec.region = region(a, path, c); }) && ok;
+  ok = reported(report, [&] { spec.model = motionModel(a, path, c); }) && ok;
+  if (!ok) return std::nullopt;
+  return spec;
 }
 
 AnchorFile readAnchorFile(const std::string& path) {
@@ -145,18 +190,22 @@ AnchorFile readAnchorFile(const std::string& path) {
   return parseAnchorJson(text.str(), path);
 }
 
-void checkAnchorsInFrame(const AnchorFile& file, cv::Size size) {
+std::string anchorFrameProblem(const AnchorSpec& a, cv::Size size) {
   const cv::Rect2d frame(-0.5, -0.5, size.width, size.height);
+  const std::string frame_text = std::to_string(size.width) + "x" + std::to_string(size.height);
+  if (!frame.contains(a.region.point))
+    return "anchor '" + a.id + "' lies outside the " + frame_text + " reference frame";
+  if (fractionInside(a.region.outline, size) < 0.5)
+    return "less than half of anchor '" + a.id + "' lies inside the " + frame_text +
+           " reference frame";
+  return "";
+}
+
+void checkAnchorsInFrame(const AnchorFile& file, cv::Size size) {
   for (size_t i = 0; i < file.anchors.size(); ++i) {
-    const AnchorSpec& a = file.anchors[i];
-    const std::string where = file.source + ": /anchors/" + std::to_string(i) + ": ";
-    const std::string frame_text = std::to_string(size.width) + "x" + std::to_string(size.height);
-    if (!frame.contains(a.region.point))
-      throw Error(where + "anchor '" + a.id + "' lies outside the " + frame_text +
-                  " reference frame");
-    if (fractionInside(a.region.outline, size) < 0.5)
-      throw Error(where + "less than half of anchor '" + a.id + "' lies inside the " +
-                  frame_text + " reference frame");
+    const std::string problem = anchorFrameProblem(file.anchors[i], size);
+    if (!problem.empty())
+      throw Error(file.source + ": /anchors/" + std::to_string(i) + ": " + problem);
   }
 }
 
