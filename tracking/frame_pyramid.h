@@ -1,7 +1,8 @@
 #pragma once
 // FramePyramid: one frame's grey image and its Lucas–Kanade pyramid (each level with its Scharr
 // derivatives, bordered as cv::calcOpticalFlowPyrLK wants), built once per frame and shared by
-// every anchor, the baselines and re-acquisition.
+// every anchor of a tracker: frame-to-frame flow, registration and ORB re-acquisition all read
+// it.
 //
 // Expected usage:
 //   FramePyramid pyramid;
