@@ -110,7 +110,7 @@ struct Compositor::Impl {
   gl::VertexArray empty_vao;
   gl::VertexArray line_vao;
   gl::Buffer line_vbo;
-  gl::Program polyline, rounded_rect, present;
+  gl::Program polyline, rounded_rect, solid, present;
   // Compile-time variants of the quad, compose and overlay-to-YUV shaders, built on first use.
   std::map<std::string, gl::Program> variants;
   gl::Texture overlay;
@@ -140,7 +140,12 @@ struct Compositor::Impl {
   bool drawQuadIntoPlanes(const QuadItem& item, const GpuImage& image,
                           const cv::Matx33d& to_unit, const cv::Rect2f& bounds, bool mipmaps);
   void drawPolyline(const PolylineItem& item);
-  void drawText(const TextItem& item);
+  // Text without a background box is batched: consecutive items become one draw call.
+  void queueText(const TextItem& item);
+  void flushText();
+  std::vector<const TextItem*> text_batch;
+  TextRenderer::Placed text_placed;
+  uint64_t batch_generation = 0;
   void drawRoundedRect(const cv::Rect2f& box, float radius, const Color& fill);
   void drawRectItem(const RectItem& item);
   // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
@@ -175,6 +180,7 @@ Compositor::Impl::Impl(const CompositorOptions& o) : options(o), size(o.width, o
 
   polyline = buildProgram("polyline.vert.glsl", "polyline.frag.glsl");
   rounded_rect = buildProgram("rect.vert.glsl", "rounded_rect.frag.glsl");
+  solid = buildProgram("rect.vert.glsl", "solid.frag.glsl");
   present = buildProgram("rect.vert.glsl", "present.frag.glsl");
 
   overlay = makeTarget(GL_RGBA8, size.width, size.height);
@@ -364,30 +370,80 @@ void Compositor::Impl::drawPolyline(const PolylineItem& item) {
   }
 }
 
-void Compositor::Impl::drawText(const TextItem& item) {
+void Compositor::Impl::queueText(const TextItem& item) {
   if (item.utf8.empty()) return;
   const float scale = static_cast<float>(fit.scale);
-  TextRenderer::Placed placed = text->layout(item, fit.toOutput(item.position), scale);
-  if (placed.box.area() <= 0) return;
-  if (item.background.a > 0.0f)
+  if (item.background.a > 0.0f) {
+    // Its box must cover what was drawn before it: no batching across it.
+    flushText();
+    TextRenderer::Placed placed;
+    text->layout(item, fit.toOutput(item.position), scale, placed);
+    if (placed.box.area() <= 0) return;
     drawRoundedRect(placed.box, item.size_px * scale * 0.25f, item.background);
-  text->draw(placed, premultiply(item.color), size);
-  dirty.add(placed.box);
+    text->draw(placed, size);
+    dirty.add(placed.box);
+    return;
+  }
+  text_batch.push_back(&item);
+  const size_t before = text_placed.vertices.size();
+  text->layout(item, fit.toOutput(item.position), scale, text_placed);
+  if (text_placed.atlas_generation != text->atlasGeneration() ||
+      (before > 0 && text_placed.atlas_generation != batch_generation)) {
+    // The atlas started afresh while laying out: earlier glyphs' uvs are stale, redo them all.
+    text_placed = {};
+    for (const TextItem* t : text_batch)
+      text->layout(*t, fit.toOutput(t->position), scale, text_placed);
+  }
+  batch_generation = text_placed.atlas_generation;
+  dirty.add(text_placed.box);
+}
+
+void Compositor::Impl::flushText() {
+  if (!text_placed.vertices.empty()) text->draw(text_placed, size);
+  text_batch.clear();
+  text_placed = {};
 }
 
 // `box` in output pixels, its edges (OpenCV convention: pixel i spans i - 0.5 .. i + 0.5).
+// The fully covered inside is filled with a constant colour and only the rim (soft edges and
+// rounded corners) runs the distance-field shader: on llvmpipe that is several times cheaper.
 void Compositor::Impl::drawRoundedRect(const cv::Rect2f& box, float radius, const Color& fill) {
   if (fill.a <= 0.0f || box.width <= 0 || box.height <= 0) return;
+  radius = std::clamp(radius, 0.0f, std::min(box.width, box.height) / 2);
+  const cv::Rect target(0, 0, size.width, size.height);
+  // GL window coordinates of the box's edges are OpenCV edges + 0.5.
+  const float x0 = box.x + 0.5f, y0 = box.y + 0.5f;
+  const float x1 = box.br().x + 0.5f, y1 = box.br().y + 0.5f;
+  const cv::Rect outer(cv::Point(static_cast<int>(std::floor(x0)), static_cast<int>(std::floor(y0))),
+                       cv::Point(static_cast<int>(std::ceil(x1)), static_cast<int>(std::ceil(y1))));
+  const float rim = std::max(radius, 1.0f);
+  cv::Rect inner(cv::Point(static_cast<int>(std::ceil(x0 + rim)), static_cast<int>(std::ceil(y0 + rim))),
+                 cv::Point(static_cast<int>(std::floor(x1 - rim)),
+                           static_cast<int>(std::floor(y1 - rim))));
+  if (inner.width <= 0 || inner.height <= 0) inner = cv::Rect(outer.x, outer.y, 0, 0);
+  const cv::Vec4f color = premultiply(fill);
+  // Over nothing drawn yet this frame, blending with the transparent layer is a plain write.
+  const bool over_nothing = !dirty.intersects(box);
+  if (over_nothing) glDisable(GL_BLEND);
+  if (inner.area() > 0) {
+    solid.use();
+    setUniform(solid, "u_color", color);
+    drawRect(inner & target, size);
+  }
   rounded_rect.use();
-  setUniform(rounded_rect, "u_box",
-             cv::Vec4f(box.x, box.y, box.x + box.width, box.y + box.height));
-  setUniform(rounded_rect, "u_radius", std::clamp(radius, 0.0f, std::min(box.width, box.height) / 2));
-  setUniform(rounded_rect, "u_color", premultiply(fill));
-  const cv::Rect pixels(cv::Point(static_cast<int>(std::floor(box.x)),
-                                  static_cast<int>(std::floor(box.y))),
-                        cv::Point(static_cast<int>(std::ceil(box.br().x + 1)),
-                                  static_cast<int>(std::ceil(box.br().y + 1))));
-  drawRect(pixels & cv::Rect(0, 0, size.width, size.height), size);
+  setUniform(rounded_rect, "u_box", cv::Vec4f(box.x, box.y, box.br().x, box.br().y));
+  setUniform(rounded_rect, "u_radius", radius);
+  setUniform(rounded_rect, "u_color", color);
+  const cv::Rect strips[4] = {
+      cv::Rect(cv::Point(outer.x, outer.y), cv::Point(outer.br().x, inner.y)),
+      cv::Rect(cv::Point(outer.x, inner.br().y), outer.br()),
+      cv::Rect(cv::Point(outer.x, inner.y), cv::Point(inner.x, inner.br().y)),
+      cv::Rect(cv::Point(inner.br().x, inner.y), cv::Point(outer.br().x, inner.br().y))};
+  for (const cv::Rect& strip : strips) {
+    const cv::Rect clipped = strip & target;
+    if (clipped.area() > 0) drawRect(clipped, size);
+  }
+  if (over_nothing) glEnable(GL_BLEND);
   dirty.add(box);
 }
 
@@ -538,11 +594,16 @@ void Compositor::draw(const DrawList& list) {
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   for (const DrawItem& item : list.items) {
+    if (const auto* t = std::get_if<TextItem>(&item)) {
+      d.queueText(*t);
+      continue;
+    }
+    d.flushText();
     if (const auto* q = std::get_if<QuadItem>(&item)) d.drawQuad(*q);
     else if (const auto* l = std::get_if<PolylineItem>(&item)) d.drawPolyline(*l);
-    else if (const auto* t = std::get_if<TextItem>(&item)) d.drawText(*t);
     else if (const auto* r = std::get_if<RectItem>(&item)) d.drawRectItem(*r);
   }
+  d.flushText();
   glDisable(GL_BLEND);
 }
 

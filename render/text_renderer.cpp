@@ -20,14 +20,18 @@ TextRenderer::TextRenderer(const std::string& font_family_or_path)
   glEnableVertexAttribArray(1);
   glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(GlyphVertex),
                         reinterpret_cast<void*>(offsetof(GlyphVertex, u)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(GlyphVertex),
+                        reinterpret_cast<void*>(offsetof(GlyphVertex, r)));
   glBindVertexArray(0);
 }
 
 TextRenderer::~TextRenderer() = default;
 
-TextRenderer::Placed TextRenderer::layout(const TextItem& item, cv::Point2f position,
-                                          float scale) {
-  Placed placed;
+void TextRenderer::layout(const TextItem& item, cv::Point2f position, float scale,
+                          Placed& placed) {
+  const cv::Vec4f c(item.color.r * item.color.a, item.color.g * item.color.a,
+                    item.color.b * item.color.a, item.color.a);
   const TextLayout text = font_->layout(item.utf8, item.size_px * scale, item.align);
   const float pad = item.padding_px * scale;
   cv::Point2f origin = position + cv::Point2f(0, pad);
@@ -39,18 +43,21 @@ TextRenderer::Placed TextRenderer::layout(const TextItem& item, cv::Point2f posi
   const cv::Rect2f& b = text.bounds;
   placed.box = cv::Rect2f(origin.x + b.x - pad, origin.y + b.y - pad, b.width + 2 * pad,
                           b.height + 2 * pad);
-  placed.vertices.reserve(text.glyphs.size() * 6);
   for (const GlyphQuad& g : text.glyphs) {
     const float x0 = origin.x + g.screen.x, y0 = origin.y + g.screen.y;
     const float x1 = x0 + g.screen.width, y1 = y0 + g.screen.height;
     const cv::Rect2f& t = g.atlas_uv;
-    const GlyphVertex tl{x0, y0, t.x, t.y}, tr{x1, y0, t.x + t.width, t.y};
-    const GlyphVertex br{x1, y1, t.x + t.width, t.y + t.height}, bl{x0, y1, t.x, t.y + t.height};
+    const GlyphVertex tl{x0, y0, t.x, t.y, c[0], c[1], c[2], c[3]};
+    const GlyphVertex tr{x1, y0, t.x + t.width, t.y, c[0], c[1], c[2], c[3]};
+    const GlyphVertex br{x1, y1, t.x + t.width, t.y + t.height, c[0], c[1], c[2], c[3]};
+    const GlyphVertex bl{x0, y1, t.x, t.y + t.height, c[0], c[1], c[2], c[3]};
     placed.vertices.insert(placed.vertices.end(), {tl, tr, br, tl, br, bl});
   }
+  placed.atlas_generation = text.atlas_generation;
   syncAtlas();
-  return placed;
 }
+
+uint64_t TextRenderer::atlasGeneration() const { return font_->atlas().generation(); }
 
 void TextRenderer::syncAtlas() {
   GlyphAtlas& atlas = font_->atlas();
@@ -75,14 +82,13 @@ void TextRenderer::syncAtlas() {
   atlas_revision_ = atlas.revision();
 }
 
-void TextRenderer::draw(const Placed& placed, cv::Vec4f premultiplied_color, cv::Size viewport) {
+void TextRenderer::draw(const Placed& placed, cv::Size viewport) {
   if (placed.vertices.empty()) return;
   vbo_.setData(GL_ARRAY_BUFFER, placed.vertices.size() * sizeof(GlyphVertex),
                placed.vertices.data(), GL_STREAM_DRAW);
   program_.use();
   glUniform2f(program_.uniform("u_viewport"), static_cast<float>(viewport.width),
               static_cast<float>(viewport.height));
-  glUniform4fv(program_.uniform("u_color"), 1, premultiplied_color.val);
   atlas_.bind(0);
   glUniform1i(program_.uniform("u_atlas"), 0);
   vao_.bind();

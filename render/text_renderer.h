@@ -1,7 +1,7 @@
 #pragma once
 // TextRenderer: draws TextItems with a FreeType glyph atlas (render/font.h): lays the text out
-// at the output's scale, keeps the atlas texture in step with the atlas image, and draws all
-// glyphs of an item in one call. Used by the Compositor.
+// at the output's scale, keeps the atlas texture in step with the atlas image, and draws the
+// glyphs of any number of items in one call (colour is per vertex). Used by the Compositor.
 
 #include <memory>
 #include <string>
@@ -24,16 +24,20 @@ class TextRenderer {
 
   struct GlyphVertex {
     float x, y, u, v;
+    float r, g, b, a;  // premultiplied
   };
   // A laid-out item in output pixels: glyph triangles and the box (text bounds plus padding).
   struct Placed {
     std::vector<GlyphVertex> vertices;
     cv::Rect2f box;
+    uint64_t atlas_generation = 0;  // the glyphs' atlas uvs are valid for this generation only
   };
   // `position` is the item's anchor already mapped to output pixels; `scale` maps frame pixels
-  // to output pixels (sizes and padding grow with it).
-  Placed layout(const TextItem& item, cv::Point2f position, float scale);
-  void draw(const Placed& placed, cv::Vec4f premultiplied_color, cv::Size viewport);
+  // to output pixels (sizes and padding grow with it). Appends the glyphs to `placed`.
+  void layout(const TextItem& item, cv::Point2f position, float scale, Placed& placed);
+  // The atlas generation now: a Placed from an older one must be laid out again.
+  uint64_t atlasGeneration() const;
+  void draw(const Placed& placed, cv::Size viewport);
 
  private:
   void syncAtlas();
