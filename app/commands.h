@@ -13,6 +13,7 @@ namespace lapar {
 using CommandRunner = std::function<int()>;
 
 CommandRunner addInfoCommand(CLI::App& app);
+CommandRunner addLessonCommand(CLI::App& app);
 CommandRunner addMetricsCommand(CLI::App& app);
 CommandRunner addRenderCommand(CLI::App& app);
 CommandRunner addSynthCommand(CLI::App& app);

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.add_flag("--verbose", verbose, "Show FFmpeg's and the encoders' own messages");
   std::map<std::string, lapar::CommandRunner> runners;
   runners["info"] = lapar::addInfoCommand(app);
+  runners["lesson"] = lapar::addLessonCommand(app);
   runners["metrics"] = lapar::addMetricsCommand(app);
   runners["render"] = lapar::addRenderCommand(app);
   runners["synth"] = lapar::addSynthCommand(app);
