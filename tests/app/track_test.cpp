@@ -40,7 +40,7 @@ std::vector<std::string> lapar(std::vector<std::string> args) {
 class TrackCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = test::scratchDir("track_command");
+    dir_ = test::suiteScratchDir("track_command");
     const auto r = test::runCommand(lapar(
         {"synth", "--output", video().string(), "--truth", truth().string(), "--reference",
          plate().string(), "--seconds", "2", "--size", "480x270", "--motion", "pan", "--tools",

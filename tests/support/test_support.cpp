@@ -25,6 +25,10 @@ std::filesystem::path scratchDir(const std::string& name) {
   return dir;
 }
 
+std::filesystem::path suiteScratchDir(const std::string& name) {
+  return scratchDir(name + "." + std::to_string(getpid()));
+}
+
 CommandResult runCommand(const std::vector<std::string>& argv, double timeout_s) {
   return runCommandAndSignal(argv, "", 0, timeout_s);
 }

@@ -11,6 +11,10 @@ namespace lapar::test {
 // A fresh folder under the build tree (removed first if it exists), named after the test.
 std::filesystem::path scratchDir(const std::string& name);
 
+// For data shared by a test suite (SetUpTestSuite): ctest runs every test in its own process,
+// several at once, so each process gets its own folder (the name plus the process id).
+std::filesystem::path suiteScratchDir(const std::string& name);
+
 // Debian opencv-doc's sample data (vtest.avi, chessboards, ...).
 std::filesystem::path opencvSampleDir();
 
