@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  lapar::setMediaLogLevel(verbose ? lapar::MediaLogLevel::kInfo : lapar::MediaLogLevel::kError);
+  // FFmpeg's own per-packet messages only with --verbose: lapar reports damage itself.
+  lapar::setMediaLogLevel(verbose ? lapar::MediaLogLevel::kInfo : lapar::MediaLogLevel::kQuiet);
   try {
     for (auto* sub : app.get_subcommands()) return runners.at(sub->get_name())();
   } catch (const lapar::UsageError& e) {
