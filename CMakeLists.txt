@@ -88,3 +88,8 @@ endif()
 if(LAPAR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# libFuzzer target of the lesson parser (clang++ only; ./run test builds it in build-fuzz).
+option(LAPAR_BUILD_FUZZ "Build the libFuzzer targets (needs -DCMAKE_CXX_COMPILER=clang++)" OFF)
+if(LAPAR_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

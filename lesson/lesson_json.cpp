@@ -277,21 +277,6 @@ double Fields::number(const std::string& key, double fallback, Bound bound) cons
   return number(key, Need::kOptional, bound).value_or(fallback);
 }
 
-std::optional<int64_t> Fields::integer(const std::string& key, Need need) const {
-  if (need == Need::kRequired && missing(key)) return std::nullopt;
-  const Json* v = get(key);
-  if (!v) return std::nullopt;
-  if (!v->is_number_integer()) {
-    problem(key, "must be an integer, not " + (v->is_number() ? shown(*v) : typeOf(*v)));
-    return std::nullopt;
-  }
-  if (v->is_number_unsigned() && v->get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) {
-    problem(key, "is too large");
-    return std::nullopt;
-  }
-  return v->get<int64_t>();
-}
-
 bool Fields::boolean(const std::string& key, bool fallback) const {
   const Json* v = get(key);
   if (!v) return fallback;

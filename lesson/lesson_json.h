@@ -28,8 +28,6 @@ class Problems {
   void add(const std::string& json_path, const std::string& message);
   // A problem of another file of the lesson (a bands file).
   void addIn(const std::string& file, const std::string& json_path, const std::string& message);
-  size_t count() const { return out_.size(); }
-  const std::string& file() const { return file_; }
 
  private:
   std::string file_;
@@ -85,7 +83,6 @@ class Fields {
   std::optional<std::string> id(const std::string& key, Need need) const;
   std::optional<double> number(const std::string& key, Need need, Bound bound = Bound::kAny) const;
   double number(const std::string& key, double fallback, Bound bound = Bound::kAny) const;
-  std::optional<int64_t> integer(const std::string& key, Need need) const;
   bool boolean(const std::string& key, bool fallback) const;
   std::optional<cv::Point2d> point(const std::string& key, Need need) const;
   std::optional<std::vector<cv::Point2d>> points(const std::string& key, Need need,

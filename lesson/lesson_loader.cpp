@@ -84,10 +84,4 @@ LessonLoadResult loadLesson(const fs::path& dir, const MediaProbe& probe) {
   return parseLesson(text.str(), dir, probe);
 }
 
-Lesson readLesson(const fs::path& dir) {
-  LessonLoadResult r = loadLesson(dir);
-  if (!r.ok()) throw LessonError(dir, std::move(r.problems));
-  return std::move(*r.lesson);
-}
-
 }  // namespace lapar

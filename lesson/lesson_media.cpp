@@ -1,6 +1,6 @@
-// The default MediaProbe: images and videos through FFmpeg (never OpenCV's imgcodecs), glTF
-// models by their header, data files by their size. Kept apart from the parser so that the fuzz
-// target links no FFmpeg.
+// The default MediaProbe (images and videos through FFmpeg, never OpenCV's imgcodecs; glTF
+// models by their header; data files by their size) and the loaders that use it. Kept apart
+// from the parser so that the fuzz target links no FFmpeg.
 #include <array>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -102,5 +102,11 @@ const MediaProbe& defaultMediaProbe() {
 }
 
 LessonLoadResult loadLesson(const fs::path& dir) { return loadLesson(dir, defaultMediaProbe()); }
+
+Lesson readLesson(const fs::path& dir) {
+  LessonLoadResult r = loadLesson(dir);
+  if (!r.ok()) throw LessonError(dir, std::move(r.problems));
+  return std::move(*r.lesson);
+}
 
 }  // namespace lapar

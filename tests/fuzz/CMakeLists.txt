@@ -1,0 +1,22 @@
+# libFuzzer target for lesson.json's parser and validator (./run test runs it briefly).
+# Only the sources the parser needs are compiled, with the fuzzer's instrumentation: no FFmpeg,
+# no GL (media are probed by a fake), so the clang build stays small.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "LAPAR_BUILD_FUZZ needs clang++ (-DCMAKE_CXX_COMPILER=clang++)")
+endif()
+
+set(LESSON_PARSE_SRCS
+  lesson/anchor_file.cpp lesson/lesson.cpp lesson/lesson_json.cpp lesson/lesson_loader.cpp
+  lesson/lesson_parse_overlays.cpp lesson/lesson_parse_triggers.cpp lesson/lesson_parser.cpp
+  lesson/lesson_paths.cpp lesson/reference_bands.cpp
+  tracking/anchor_region.cpp tracking/motion_types.cpp)
+list(TRANSFORM LESSON_PARSE_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)
+
+add_executable(lapar_lesson_parse_fuzz lesson_parse_fuzz.cpp ${LESSON_PARSE_SRCS})
+target_include_directories(lapar_lesson_parse_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(lapar_lesson_parse_fuzz PRIVATE
+  -O1 -g -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
+  -fno-sanitize-recover=undefined)
+target_link_options(lapar_lesson_parse_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(lapar_lesson_parse_fuzz PRIVATE opencv_core opencv_imgproc
+  nlohmann_json::nlohmann_json)
