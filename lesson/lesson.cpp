@@ -61,7 +61,9 @@ int Lesson::stepIndex(const std::string& id) const {
 std::vector<std::filesystem::path> Lesson::mediaFiles() const {
   std::set<std::filesystem::path> files{reference_image.path};
   for (const Instrument& i : instruments)
-    if (const auto* m = std::get_if<ModelDetector>(&i.detector)) files.insert(m->model.path);
+    if (i.detector)
+      if (const auto* m = std::get_if<ModelDetectorSettings>(&*i.detector))
+        files.insert(m->model.path);
   auto add = [&](const std::vector<Overlay>& list) {
     for (const Overlay& o : list) {
       if (const auto* v = std::get_if<VideoOverlay>(&o.content)) files.insert(v->media.path);

@@ -45,28 +45,33 @@ struct MediaFile {
 
 // ---- instruments ----
 
+// How an instrument's tip is found: settings for one of tracking/'s detectors, in the file's
+// units (the player converts them, e.g. hue_deg / 2 to OpenCV's hue). Unset = the detector's own
+// default.
 // Colour-marker segmentation (thesis ch. IV): hue in degrees 0..360 (low > high wraps through
-// red), saturation 0..1, blobs smaller than min_area_px ignored.
-struct MarkerDetector {
+// red); saturation and value 0..1.
+struct MarkerDetectorSettings {
   std::array<double, 2> hue_deg{0, 360};
-  std::array<double, 2> saturation{0, 1};
-  double min_area_px = 0;
+  std::optional<std::array<double, 2>> saturation;
+  std::optional<double> min_value;
+  std::optional<double> min_area_px;
 };
-// Marker-free shaft geometry: grey, low-saturation shafts.
-struct ShaftDetector {
-  double max_saturation = 0.25;
-  double min_length_px = 40;
+// Marker-free shaft geometry: dark, low-saturation shafts.
+struct ShaftDetectorSettings {
+  std::optional<double> max_saturation;  // 0..1
+  std::optional<double> min_length_px;
 };
-// A trained tip classifier (sliding-window or cascade) stored in the lesson folder.
-struct ModelDetector {
+// A trained tip classifier (sliding-window model or cascade) stored in the lesson folder.
+struct ModelDetectorSettings {
   MediaFile model;
 };
-using DetectorSettings = std::variant<MarkerDetector, ShaftDetector, ModelDetector>;
+using DetectorSettings =
+    std::variant<MarkerDetectorSettings, ShaftDetectorSettings, ModelDetectorSettings>;
 
 struct Instrument {
   std::string id;  // the ToolState id ("left", "right")
   Hand hand = Hand::kRight;
-  DetectorSettings detector;
+  std::optional<DetectorSettings> detector;  // unset: the tracker's default detector
 };
 
 // ---- regions ----

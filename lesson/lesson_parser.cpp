@@ -178,30 +178,31 @@ Instrument LessonParser::instrument(const Json& j, const std::string& path) {
   return instrument;
 }
 
-DetectorSettings LessonParser::detector(const Fields& parent) {
+std::optional<DetectorSettings> LessonParser::detector(const Fields& parent) {
   const Json& j = *parent.get("detector");
   const std::string path = parent.pathOf("detector");
   const auto type = typeOf(j, path, names::kDetectors, "a detector");
-  if (!type) return MarkerDetector{};
+  if (!type) return std::nullopt;
   if (*type == 0) {
-    const Fields f(problems_, j, path, {"type", "hue_deg", "saturation", "min_area_px"},
+    const Fields f(problems_, j, path, {"type", "hue_deg", "saturation", "min_value", "min_area_px"},
                    "a marker detector");
-    MarkerDetector d;
+    MarkerDetectorSettings d;
     d.hue_deg = f.range("hue_deg", Need::kRequired, 0, 360, true).value_or(d.hue_deg);
-    d.saturation = f.range("saturation", Need::kOptional, 0, 1, false).value_or(d.saturation);
-    d.min_area_px = f.number("min_area_px", d.min_area_px, Bound::kNonNegative);
+    d.saturation = f.range("saturation", Need::kOptional, 0, 1, false);
+    d.min_value = f.number("min_value", Need::kOptional, Bound::kFraction);
+    d.min_area_px = f.number("min_area_px", Need::kOptional, Bound::kNonNegative);
     return d;
   }
   if (*type == 1) {
     const Fields f(problems_, j, path, {"type", "max_saturation", "min_length_px"},
                    "a shaft detector");
-    ShaftDetector d;
-    d.max_saturation = f.number("max_saturation", d.max_saturation, Bound::kFraction);
-    d.min_length_px = f.number("min_length_px", d.min_length_px, Bound::kPositive);
+    ShaftDetectorSettings d;
+    d.max_saturation = f.number("max_saturation", Need::kOptional, Bound::kFraction);
+    d.min_length_px = f.number("min_length_px", Need::kOptional, Bound::kPositive);
     return d;
   }
   const Fields f(problems_, j, path, {"type", "src"}, "a model detector");
-  return ModelDetector{media(f, "src", MediaKind::kDataFile)};
+  return ModelDetectorSettings{media(f, "src", MediaKind::kDataFile)};
 }
 
 void LessonParser::dominantHand(const Fields& f) {

@@ -48,7 +48,7 @@ class LessonParser {
   LessonTarget target(const Json& j, const std::string& path);
   void instruments(const Fields& f);
   Instrument instrument(const Json& j, const std::string& path);
-  DetectorSettings detector(const Fields& parent);
+  std::optional<DetectorSettings> detector(const Fields& parent);
   void dominantHand(const Fields& f);
   void referenceBands(const Fields& f);
   void checkBandSteps();

@@ -99,14 +99,17 @@ inline void writeExampleMedia(const std::filesystem::path& dir) {
                              std::filesystem::copy_options::overwrite_existing);
 }
 
-// The worked example in a fresh folder named after the test: lesson.json (as given, or the
-// example's) and its media.
-inline std::filesystem::path writeExampleLesson(const std::string& name,
-                                                const nlohmann::json& lesson = exampleJson()) {
-  const std::filesystem::path dir = scratchDir(name);
+// The worked example in the given folder: lesson.json (as given, or the example's) and its media.
+inline std::filesystem::path writeExampleLessonIn(const std::filesystem::path& dir,
+                                                  const nlohmann::json& lesson = exampleJson()) {
   writeExampleMedia(dir);
   writeText(dir / "lesson.json", lesson.dump(2));
   return dir;
+}
+// ... in a fresh folder named after the test.
+inline std::filesystem::path writeExampleLesson(const std::string& name,
+                                                const nlohmann::json& lesson = exampleJson()) {
+  return writeExampleLessonIn(scratchDir(name), lesson);
 }
 
 // Accepts every file as a 640x360 picture / 4 s video, so problem tests need only empty files.

@@ -23,7 +23,8 @@ void expectColor(const Color& c, float r, float g, float b, float a) {
 class ExampleLesson : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const auto dir = test::writeExampleLesson("LessonLoad.Example");
+    // Per process: ctest runs each of this suite's tests as its own process, concurrently.
+    const auto dir = test::writeExampleLessonIn(test::suiteScratchDir("LessonLoad.Example"));
     LessonLoadResult r = loadLesson(dir);
     ASSERT_TRUE(r.ok()) << problemsText(r);
     lesson_ = new Lesson(std::move(*r.lesson));
@@ -68,13 +69,15 @@ TEST_F(ExampleLesson, AnchorsAndTargets) {
 TEST_F(ExampleLesson, InstrumentsAndBands) {
   ASSERT_NE(lesson_, nullptr);
   ASSERT_EQ(l().instruments.size(), 2u);
-  const auto& marker = std::get<MarkerDetector>(l().instruments[0].detector);
+  ASSERT_TRUE(l().instruments[0].detector && l().instruments[1].detector);
+  const auto& marker = std::get<MarkerDetectorSettings>(*l().instruments[0].detector);
   EXPECT_EQ(l().instruments[0].hand, Hand::kLeft);
   EXPECT_EQ(marker.hue_deg, (std::array<double, 2>{200, 240}));
   EXPECT_EQ(marker.saturation, (std::array<double, 2>{0.4, 1}));
+  EXPECT_EQ(marker.min_value, 0.2);
   EXPECT_EQ(marker.min_area_px, 30);
-  const auto& shaft = std::get<ShaftDetector>(l().instruments[1].detector);
-  EXPECT_EQ(shaft.max_saturation, 0.2);
+  const auto& shaft = std::get<ShaftDetectorSettings>(*l().instruments[1].detector);
+  EXPECT_EQ(shaft.max_saturation, 0.4);
   EXPECT_EQ(shaft.min_length_px, 60);
   EXPECT_EQ(l().dominant_hand, Hand::kRight);
   EXPECT_EQ(l().dominantInstrument(), &l().instruments[1]);

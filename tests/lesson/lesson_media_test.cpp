@@ -84,7 +84,7 @@ TEST(LessonMedia, GltfJsonAndDetectorModels) {
   test::writeText(dir / "models" / "tips.xml", "<opencv_storage/>");
   const LessonLoadResult ok = loadLesson(dir);
   ASSERT_TRUE(ok.ok()) << all(ok.problems);
-  EXPECT_EQ(std::get<ModelDetector>(ok.lesson->instruments[1].detector).model.src,
+  EXPECT_EQ(std::get<ModelDetectorSettings>(*ok.lesson->instruments[1].detector).model.src,
             "models/tips.xml");
   EXPECT_EQ(ok.lesson->mediaFiles().size(), 5u);
 
