@@ -7,14 +7,13 @@
 #include <fstream>
 #include <map>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "app/commands.h"
 #include "app/pipeline.h"
 #include "app/progress.h"
 #include "lesson/anchor_file.h"
 #include "media/error.h"
 #include "media/frame_source.h"
+#include "media/image_io.h"
 #include "tracking/anchor_tracker.h"
 #include "tracking/geometry.h"
 
@@ -31,10 +30,11 @@ constexpr const char* kTracksHeader = "frame,t_s,anchor,status,confidence,x_px,y
 // The reference picture: --reference, or the anchors' reference frame of the video itself.
 cv::Mat referenceImage(const TrackArgs& args, int64_t reference_frame) {
   if (!args.reference.empty()) {
-    cv::Mat image = cv::imread(args.reference, cv::IMREAD_COLOR);
-    if (image.empty())
-      throw Error("--reference " + args.reference + ": cannot read the image");
-    return image;
+    try {
+      return readImage(args.reference);  // FFmpeg: the lapar binary has no OpenCV imgcodecs
+    } catch (const Error& e) {
+      throw Error(std::string("--reference: ") + e.what());
+    }
   }
   auto source = openFrameSource(args.input);
   while (auto frame = source->read())
