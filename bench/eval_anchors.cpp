@@ -37,7 +37,7 @@ const cv::Vec2d kTilt{0.08, -0.05};  // a little perspective in every warped vie
 struct Args {
   std::string data = "../shared/data", synth_dir, groups = "all", methods = "lapar,thesis,csrt,kcf";
   std::string size = "1920x1080", csv, plot, plot_group = "drift60";
-  std::string synth_size = "1280x720";
+  std::string synth_size = "1280x720", textures = "endovis,opencv,surgt";
   double seconds = 10.0, synth_seconds = 10.0, radius = 60.0;
   int anchors = 4;
   bool log_failures = false;
@@ -73,6 +73,16 @@ cv::Mat endovisTexture(const std::string& data) {
   const cv::Mat frame = readImage(data + "/endovis17-clip/frame.png");
   cv::Mat out;
   cv::resize(frame(cv::Rect(335, 45, 1250, 995)), out, cv::Size(), 2.0, 2.0, cv::INTER_CUBIC);
+  return out;
+}
+
+// Real tissue with little texture and wet highlights: the SurgT stereo video's first left view,
+// 2x.
+cv::Mat surgtTexture(const std::string& data) {
+  const cv::Mat frame = firstFrame(data + "/surgt-stereo/video.mp4", 0);
+  cv::Mat out;
+  cv::resize(frame(cv::Rect(0, 0, frame.cols / 2, frame.rows)), out, cv::Size(), 2.0, 2.0,
+             cv::INTER_CUBIC);
   return out;
 }
 
@@ -484,8 +494,13 @@ int run(const Args& args) {
 
   std::vector<std::pair<std::string, cv::Mat>> textures;
   auto needTextures = [&] {
-    if (textures.empty())
-      textures = {{"endovis", endovisTexture(args.data)}, {"opencv", opencvTexture(args.data)}};
+    if (!textures.empty()) return;
+    for (const auto& name : split(args.textures)) {
+      if (name == "endovis") textures.emplace_back(name, endovisTexture(args.data));
+      else if (name == "opencv") textures.emplace_back(name, opencvTexture(args.data));
+      else if (name == "surgt") textures.emplace_back(name, surgtTexture(args.data));
+      else throw UsageError("--textures: unknown texture " + name);
+    }
   };
   Results results;
   for (const auto& g : groups) {
@@ -550,6 +565,8 @@ int main(int argc, char** argv) {
   app.add_option("--methods", args.methods, "Comma-separated: lapar,thesis,csrt,kcf");
   app.add_option("--size", args.size, "Frame size of the warped sequences (default 1920x1080)");
   app.add_option("--seconds", args.seconds, "Length of each warped sequence (default 10)");
+  app.add_option("--textures", args.textures,
+                 "Textures of the warped sequences: endovis,opencv,surgt (default all three)");
   app.add_option("--anchors", args.anchors, "Anchors per sequence (default 4)");
   app.add_option("--radius", args.radius, "Anchor radius at 1080p (default 60)");
   app.add_option("--csv", args.csv, "Also write the scores as CSV");

@@ -3,14 +3,16 @@
 # and KCF, on
 #   - `lapar synth` scenes, one per camera motion (pan tilt diagonal zoom roll shake mixed), with
 #     two instruments, glints, vignetting, motion blur and H.264;
-#   - real textures (the EndoVis'17 frame, OpenCV's sample pictures) warped along known camera
-#     paths: pans, zoom, roll, shake up to 60 px/frame at 1080p, lighting +-40 %, blur, noise,
+#   - real textures (the EndoVis'17 frame, the SurgT tissue video's first frame, OpenCV's sample
+#     pictures) warped along known camera paths: pans, zoom, roll, shake up to 60 px/frame at
+#     1080p, lighting +-40 %, blur, noise,
 #     instruments over up to half of a region, full occlusion, leaving the view and returning,
 #     60 s back to the start pose (drift);
 #   - graf1 -> graf3 with its true homography H1to3p.
 # Prints one markdown table (group x method) and leaves per-run CSVs and an error-vs-time plot.
 #
-#   bench/eval_anchors.sh [BUILD_DIR] [OUT_DIR]      (env: LAPAR_DATA, EVAL_SECONDS, EVAL_SIZE)
+#   bench/eval_anchors.sh [BUILD_DIR] [OUT_DIR]      (env: LAPAR_DATA, EVAL_SECONDS, EVAL_SIZE,
+#                                                     EVAL_METHODS, EVAL_TEXTURES)
 #
 # The data is read from ../shared/data (LAPAR_DATA overrides); the project's tests never do.
 # Two evaluation processes run side by side, one core each; timings are per thread (CPU time).
@@ -21,6 +23,8 @@ OUT=${2:-$BUILD/eval_anchors}
 DATA=${LAPAR_DATA:-$ROOT/../shared/data}
 SECS=${EVAL_SECONDS:-10}
 SIZE=${EVAL_SIZE:-1920x1080}
+METHODS=${EVAL_METHODS:-lapar,thesis,csrt,kcf}
+TEXTURES=${EVAL_TEXTURES:-endovis,opencv,surgt}
 SYNTH_SIZE=${EVAL_SYNTH_SIZE:-1280x720}
 LAPAR=$BUILD/lapar
 EVAL=$BUILD/bench/eval_anchors
@@ -43,14 +47,14 @@ for motion in pan tilt diagonal zoom roll shake mixed; do
 done
 
 common=(--data "$DATA" --synth-dir "$OUT" --synth-size "$SYNTH_SIZE" --synth-seconds "$SECS"
-        --seconds "$SECS" --size "$SIZE" --methods lapar,thesis,csrt,kcf)
+        --seconds "$SECS" --size "$SIZE" --methods "$METHODS" --textures "$TEXTURES" --log-failures)
 # Two halves of about equal cost (CSRT dominates), one core each.
 "$EVAL" "${common[@]}" --csv "$OUT/part1.csv" \
-  --groups pan,tilt,diagonal,zoom,roll,shake,light,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
+  --groups pan,tilt,diagonal,zoom,roll,shake,occlusion,full-occlusion,out-of-view,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
   > "$OUT/part1.md" 2> "$OUT/part1.log" &
 p1=$!
 "$EVAL" "${common[@]}" --csv "$OUT/part2.csv" --plot "$OUT/drift60.png" \
-  --groups blur,noise,occlusion,full-occlusion,out-of-view,drift60,graf,synth-roll,synth-shake,synth-mixed \
+  --groups light,blur,noise,drift60,graf,synth-roll,synth-shake,synth-mixed \
   > "$OUT/part2.md" 2> "$OUT/part2.log" &
 p2=$!
 wait $p1 $p2
@@ -66,4 +70,4 @@ wait $p1 $p2
   }'
 } | tee "$OUT/table.md"
 echo "(* camera-motion class: the issue's accuracy targets apply)" | tee -a "$OUT/table.md"
-echo "results in $OUT (table.md, part*.csv, part*.log, drift60.png)" >&2
+echo "results in $OUT (table.md, part*.csv, part*.log with every failing anchor-frame, drift60.png)" >&2
