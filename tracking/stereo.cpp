@@ -1,0 +1,167 @@
+#include "tracking/stereo.h"
+
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "media/error.h"
+
+namespace lapar {
+namespace {
+
+std::string sizeText(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+cv::Mat points(const std::vector<cv::Point2d>& p) { return cv::Mat(p, true).reshape(2, 1); }
+
+std::vector<cv::Point2d> undistort(const std::vector<cv::Point2d>& raw, const CameraIntrinsics& cam,
+                                   const cv::Matx33d& r = cv::Matx33d::eye(),
+                                   const cv::Mat& p = cv::Mat()) {
+  if (raw.empty()) return {};
+  std::vector<cv::Point2d> out;
+  cv::undistortPoints(points(raw), out, cv::Mat(cam.camera_matrix), cam.distortion, cv::Mat(r), p);
+  return out;
+}
+
+std::vector<cv::Point3d> triangulateWith(const cv::Matx34d& p1, const cv::Matx34d& p2,
+                                         const std::vector<cv::Point2d>& a,
+                                         const std::vector<cv::Point2d>& b) {
+  if (a.empty()) return {};
+  cv::Mat h;
+  cv::triangulatePoints(p1, p2, points(a), points(b), h);
+  h.convertTo(h, CV_64F);
+  std::vector<cv::Point3d> out;
+  for (int i = 0; i < h.cols; ++i) {
+    const double w = h.at<double>(3, i);
+    out.emplace_back(h.at<double>(0, i) / w, h.at<double>(1, i) / w, h.at<double>(2, i) / w);
+  }
+  return out;
+}
+
+void checkSameLength(size_t a, size_t b) {
+  if (a != b)
+    throw Error("triangulation needs one right-view point per left-view point: got " +
+                std::to_string(a) + " left and " + std::to_string(b) + " right");
+}
+
+cv::Size checkedSize(const CameraIntrinsics& cam, cv::Size image_size) {
+  if (image_size.empty()) image_size = {cam.width, cam.height};
+  if (image_size.empty())
+    throw Error("rectification needs the image size: the calibration does not give it");
+  if (cam.width > 0 && (cam.width != image_size.width || cam.height != image_size.height))
+    throw Error("the calibration is for " + sizeText({cam.width, cam.height}) +
+                " images but the frames are " + sizeText(image_size) +
+                "; calibrate at the video's resolution");
+  return image_size;
+}
+
+}  // namespace
+
+Rectification computeRectification(const StereoRig& rig, cv::Size image_size, double alpha) {
+  Rectification r;
+  r.rig = rig;
+  r.image_size = checkedSize(rig.left, image_size);
+  const cv::Mat k1(rig.left.camera_matrix), k2(rig.right.camera_matrix);
+  cv::Mat r1, r2, p1, p2, q;
+  cv::stereoRectify(k1, rig.left.distortion, k2, rig.right.distortion, r.image_size,
+                    cv::Mat(rig.R), cv::Mat(rig.T), r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
+                    alpha, r.image_size, &r.valid_left, &r.valid_right);
+  r.R1 = cv::Matx33d(r1);
+  r.R2 = cv::Matx33d(r2);
+  r.P1 = cv::Matx34d(p1);
+  r.P2 = cv::Matx34d(p2);
+  r.Q = cv::Matx44d(q);
+  cv::initUndistortRectifyMap(k1, rig.left.distortion, r1, p1, r.image_size, CV_16SC2,
+                              r.left_map1, r.left_map2);
+  cv::initUndistortRectifyMap(k2, rig.right.distortion, r2, p2, r.image_size, CV_16SC2,
+                              r.right_map1, r.right_map2);
+  return r;
+}
+
+void Rectification::remap(const cv::Mat& left, const cv::Mat& right, cv::Mat& left_out,
+                          cv::Mat& right_out) const {
+  if (left.size() != image_size || right.size() != image_size)
+    throw Error("rectification is for " + sizeText(image_size) + " views, got " +
+                sizeText(left.size()) + " and " + sizeText(right.size()));
+  cv::remap(left, left_out, left_map1, left_map2, cv::INTER_LINEAR);
+  cv::remap(right, right_out, right_map1, right_map2, cv::INTER_LINEAR);
+}
+
+std::vector<cv::Point2d> Rectification::rectifyLeft(const std::vector<cv::Point2d>& raw) const {
+  return undistort(raw, rig.left, R1, cv::Mat(P1));
+}
+
+std::vector<cv::Point2d> Rectification::rectifyRight(const std::vector<cv::Point2d>& raw) const {
+  return undistort(raw, rig.right, R2, cv::Mat(P2));
+}
+
+std::vector<cv::Point3d> triangulate(const StereoRig& rig, const std::vector<cv::Point2d>& left_px,
+                                     const std::vector<cv::Point2d>& right_px) {
+  checkSameLength(left_px.size(), right_px.size());
+  // Normalised coordinates: the projections are then [I|0] and [R|T].
+  const cv::Matx34d p1 = cv::Matx34d::eye();
+  cv::Matx34d p2;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) p2(r, c) = rig.R(r, c);
+    p2(r, 3) = rig.T[r];
+  }
+  return triangulateWith(p1, p2, undistort(left_px, rig.left), undistort(right_px, rig.right));
+}
+
+std::vector<cv::Point3d> triangulateRectified(const Rectification& rect,
+                                              const std::vector<cv::Point2d>& left_px,
+                                              const std::vector<cv::Point2d>& right_px) {
+  checkSameLength(left_px.size(), right_px.size());
+  std::vector<cv::Point3d> out = triangulateWith(rect.P1, rect.P2, left_px, right_px);
+  // The rectified left frame is the camera's rotated by R1: undo it.
+  const cv::Matx33d back = rect.R1.t();
+  for (auto& p : out) p = cv::Point3d(back * cv::Vec3d(p));
+  return out;
+}
+
+std::optional<double> depthFromWidthMm(double focal_px, double width_mm, double width_px) {
+  if (!(width_px > 0) || !(width_mm > 0) || !(focal_px > 0)) return std::nullopt;
+  return focal_px * width_mm / width_px;
+}
+
+cv::Point3d backProject(const CameraIntrinsics& camera, cv::Point2d raw_px, double depth_mm) {
+  const cv::Point2d n = undistort({raw_px}, camera).front();
+  return {n.x * depth_mm, n.y * depth_mm, depth_mm};
+}
+
+TipLocator::TipLocator(const StereoRig& rig, cv::Size image_size, Settings settings)
+    : left_(rig.left), rect_(computeRectification(rig, image_size)), settings_(settings) {}
+
+TipLocator::TipLocator(const CameraIntrinsics& camera, Settings settings)
+    : left_(camera), settings_(settings) {}
+
+TipLocator TipLocator::load(const std::filesystem::path& calibration, cv::Size image_size,
+                            Settings settings) {
+  if (isStereoCalibration(calibration))
+    return TipLocator(loadStereoCalibration(calibration), image_size, settings);
+  return TipLocator(loadCameraCalibration(calibration), settings);
+}
+
+bool TipLocator::plausible(const cv::Point3d& p) const {
+  return std::isfinite(p.x) && std::isfinite(p.y) && p.z >= settings_.min_depth_mm &&
+         p.z <= settings_.max_depth_mm;
+}
+
+std::optional<cv::Point3d> TipLocator::locate(const TipObservation& tip) const {
+  if (rect_ && tip.right_px) {
+    const cv::Point2d l = rect_->rectifyLeft({tip.left_px}).front();
+    const cv::Point2d r = rect_->rectifyRight({*tip.right_px}).front();
+    if (std::abs(l.y - r.y) <= settings_.max_row_error_px) {
+      const cv::Point3d p = triangulateRectified(*rect_, {l}, {r}).front();
+      if (plausible(p)) return p;
+    }
+  }
+  if (!tip.marker_width_px) return std::nullopt;
+  const auto z = depthFromWidthMm(left_.camera_matrix(0, 0), settings_.marker_width_mm,
+                                  *tip.marker_width_px);
+  if (!z) return std::nullopt;
+  const cv::Point3d p = backProject(left_, tip.left_px, *z);
+  return plausible(p) ? std::optional(p) : std::nullopt;
+}
+
+}  // namespace lapar
