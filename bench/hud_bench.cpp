@@ -1,6 +1,7 @@
 // Cost of the live HUD at 1080p on the current GL driver (llvmpipe here; run with
-// LP_NUM_THREADS=0 for single-threaded CPU cost): drawing a frame with the HUD against the same
-// frame without it (target: the difference <= 1 ms), plus the HUD's layout on the CPU.
+// LP_NUM_THREADS=0 for single-threaded CPU cost): an export frame (1080p I420 video in, the
+// composed I420 planes out, as `lapar render` does) with the HUD against the same frame without
+// it (target: the difference <= 1 ms), plus the HUD's layout on the CPU.
 // Each drawing benchmark ends with glFinish so llvmpipe's deferred rasterisation is counted.
 //   LP_NUM_THREADS=0 ./build/bench/hud_bench
 #include <benchmark/benchmark.h>
@@ -52,9 +53,33 @@ Compositor& compositor() {
     CompositorOptions o;
     o.width = kSize.width;
     o.height = kSize.height;
+    o.rgba_output = false;  // export: only composeI420
     return Compositor(o);
   }();
   return c;
+}
+
+// A 1080p BT.709 video frame (a gradient; the HUD's cost does not depend on the picture).
+const Frame& video() {
+  static const Frame frame = [] {
+    Frame f;
+    f.yuv.y.create(kSize.height, kSize.width, CV_8UC1);
+    for (int r = 0; r < kSize.height; ++r)
+      for (int c = 0; c < kSize.width; ++c) f.yuv.y.at<uint8_t>(r, c) = 16 + (r + c) % 200;
+    f.yuv.u = cv::Mat(kSize.height / 2, kSize.width / 2, CV_8UC1, cv::Scalar(120));
+    f.yuv.v = cv::Mat(kSize.height / 2, kSize.width / 2, CV_8UC1, cv::Scalar(136));
+    f.yuv.matrix = YuvMatrix::kBt709;
+    return f;
+  }();
+  return frame;
+}
+
+void exportFrame(Compositor& c, const DrawList& list) {
+  c.beginFrame(video());
+  c.uploadBackground();
+  c.draw(list);
+  c.composeI420();
+  glFinish();
 }
 
 void BM_HudLayout(benchmark::State& state) {
@@ -62,14 +87,19 @@ void BM_HudLayout(benchmark::State& state) {
 }
 BENCHMARK(BM_HudLayout)->Unit(benchmark::kMicrosecond);
 
+// Per frame: rectangles drawn straight into the planes, overlay pixels blended into them.
+void countStats(benchmark::State& state, const Compositor& c, const CompositorStats& before) {
+  const double frames = static_cast<double>(c.stats().frames - before.frames);
+  state.counters["direct_rects"] = (c.stats().direct_rects - before.direct_rects) / frames;
+  state.counters["blended_px"] = (c.stats().blended_px - before.blended_px) / frames;
+}
+
 void drawFrame(benchmark::State& state, bool with_hud) {
   Compositor& c = compositor();
   const DrawList list = with_hud ? hud() : DrawList{};
-  for (auto _ : state) {
-    c.beginFrame(kSize);
-    c.draw(list);
-    glFinish();
-  }
+  const CompositorStats before = c.stats();
+  for (auto _ : state) exportFrame(c, list);
+  countStats(state, c, before);
 }
 
 void BM_Frame1080pWithoutHud(benchmark::State& state) { drawFrame(state, false); }
@@ -81,11 +111,7 @@ BENCHMARK(BM_Frame1080pWithHud)->Unit(benchmark::kMillisecond);
 // The HUD as `lapar play` would redo it: layout from fresh values and draw, every frame.
 void BM_Frame1080pHudLayoutAndDraw(benchmark::State& state) {
   Compositor& c = compositor();
-  for (auto _ : state) {
-    c.beginFrame(kSize);
-    c.draw(hud());
-    glFinish();
-  }
+  for (auto _ : state) exportFrame(c, hud());
 }
 BENCHMARK(BM_Frame1080pHudLayoutAndDraw)->Unit(benchmark::kMillisecond);
 
@@ -105,11 +131,11 @@ void BM_Frame1080pHudPart(benchmark::State& state) {
                                                               : 2;
     if (kind == state.range(0)) list.items.push_back(item);
   }
-  for (auto _ : state) {
-    c.beginFrame(kSize);
-    c.draw(list);
-    glFinish();
-  }
+  const CompositorStats before = c.stats();
+  for (auto _ : state) exportFrame(c, list);
+  countStats(state, c, before);
+  
+
 }
 BENCHMARK(BM_Frame1080pHudPart)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 

@@ -147,6 +147,9 @@ struct Compositor::Impl {
   TextRenderer::Placed text_placed;
   uint64_t batch_generation = 0;
   void drawRoundedRect(const cv::Rect2f& box, float radius, const Color& fill);
+  bool drawRoundedRectIntoPlanes(const cv::Rect2f& box, float radius, const cv::Vec4f& color);
+  void fillRoundedBox(const cv::Rect2f& box, float radius, const cv::Vec4f& color,
+                      cv::Size target_size);
   void drawRectItem(const RectItem& item);
   // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
   // for the compose variant (0 none, 1 I420, 2 RGB).
@@ -405,12 +408,53 @@ void Compositor::Impl::flushText() {
 }
 
 // `box` in output pixels, its edges (OpenCV convention: pixel i spans i - 0.5 .. i + 0.5).
-// The fully covered inside is filled with a constant colour and only the rim (soft edges and
-// rounded corners) runs the distance-field shader: on llvmpipe that is several times cheaper.
 void Compositor::Impl::drawRoundedRect(const cv::Rect2f& box, float radius, const Color& fill) {
   if (fill.a <= 0.0f || box.width <= 0 || box.height <= 0) return;
   radius = std::clamp(radius, 0.0f, std::min(box.width, box.height) / 2);
-  const cv::Rect target(0, 0, size.width, size.height);
+  const cv::Vec4f color = premultiply(fill);
+  if (drawRoundedRectIntoPlanes(box, radius, color)) return;
+  // Over nothing drawn yet this frame, blending with the transparent layer is a plain write.
+  const bool over_nothing = !dirty.intersects(box);
+  if (over_nothing) glDisable(GL_BLEND);
+  fillRoundedBox(box, radius, color, size);
+  if (over_nothing) glEnable(GL_BLEND);
+  dirty.add(box);
+}
+
+// On the export fast path a panel over nothing drawn before it blends straight into the output
+// planes (its colour converted once), skipping the overlay layer's write, clear and conversion:
+// HUD panels are the largest things the HUD draws. Blending is linear, so this equals blending
+// in RGB and converting; chroma samples use the box at half resolution (their coverage is the
+// 2x2 block's area).
+bool Compositor::Impl::drawRoundedRectIntoPlanes(const cv::Rect2f& box, float radius,
+                                                 const cv::Vec4f& color) {
+  if (options.rgba_output || !fast_path || dirty.intersects(box)) return false;
+  if (!planes_uploaded) uploadPlanes();
+  const cv::Vec4f yuv = rgb_to_yuv * color;
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  for (int i = 0; i < 3; ++i) {
+    plane_fbos[i].bind();
+    const cv::Size plane_size(planes[i].width(), planes[i].height());
+    glViewport(0, 0, plane_size.width, plane_size.height);
+    const cv::Rect2f plane_box =
+        i == 0 ? box
+               : cv::Rect2f((box.x + 0.5f) / 2 - 0.5f, (box.y + 0.5f) / 2 - 0.5f, box.width / 2,
+                            box.height / 2);
+    fillRoundedBox(plane_box, i == 0 ? radius : radius / 2, cv::Vec4f(yuv[i], 0, 0, color[3]),
+                   plane_size);
+  }
+  overlay_fbo.bind();
+  glViewport(0, 0, size.width, size.height);
+  ++stats.direct_rects;
+  return true;
+}
+
+// The fully covered inside is filled with a constant colour and only the rim (soft edges and
+// rounded corners) runs the distance-field shader: on llvmpipe that is several times cheaper.
+void Compositor::Impl::fillRoundedBox(const cv::Rect2f& box, float radius,
+                                      const cv::Vec4f& color, cv::Size target_size) {
+  const cv::Rect target(0, 0, target_size.width, target_size.height);
   // GL window coordinates of the box's edges are OpenCV edges + 0.5.
   const float x0 = box.x + 0.5f, y0 = box.y + 0.5f;
   const float x1 = box.br().x + 0.5f, y1 = box.br().y + 0.5f;
@@ -421,14 +465,10 @@ void Compositor::Impl::drawRoundedRect(const cv::Rect2f& box, float radius, cons
                  cv::Point(static_cast<int>(std::floor(x1 - rim)),
                            static_cast<int>(std::floor(y1 - rim))));
   if (inner.width <= 0 || inner.height <= 0) inner = cv::Rect(outer.x, outer.y, 0, 0);
-  const cv::Vec4f color = premultiply(fill);
-  // Over nothing drawn yet this frame, blending with the transparent layer is a plain write.
-  const bool over_nothing = !dirty.intersects(box);
-  if (over_nothing) glDisable(GL_BLEND);
   if (inner.area() > 0) {
     solid.use();
     setUniform(solid, "u_color", color);
-    drawRect(inner & target, size);
+    drawRect(inner & target, target_size);
   }
   rounded_rect.use();
   setUniform(rounded_rect, "u_box", cv::Vec4f(box.x, box.y, box.br().x, box.br().y));
@@ -441,10 +481,8 @@ void Compositor::Impl::drawRoundedRect(const cv::Rect2f& box, float radius, cons
       cv::Rect(cv::Point(inner.br().x, inner.y), cv::Point(outer.br().x, inner.br().y))};
   for (const cv::Rect& strip : strips) {
     const cv::Rect clipped = strip & target;
-    if (clipped.area() > 0) drawRect(clipped, size);
+    if (clipped.area() > 0) drawRect(clipped, target_size);
   }
-  if (over_nothing) glEnable(GL_BLEND);
-  dirty.add(box);
 }
 
 void Compositor::Impl::drawRectItem(const RectItem& item) {
@@ -507,6 +545,7 @@ void Compositor::Impl::uploadPlanes() {
 void Compositor::Impl::blendOverlayIntoPlanes() {
   if (!planes_uploaded) uploadPlanes();
   if (dirty.empty()) return;
+  stats.blended_px += dirty.area();
   overlay.bind(kOverlayUnit);
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);

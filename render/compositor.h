@@ -42,6 +42,8 @@ struct CompositorStats {
   int64_t fast_path_frames = 0;   // composeI420 calls that passed the video through
   int64_t skipped_items = 0;      // degenerate quads (collinear or folded corners)
   int64_t direct_quads = 0;       // video quads drawn straight into the output planes
+  int64_t direct_rects = 0;       // filled (rounded) rectangles drawn straight into them
+  int64_t blended_px = 0;         // overlay pixels blended into the planes (dirty area)
 };
 
 // Maps frame pixels onto output pixels (both OpenCV convention): out = scale * (p + 0.5) +

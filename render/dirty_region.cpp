@@ -6,9 +6,11 @@
 namespace lapar {
 namespace {
 
-// Beyond this many rectangles their bounding box is used; beyond this share of the target, the
-// whole target.
+// Beyond this many rectangles they are replaced by the kTile-pixel tiles they touch (far-apart
+// items stay apart: a bounding box of a HUD's corners would be most of the frame); beyond this
+// share of the target, the whole target.
 constexpr size_t kMaxRects = 64;
+constexpr int kTile = 32;
 constexpr double kFullShare = 0.6;
 
 int floorEven(double v) { return 2 * static_cast<int>(std::floor(v / 2.0)); }
@@ -37,13 +39,48 @@ void DirtyRegion::add(const cv::Rect2f& bounds) {
   const cv::Rect rect = alignedPixels(bounds);
   if (rect.empty()) return;
   insertDisjoint(rect);
+  if (rects_.size() > kMaxRects) coarsen();
   if (rects_.size() > kMaxRects) {
-    // Too many pieces to draw one by one: their bounding box is cheaper.
+    // Tiles in a pattern too scattered to merge: the bounding box is cheaper to draw.
     cv::Rect all = rects_.front();
     for (const cv::Rect& r : rects_) all |= r;
     rects_.assign(1, all);
   }
   if (area() > kFullShare * target_.area()) addAll();
+}
+
+// Each rectangle becomes the tiles it touches; each tile row's runs of marked tiles become
+// rectangles, and a run spanning the same columns as one ending on the row above extends it.
+void DirtyRegion::coarsen() {
+  const int cols = (target_.width + kTile - 1) / kTile;
+  const int rows = (target_.height + kTile - 1) / kTile;
+  std::vector<uint8_t> marked(static_cast<size_t>(cols) * rows, 0);
+  for (const cv::Rect& r : rects_)
+    for (int ty = r.y / kTile; ty <= (r.br().y - 1) / kTile; ++ty)
+      for (int tx = r.x / kTile; tx <= (r.br().x - 1) / kTile; ++tx) marked[ty * cols + tx] = 1;
+  std::vector<cv::Rect> blocks;  // in tiles
+  for (int ty = 0; ty < rows; ++ty) {
+    for (int tx = 0; tx < cols;) {
+      if (!marked[ty * cols + tx]) {
+        ++tx;
+        continue;
+      }
+      const int x0 = tx;
+      while (tx < cols && marked[ty * cols + tx]) ++tx;
+      auto above = std::find_if(blocks.begin(), blocks.end(), [&](const cv::Rect& b) {
+        return b.x == x0 && b.width == tx - x0 && b.br().y == ty;
+      });
+      if (above != blocks.end())
+        ++above->height;
+      else
+        blocks.emplace_back(x0, ty, tx - x0, 1);
+    }
+  }
+  const cv::Rect target(0, 0, target_.width, target_.height);
+  rects_.clear();
+  for (const cv::Rect& b : blocks)
+    rects_.push_back(cv::Rect(b.x * kTile, b.y * kTile, b.width * kTile, b.height * kTile) &
+                     target);
 }
 
 bool DirtyRegion::intersects(const cv::Rect2f& bounds) const {

@@ -2,7 +2,8 @@
 // DirtyRegion: the part of the overlay layer that holds something, as disjoint rectangles
 // aligned to even pixels (so each maps onto whole 2x2 chroma blocks). The compositor clears only
 // these next frame and, on the export fast path, blends only these over the video. Thin items
-// (outline segments) add thin rectangles, so an outline does not mark its whole interior.
+// (outline segments) add thin rectangles, so an outline does not mark its whole interior; many
+// small pieces (a sparkline's segments) are coarsened to 32-pixel tiles.
 
 #include <vector>
 
@@ -29,6 +30,7 @@ class DirtyRegion {
  private:
   cv::Rect alignedPixels(const cv::Rect2f& bounds) const;
   void insertDisjoint(const cv::Rect& rect);
+  void coarsen();
   cv::Size target_;
   std::vector<cv::Rect> rects_;
 };

@@ -423,6 +423,55 @@ TEST_F(CompositorTest, VideoQuadsGoStraightIntoThePlanesForExport) {
   EXPECT_EQ(direct, 0);
 }
 
+TEST_F(CompositorTest, PanelsGoStraightIntoThePlanesForExport) {
+  const cv::Size size(320, 240);
+  const Frame background = i420Frame(testPicture(size, 23));
+  DrawList list;
+  RectItem left, right;
+  left.rect = cv::Rect2f(10.5f, 12.25f, 120, 80);
+  left.fill = Color{0.05f, 0.07f, 0.1f, 0.6f};
+  left.corner_radius_px = 9;
+  right.rect = cv::Rect2f(181, 140, 127, 91.5f);
+  right.fill = Color{0.9f, 0.3f, 0.1f, 0.45f};
+  right.corner_radius_px = 14;
+  TextItem label;
+  label.utf8 = "12.5 mm/s";
+  label.position = {20, 50};
+  label.size_px = 16;
+  list.items = {left, label, right};
+
+  auto render = [&](bool rgba_output, const DrawList& items, int64_t* direct) {
+    CompositorOptions o = options601(size);
+    o.rgba_output = rgba_output;
+    Compositor compositor(o);
+    compositor.beginFrame(background);
+    compositor.uploadBackground();
+    compositor.draw(items);
+    compositor.composeI420();
+    *direct = compositor.stats().direct_rects;
+    return toRgba(i420ToBgr(readPlanes(compositor)));
+  };
+  int64_t direct = 0, through_rgba = 0;
+  const cv::Mat a = render(false, list, &direct), b = render(true, list, &through_rgba);
+  EXPECT_EQ(direct, 2);
+  EXPECT_EQ(through_rgba, 0);
+  const test::ImageDiff diff = test::compareImages(a, b, 12);
+  EXPECT_LE(diff.mean_delta, 0.6);
+  EXPECT_LE(diff.fraction_over, 0.01) << "the same picture, without the overlay layer";
+  // The panel's inside really is the blend of its colour over the video.
+  const cv::Vec4b inside = a.at<cv::Vec4b>(200, 250), video = toRgba(testPicture(size, 23)).at<cv::Vec4b>(200, 250);
+  EXPECT_NEAR(inside[0], 0.45 * 0.9 * 255 + 0.55 * video[0], 6);
+
+  // Over something drawn before it, the panel must go through the overlay to cover it.
+  DrawList covered = list;
+  PolylineItem below;
+  below.points = {{150, 180}, {300, 180}};
+  below.width_px = 6;
+  covered.items.insert(covered.items.begin(), below);
+  render(false, covered, &direct);
+  EXPECT_EQ(direct, 1) << "only the left panel";
+}
+
 TEST_F(CompositorTest, RoundedRectanglesFillTheirPixels) {
   const cv::Size size(100, 80);
   Compositor compositor(options601(size));

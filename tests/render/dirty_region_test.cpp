@@ -1,6 +1,8 @@
 // DirtyRegion: disjoint, even-aligned rectangles that cover everything added (CPU only).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <opencv2/core.hpp>
 
 #include "render/dirty_region.h"
@@ -46,6 +48,27 @@ TEST(DirtyRegion, AnOutlineDoesNotMarkItsInterior) {
   EXPECT_LT(region.area(), 4 * 210 * 8);
   EXPECT_FALSE(region.intersects({180, 180, 40, 40}));
   EXPECT_TRUE(region.intersects({98, 150, 4, 4}));
+}
+
+TEST(DirtyRegion, ManySmallPiecesBecomeTilesThatKeepClustersApart) {
+  const cv::Size size(1920, 1080);
+  DirtyRegion region(size);
+  // Two sparklines' worth of segments at opposite corners of the frame.
+  std::vector<cv::Rect2f> added;
+  for (int i = 0; i < 100; ++i) {
+    added.emplace_back(40 + 3 * i, 60 + 20 * std::sin(i * 0.3), 4, 5);
+    added.emplace_back(1500 + 3 * i, 1000 + 20 * std::cos(i * 0.2), 4, 5);
+  }
+  for (const cv::Rect2f& r : added) region.add(r);
+  EXPECT_LE(region.rects().size(), 64u);
+  const cv::Mat count = coverage(region, size);
+  double max_count = 0;
+  cv::minMaxLoc(count, nullptr, &max_count);
+  EXPECT_EQ(max_count, 1.0) << "still disjoint";
+  for (const cv::Rect2f& r : added)
+    EXPECT_EQ(count.at<uchar>(cvRound(r.y + 2), cvRound(r.x + 2)), 1) << "still covered";
+  EXPECT_LT(region.area(), 2 * 352 * 96) << "two clusters, not their bounding box";
+  EXPECT_FALSE(region.intersects({900, 500, 40, 40}));
 }
 
 TEST(DirtyRegion, ClipsToTheTargetAndFallsBackToAll) {
