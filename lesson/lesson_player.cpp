@@ -242,7 +242,15 @@ struct LessonPlayer::Impl {
       config.anchor_px = style.mapping.map(a->region.point);
     }
     const ReferenceBands* bands = lesson.reference_bands ? &*lesson.reference_bands : nullptr;
-    appendHud(analyzer.live(), options.unit, bands, config, frame, out.draw);
+    appendHud(liveOnLessonClock(), options.unit, bands, config, frame, out.draw);
+  }
+  // The HUD's clock is the lesson's (it stops while paused; it runs without any tip seen).
+  LiveMetrics liveOnLessonClock() const {
+    LiveMetrics live = analyzer.live();
+    live.elapsed_s = step.lesson_s;
+    live.step_elapsed_s = step.lesson_s - step_started_s;
+    live.step = step.id;
+    return live;
   }
   void drawContent(OverlayState&, const TipTrailOverlay& trail, const ItemStyle& style,
                    PlayerFrame& out) {
