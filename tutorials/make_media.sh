@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Makes the bundled tutorials' media with lapar itself (nothing is downloaded or committed):
+# the reference frame (frame 0 of `lapar synth --seed 1`, the box-trainer scene the lessons are
+# authored on, without instruments) and the demonstration clips and images (short synthetic
+# scenes with a caption rendered on by `lapar render`).
+#
+#   tutorials/make_media.sh LAPAR [DEST]   DEST: where the tutorial folders are (default: here)
+#
+# Files that exist are kept (delete them, or pass FORCE=1, to make them again).
+set -euo pipefail
+LAPAR=${1:?usage: make_media.sh LAPAR [DEST]}
+DEST=${2:-$(cd "$(dirname "$0")" && pwd)}
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+
+missing() { [ "${FORCE:-0}" = 1 ] || [ ! -s "$1" ]; }
+
+# synth_clip OUT SEED MOTION TOOLS SECONDS CAPTION
+synth_clip() {
+  local out=$1
+  missing "$out" || return 0
+  mkdir -p "$(dirname "$out")"
+  "$LAPAR" synth --output "$TMP/raw.mp4" --truth "$TMP/raw.csv" --size 320x180 --fps 15 \
+    --seed "$2" --motion "$3" --tools "$4" --seconds "$5" --preset veryfast >/dev/null 2>&1
+  "$LAPAR" render --input "$TMP/raw.mp4" --output "$out" --text "$6" --preset veryfast \
+    >/dev/null 2>&1
+  echo "made $out" >&2
+}
+
+# The reference frame: frame 0 of the demo input's scene (./run demo: seed 1, mixed motion).
+for lesson in pattern-cutting peg-transfer intracorporeal-suturing; do
+  mkdir -p "$DEST/$lesson"
+  if missing "$DEST/$lesson/reference.png"; then
+    [ -s "$TMP/reference.png" ] || "$LAPAR" synth --output "$TMP/reference.png" \
+      --truth "$TMP/reference.csv" --size 1280x720 --seed 1 --motion mixed --tools 0 \
+      --seconds 0.04 >/dev/null 2>&1
+    cp "$TMP/reference.png" "$DEST/$lesson/reference.png"
+    echo "made $DEST/$lesson/reference.png" >&2
+  fi
+done
+
+synth_clip "$DEST/pattern-cutting/clips/demo.mp4" 7 zoom 2 3 "Expert demo: cut on the line"
+
+overview=$DEST/peg-transfer/images/overview.png
+if missing "$overview"; then
+  mkdir -p "$(dirname "$overview")"
+  "$LAPAR" synth --output "$TMP/peg.png" --truth "$TMP/peg.csv" --size 376x212 --seed 3 \
+    --motion pan --tools 2 --seconds 0.04 >/dev/null 2>&1
+  "$LAPAR" render --input "$TMP/peg.png" --output "$overview" \
+    --text "Touch the pegs in turn" >/dev/null 2>&1
+  echo "made $overview" >&2
+fi
+
+suture=$DEST/intracorporeal-suturing/clips
+synth_clip "$suture/position.mp4" 11 zoom 1 2 "1. Needle position"
+synth_clip "$suture/drive.mp4" 12 pan 2 2 "2. Driving the needle"
+synth_clip "$suture/pull.mp4" 13 tilt 2 2 "3. Pulling through"
+synth_clip "$suture/knot.mp4" 14 shake 2 2 "4. Knots"
