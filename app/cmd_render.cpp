@@ -9,6 +9,7 @@
 #include "app/anchor_overlays.h"
 #include "app/cli_util.h"
 #include "app/commands.h"
+#include "app/lesson_session.h"
 #include "app/overlay_clip.h"
 #include "app/pipeline.h"
 #include "app/progress.h"
@@ -30,7 +31,7 @@ namespace {
 struct RenderArgs {
   std::string input, output, size, codec = "x264", preset = "medium";
   int crf = 20;
-  std::string overlay, at, text;
+  std::string overlay, at, text, lesson, keys;
   double start_s = 0.0;
   int64_t frames = -1;
   bool profile = false, window = false, fragmented = false, overlay_border = false;
@@ -129,6 +130,16 @@ void finishGl(bool profile) {
   if (profile) glFinish();  // attribute llvmpipe's deferred work to the stage that queued it
 }
 
+// `--lesson DIR` plays a lesson instead of --overlay/--text/--anchor.
+std::unique_ptr<LessonSession> startLesson(const RenderArgs& args, cv::Size frame) {
+  if (args.lesson.empty()) return nullptr;
+  if (!args.overlay.empty() || !args.text.empty() || !args.anchors.anchors.empty())
+    throw UsageError("--lesson brings its own overlays and anchors: drop --overlay, --text "
+                     "and --anchor");
+  return std::make_unique<LessonSession>(args.lesson, frame, lessonOutputsBeside(args.output),
+                                         parseTrackerMethod(args.anchors.method));
+}
+
 int runRender(const RenderArgs& args) {
   installInterruptHandler();
   if (args.crf < 0 || args.crf > 51) throw UsageError("--crf must be 0..51");
@@ -145,6 +156,9 @@ int runRender(const RenderArgs& args) {
   const cv::Size size = outputSize(args, in);
   AnchorOverlays anchors(args.anchors, args.overlay, args.at, {in.width, in.height});
   SimpleOverlays overlays(args, {in.width, in.height}, anchors.attached());
+  std::unique_ptr<LessonSession> lesson = startLesson(args, {in.width, in.height});
+  ScriptedKeys keys(args.keys);
+  if (!args.keys.empty() && !lesson) throw UsageError("--keys needs --lesson");
 
   std::unique_ptr<GlfwWindow> window;
   std::unique_ptr<GlContext> headless;
@@ -181,7 +195,7 @@ int runRender(const RenderArgs& args) {
     const int64_t t_us = frame->pts_us - first_pts;
     frame->pts_us = t_us;
     frame->index = count;
-    DrawList list = overlays.at(t_us);
+    DrawList list = lesson ? lesson->frame(*frame, keys.due(t_us)) : overlays.at(t_us);
     if (anchors.enabled()) {
       // Tracking runs on this thread for now: it needs the frame before anything is drawn.
       DrawList pinned = anchors.items(*frame);
@@ -228,6 +242,7 @@ int runRender(const RenderArgs& args) {
   while (auto done = readback.drain()) encode.push(std::move(*done));
   decode.finish();
   encode.finish();
+  if (lesson) lesson->writeOutputs();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   progress.finish(count);
@@ -272,6 +287,11 @@ CommandRunner addRenderCommand(CLI::App& app) {
                                     "(default: top right, 30% of the width)");
   cmd->add_flag("--overlay-border", args->overlay_border, "Draw a thin white frame around it");
   cmd->add_option("--text", args->text, "A caption at the bottom (UTF-8)");
+  cmd->add_option("--lesson", args->lesson,
+                  "Play a lesson folder (lesson.json) over the input; writes OUT_tips.csv, "
+                  "OUT_metrics.json and OUT_report.html beside the output");
+  cmd->add_option("--keys", args->keys,
+                  "With --lesson: key presses at output times, e.g. 2.5=space,6=right");
   cmd->add_option("--start", args->start_s, "Start at this time of the input, in seconds");
   cmd->add_option("--frames", args->frames, "Render at most this many frames");
   addAnchorOverlayOptions(cmd, args->anchors);

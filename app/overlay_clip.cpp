@@ -18,9 +18,11 @@ bool looksLikeImage(const std::string& path) {
 
 }  // namespace
 
-std::unique_ptr<OverlayClip> OverlayClip::open(const std::string& path) {
+std::unique_ptr<OverlayClip> OverlayClip::open(const std::string& path,
+                                               const ClipPlayback& playback) {
   std::unique_ptr<OverlayClip> clip(new OverlayClip());
   clip->path_ = path;
+  clip->playback_ = playback;
   clip->current_.key = "overlay:" + path;
   if (looksLikeImage(path)) {
     clip->current_.rgba = readImage(path, PixelFormat::kRgba8);
@@ -34,6 +36,8 @@ std::unique_ptr<OverlayClip> OverlayClip::open(const std::string& path) {
   clip->reader_ = VideoReader::open(path, options);
   const StreamInfo& info = clip->reader_->info();
   clip->size_ = {info.width, info.height};
+  if (playback.start_us > 0)
+    static_cast<VideoReader*>(clip->reader_.get())->seek(playback.start_us);
   clip->queue_ = std::make_unique<BoundedQueue<Frame>>(3);
   clip->thread_ = std::thread([c = clip.get()] { c->decodeLoop(); });
   return clip;
@@ -47,17 +51,19 @@ OverlayClip::~OverlayClip() {
 void OverlayClip::decodeLoop() {
   try {
     auto* reader = static_cast<VideoReader*>(reader_.get());
-    int64_t offset_us = 0, last_us = 0, frame_us = 0, decoded = 0;
+    int64_t offset_us = 0, first_us = 0, last_us = 0, frame_us = 0, decoded = 0;
     while (!queue_->closed()) {
       std::optional<Frame> frame = reader->read();
       if (!frame) {
         if (decoded == 0) throw Error("overlay " + path_ + ": the clip has no decodable frame");
+        if (!playback_.loop) break;
         // Loop: the next pass starts one frame duration after the last frame.
-        offset_us += last_us + std::max<int64_t>(frame_us, 1);
-        reader->seek(0);
+        offset_us += last_us - first_us + std::max<int64_t>(frame_us, 1);
+        reader->seek(playback_.start_us);
         decoded = 0;
         continue;
       }
+      if (decoded == 0) first_us = frame->pts_us;
       if (decoded > 0) frame_us = frame->pts_us - last_us;
       last_us = frame->pts_us;
       ++decoded;

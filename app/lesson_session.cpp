@@ -1,0 +1,203 @@
+#include "app/lesson_session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "app/metrics_output.h"
+#include "app/metrics_report.h"
+#include "app/overlay_clip.h"
+#include "lesson/lesson_loader.h"
+#include "media/error.h"
+#include "media/image_io.h"
+#include "tracking/frame_pyramid.h"
+
+namespace lapar {
+namespace {
+
+constexpr const char* kTipsHeader = "frame,t_s,tool,x_px,y_px,x_mm,y_mm,z_mm,state,confidence\n";
+
+HandAssignment handsOf(const Lesson& lesson) {
+  HandAssignment hands;
+  for (const Instrument& i : lesson.instruments)
+    (i.hand == Hand::kLeft ? hands.left : hands.right) = i.id;
+  hands.right_dominant = lesson.dominant_hand == Hand::kRight;
+  return hands;
+}
+
+std::string withSuffix(const std::filesystem::path& video, const std::string& suffix) {
+  return (video.parent_path() / (video.stem().string() + suffix)).string();
+}
+
+}  // namespace
+
+LessonPictures::LessonPictures() = default;
+LessonPictures::~LessonPictures() = default;
+
+const ImageSource& LessonPictures::picture(const PictureRequest& r) {
+  const std::string path = r.media->path.string();
+  if (const auto* video = std::get_if<VideoOverlay>(&r.overlay->content)) {
+    Clip& clip = clips_[r.overlay->id];
+    if (clip.showing != r.showing) {
+      ClipPlayback playback;
+      playback.start_us = static_cast<int64_t>(video->start_s * 1e6);
+      playback.loop = video->loop;
+      clip.decoder = OverlayClip::open(path, playback);
+      clip.showing = r.showing;
+    }
+    return clip.decoder->at(r.play_us);
+  }
+  auto it = images_.find(path);
+  if (it == images_.end()) {
+    ImageSource image;
+    image.key = "lesson-image:" + path;
+    image.revision = 1;
+    image.rgba = readImage(path, PixelFormat::kRgba8);
+    it = images_.emplace(path, std::move(image)).first;
+  }
+  return it->second;
+}
+
+ScriptedKeys::ScriptedKeys(const std::string& text) {
+  const auto& names = lessonKeyNames();
+  std::stringstream list(text);
+  std::string press;
+  while (std::getline(list, press, ',')) {
+    const size_t eq = press.find('=');
+    char* end = nullptr;
+    const double t_s = eq == std::string::npos ? -1 : std::strtod(press.c_str(), &end);
+    if (eq == std::string::npos || end != press.c_str() + eq || !(t_s >= 0))
+      throw UsageError("--keys '" + press + "': expected SECONDS=KEY, e.g. 2.5=space");
+    const std::string key = press.substr(eq + 1);
+    if (std::find(names.begin(), names.end(), key) == names.end())
+      throw UsageError("--keys '" + press + "': unknown key \"" + key +
+                       "\" (a..z, 0..9, space, enter, left, right, f1..f12, ...)");
+    presses_.emplace_back(static_cast<int64_t>(std::llround(t_s * 1e6)), key);
+  }
+  std::stable_sort(presses_.begin(), presses_.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+}
+
+std::vector<std::string> ScriptedKeys::due(int64_t t_us) {
+  std::vector<std::string> keys;
+  for (; next_ < presses_.size() && presses_[next_].first <= t_us; ++next_)
+    keys.push_back(presses_[next_].second);
+  return keys;
+}
+
+LessonOutputs lessonOutputsBeside(const std::filesystem::path& video) {
+  return {withSuffix(video, "_tips.csv"), withSuffix(video, "_metrics.json"),
+          withSuffix(video, "_report.html")};
+}
+
+LessonSession::LessonSession(const std::filesystem::path& lesson_dir, cv::Size frame,
+                             const LessonOutputs& outputs, TrackerMethod anchors)
+    : lesson_(readLesson(lesson_dir)),
+      frame_size_(frame),
+      outputs_(outputs),
+      method_(anchors),
+      reference_(readImage(lesson_.reference_image.path, PixelFormat::kBgr8)),
+      player_(lesson_, frame) {
+  tips_.open(outputs_.tips_csv, std::ios::binary | std::ios::trunc);
+  if (!tips_) throw Error("cannot write " + outputs_.tips_csv.string());
+  tips_ << kTipsHeader;
+  if (!lesson_.instruments.empty())
+    std::fprintf(stderr,
+                 "lapar: warning: %s: no instrument tracker is wired into lessons yet; tips, "
+                 "tip triggers and metrics stay empty\n",
+                 lesson_.dir.c_str());
+  startAnchors();
+}
+
+LessonSession::~LessonSession() = default;
+
+void LessonSession::startAnchors() {
+  anchors_ = createAnchorTracker(method_);
+  for (const AnchorSpec& spec : lesson_.anchors) anchors_->addAnchor(spec, reference_);
+}
+
+SceneState LessonSession::track(const Frame& frame) {
+  SceneState scene;
+  scene.pts_us = frame.pts_us;
+  scene.frame_index = frame.index;
+  if (!lesson_.anchors.empty()) scene.anchors = anchors_->update(frame);
+  return scene;
+}
+
+void LessonSession::recordTips(const SceneState& scene) {
+  char row[256];
+  for (const ToolState& t : scene.tools) {
+    const bool seen = t.visibility != ToolVisibility::kOutOfView;
+    const bool visible = t.visibility == ToolVisibility::kVisible;
+    trackOf(t.id).samples.push_back({scene.pts_us / 1e6, {t.tip_px.x, t.tip_px.y, 0}, visible});
+    std::snprintf(row, sizeof(row), "%lld,%.6f,%s,", static_cast<long long>(scene.frame_index),
+                  scene.pts_us / 1e6, t.id.c_str());
+    tips_ << row;
+    if (seen) {
+      std::snprintf(row, sizeof(row), "%.3f,%.3f", t.tip_px.x, t.tip_px.y);
+      tips_ << row;
+    } else {
+      tips_ << ",";
+    }
+    if (seen && t.tip_mm) {
+      std::snprintf(row, sizeof(row), ",%.3f,%.3f,%.3f", t.tip_mm->x, t.tip_mm->y, t.tip_mm->z);
+      tips_ << row;
+    } else {
+      tips_ << ",,,";
+    }
+    std::snprintf(row, sizeof(row), ",%s,%.3f\n", toString(t.visibility).c_str(), t.confidence);
+    tips_ << row;
+  }
+}
+
+void LessonSession::report(const PlayerFrame& out) {
+  for (const std::string& notice : out.notices)
+    std::fprintf(stderr, "lapar: notice: %s/%s\n", lesson_.dir.c_str(), notice.c_str());
+  if (!out.step_changed) return;
+  const double t_s = out.draw.pts_us / 1e6;
+  const std::string by = out.advanced_by.empty() ? "" : " (" + out.advanced_by + ")";
+  if (out.step.finished)
+    std::fprintf(stderr, "lesson: finished at %.2f s%s\n", t_s, by.c_str());
+  else
+    std::fprintf(stderr, "lesson: step %d/%zu \"%s\" at %.2f s%s\n", out.step.index + 1,
+                 lesson_.steps.size(), out.step.id.c_str(), t_s, by.c_str());
+}
+
+DrawList LessonSession::frame(const Frame& frame, const std::vector<std::string>& keys) {
+  const SceneState scene = track(frame);
+  recordTips(scene);
+  PlayerFrame out = player_.update(scene, PlayerInput{keys});
+  for (const PictureRequest& r : out.pictures)
+    std::get<QuadItem>(out.draw.items[r.item]).image = pictures_.picture(r);
+  if (out.reacquire_anchors) startAnchors();
+  report(out);
+  step_ = out.step;
+  return std::move(out.draw);
+}
+
+ToolTrack& LessonSession::trackOf(const std::string& tool) {
+  for (ToolTrack& t : tracks_.tools)
+    if (t.tool == tool) return t;
+  tracks_.tools.push_back({tool, {}});
+  return tracks_.tools.back();
+}
+
+void LessonSession::writeOutputs() {
+  tips_.flush();
+  std::vector<StepSpan> steps;
+  for (const PlayedStep& p : player_.playedSteps())
+    if (p.t_end_s > p.t_start_s) steps.push_back({p.id, p.t_start_s, p.t_end_s});
+  MotionSettings settings;
+  settings.image_size = frame_size_;
+  tracks_.source = outputs_.tips_csv.string();
+  const RunMetrics run = analyzeRun(tracks_, steps, settings, handsOf(lesson_));
+  const std::string source = outputs_.tips_csv.string();
+  writeTextFile(outputs_.metrics_json, metricsJson(run, source).dump(2) + "\n");
+  const ReferenceBands* bands = lesson_.reference_bands ? &*lesson_.reference_bands : nullptr;
+  writeTextFile(outputs_.report_html, metricsReportHtml(run, source, bands, {}));
+  std::fprintf(stderr, "wrote %s, %s, %s\n", outputs_.tips_csv.c_str(),
+               outputs_.metrics_json.c_str(), outputs_.report_html.c_str());
+}
+
+}  // namespace lapar

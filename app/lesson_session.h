@@ -1,0 +1,109 @@
+#pragma once
+// LessonSession: a lesson played over a video, the part of `lapar render --lesson` (and of a
+// live window) between the decoded frame and the compositor. Per frame it tracks the lesson's
+// anchors (AnchorTracker, on the lesson's reference image), takes the instruments' tips, plays
+// the lesson (LessonPlayer) and supplies its pictures (clips decoded on their own threads,
+// images read once). It records the tips as they go and, at the end, writes the training-run
+// outputs beside the video: <stem>_tips.csv, <stem>_metrics.json and <stem>_report.html.
+//
+// Expected usage:
+//   LessonSession session(lesson_dir, {width, height});   // throws LessonError on any problem
+//   while (frame) compositor.draw(session.frame(*frame, keys));
+//   session.writeOutputs(output_video_path);
+//
+// Instruments: no tool tracker is wired in yet, so tips are empty (the outputs say so).
+// Does NOT decode the input video, draw or encode.
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "lesson/draw_list.h"
+#include "lesson/lesson.h"
+#include "lesson/lesson_player.h"
+#include "media/frame.h"
+#include "tracking/anchor_tracker.h"
+#include "tracking/motion_tracks.h"
+
+namespace lapar {
+
+class OverlayClip;
+
+// The pictures a LessonPlayer asks for: video overlays' clips (one decoder per showing of an
+// overlay, so a step entered again restarts its clip) and still images.
+class LessonPictures {
+ public:
+  LessonPictures();
+  ~LessonPictures();
+  const ImageSource& picture(const PictureRequest& request);
+
+ private:
+  struct Clip {
+    int64_t showing = -1;
+    std::unique_ptr<OverlayClip> decoder;
+  };
+  std::map<std::string, Clip> clips_;  // by overlay id
+  std::map<std::string, ImageSource> images_;  // by media path
+};
+
+// Key presses at given times, for off-screen renders: "2.5=space,6=space" (seconds of the
+// output, lesson key names). Throws UsageError naming --keys.
+class ScriptedKeys {
+ public:
+  ScriptedKeys() = default;
+  explicit ScriptedKeys(const std::string& text);
+  // The keys due by t_us that were not handed out yet.
+  std::vector<std::string> due(int64_t t_us);
+
+ private:
+  std::vector<std::pair<int64_t, std::string>> presses_;  // by time
+  size_t next_ = 0;
+};
+
+struct LessonOutputs {
+  std::filesystem::path tips_csv, metrics_json, report_html;
+};
+// The files beside `video`: OUT.mp4 -> OUT_tips.csv, OUT_metrics.json, OUT_report.html.
+LessonOutputs lessonOutputsBeside(const std::filesystem::path& video);
+
+class LessonSession {
+ public:
+  LessonSession(const std::filesystem::path& lesson_dir, cv::Size frame,
+                const LessonOutputs& outputs, TrackerMethod anchors = TrackerMethod::kLapar);
+  ~LessonSession();
+
+  // What to draw over `frame` (its pts_us from the start of the run), `keys` pressed since
+  // the previous frame (lesson key names).
+  DrawList frame(const Frame& frame, const std::vector<std::string>& keys = {});
+  const StepState& step() const { return step_; }
+  const Lesson& lesson() const { return lesson_; }
+  // Writes the metrics JSON and the report (the tips CSV is written as frames go).
+  void writeOutputs();
+
+ private:
+  void startAnchors();
+  SceneState track(const Frame& frame);
+  void recordTips(const SceneState& scene);
+  void report(const PlayerFrame& out);
+  ToolTrack& trackOf(const std::string& tool);
+
+  Lesson lesson_;
+  cv::Size frame_size_;
+  LessonOutputs outputs_;
+  TrackerMethod method_;
+  cv::Mat reference_;
+  std::unique_ptr<AnchorTracker> anchors_;
+  LessonPlayer player_;
+  LessonPictures pictures_;
+  std::ofstream tips_;
+  TrackSet tracks_;  // the tips as written, for the run's metrics (pixels)
+  StepState step_;
+};
+
+}  // namespace lapar
