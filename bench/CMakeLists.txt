@@ -14,3 +14,8 @@ endif()
 add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchors_metrics.cpp)
 target_include_directories(eval_anchors PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(eval_anchors PRIVATE lapar_app)
+
+# ---- calibration and stereo (issue 4): does a calibration rectify its stereo video? ----
+add_executable(stereo_check stereo_check.cpp)
+target_include_directories(stereo_check PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(stereo_check PRIVATE lapar_tracking)
