@@ -1,0 +1,212 @@
+// The tip detectors on synthetic frames with known tips: the shaft geometry detector, the
+// colour-marker detector (with its calibration step), the factory's errors.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <functional>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "media/error.h"
+#include "tests/support/test_support.h"
+#include "tests/tracking/tool_test_scenes.h"
+#include "tracking/marker_detector.h"
+#include "tracking/shaft_detector.h"
+#include "tracking/tool_detector.h"
+
+namespace lapar {
+namespace {
+
+const cv::Size kFrame(384, 288);
+
+// Left tool from the left border, right tool from the right, at a few poses.
+std::vector<test::DrawnTool> posesFor(int k) {
+  const double a = 0.15 * k;
+  test::DrawnTool left, right;
+  left.tip = {150.0 + 7.3 * k, 120.0 + 4.1 * k};
+  left.trocar = left.tip + cv::Point2d(-400 * std::cos(a), -400 * std::sin(a) + 150);
+  right.tip = {250.0 - 5.7 * k, 170.0 - 3.3 * k};
+  right.trocar = right.tip + cv::Point2d(400 * std::cos(a), -300 * std::sin(a) - 120);
+  return {left, right};
+}
+
+const ToolCandidate* nearest(const std::vector<ToolCandidate>& cs, const cv::Point2d& p) {
+  const ToolCandidate* best = nullptr;
+  for (const auto& c : cs)
+    if (!best || cv::norm(c.tip_px - p) < cv::norm(best->tip_px - p)) best = &c;
+  return best;
+}
+
+TEST(ShaftDetector, FindsBothTipsWithinTwoPixels) {
+  ShaftDetector detector;
+  for (int k = 0; k < 6; ++k) {
+    cv::Mat frame = test::tissue(kFrame, 10 + k);
+    const auto tools = posesFor(k);
+    for (const auto& t : tools) test::drawTool(frame, t);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 2u) << "pose " << k;
+    for (const auto& t : tools) {
+      const ToolCandidate* c = nearest(found, t.tip);
+      EXPECT_LT(cv::norm(c->tip_px - t.tip), 2.0) << "pose " << k << " tip " << t.tip
+                                                  << " found " << c->tip_px;
+      // The shaft direction points back to the trocar.
+      const cv::Point2d back = t.trocar - t.tip;
+      EXPECT_GT(c->shaft_dir[0] * back.x + c->shaft_dir[1] * back.y, 0.9 * cv::norm(back));
+      EXPECT_NEAR(c->width_px, t.width_px, 3.0);
+    }
+  }
+}
+
+TEST(ShaftDetector, NothingOnTissueAlone) {
+  ShaftDetector detector;
+  EXPECT_TRUE(detector.detect(test::tissue(kFrame, 3)).empty());
+}
+
+TEST(ShaftDetector, ADarkStripAlongTheBorderIsNotATool) {
+  cv::Mat frame = test::tissue(kFrame, 4);
+  cv::rectangle(frame, cv::Rect(0, 250, kFrame.width, 38), cv::Scalar(20, 20, 20), -1);
+  ShaftDetector detector;
+  EXPECT_TRUE(detector.detect(frame).empty());
+}
+
+TEST(ShaftDetector, ScalesWithTheFrame) {
+  // The same scene at 720p: tips scale with it.
+  const double s = 1280.0 / kFrame.width;
+  cv::Mat frame = test::tissue({1280, 960}, 5);
+  auto tools = posesFor(2);
+  for (auto& t : tools) {
+    t.tip *= s, t.trocar *= s, t.width_px *= s, t.jaw_px *= s;
+    test::drawTool(frame, t);
+  }
+  const auto found = ShaftDetector().detect(frame);
+  ASSERT_EQ(found.size(), 2u);
+  for (const auto& t : tools) EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0 * s);
+}
+
+test::DrawnTool bandedTool(const cv::Point2d& tip, const cv::Point2d& trocar, cv::Scalar band) {
+  test::DrawnTool t;
+  t.tip = tip;
+  t.trocar = trocar;
+  t.band = band;
+  // Three shaft widths: the axis of a shorter band, extrapolated over the jaws, errs by > 2 px.
+  t.band_px = 36;
+  return t;
+}
+
+TEST(ColourMarkerDetector, CalibratedBandsGiveTheTips) {
+  const cv::Scalar green(60, 190, 50), blue(200, 90, 30);
+  // Calibration: sample each band's colour where the user clicked, then the tip offset.
+  cv::Mat first = test::tissue(kFrame, 20);
+  const auto l0 = bandedTool({140, 130}, {-300, 40}, green);
+  const auto r0 = bandedTool({260, 150}, {700, 60}, blue);
+  test::drawTool(first, l0);
+  test::drawTool(first, r0);
+  MarkerDetectorParams params;
+  for (const auto& [tool, name] : {std::pair{l0, "left"}, std::pair{r0, "right"}}) {
+    const cv::Point2d band_centre =
+        test::neckOf(tool) + (tool.trocar - tool.tip) * (tool.band_px / 2 /
+                                                         cv::norm(tool.trocar - tool.tip));
+    params.markers.push_back(sampleMarkerColour(
+        first, cv::Rect(cvRound(band_centre.x) - 3, cvRound(band_centre.y) - 3, 7, 7), name));
+  }
+  for (size_t i = 0; i < 2; ++i) {
+    const auto band = ColourMarkerDetector(params).detect(first);
+    const auto& tool = i == 0 ? l0 : r0;
+    const ToolCandidate* c = nearest(band, tool.tip);
+    ASSERT_NE(c, nullptr);
+    params.markers[i].tip_offset_widths = tipOffsetWidths(*c, tool.tip);
+  }
+  ColourMarkerDetector detector(params);
+  for (int k = 0; k < 5; ++k) {
+    cv::Mat frame = test::tissue(kFrame, 30 + k);
+    const auto l = bandedTool({120.0 + 9 * k, 110.0 + 6 * k}, {-300, 20.0 + 30 * k}, green);
+    const auto r = bandedTool({280.0 - 8 * k, 170.0 - 5 * k}, {700, 90.0 - 20 * k}, blue);
+    test::drawTool(frame, l);
+    test::drawTool(frame, r);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 2u) << "frame " << k;
+    for (const auto& c : found) {
+      const auto& truth = c.label == "left" ? l : r;
+      EXPECT_LT(cv::norm(c.tip_px - truth.tip), 2.0)
+          << c.label << " frame " << k << " at " << c.tip_px << ", truth " << truth.tip;
+    }
+  }
+}
+
+TEST(ColourMarkerDetector, SamplingAnUncolouredRegionSaysSo) {
+  cv::Mat frame(kFrame, CV_8UC3, cv::Scalar(90, 90, 90));
+  try {
+    sampleMarkerColour(frame, cv::Rect(10, 10, 20, 20), "left");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("coloured pixels"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ColourMarkerDetector, MarkerFileRoundTrips) {
+  const auto dir = test::scratchDir("marker_file");
+  MarkerDetectorParams p = defaultMarkerParams();
+  p.markers[1].tip_offset_widths = 2.5;
+  writeMarkerFile(dir / "markers.yml", p);
+  const MarkerDetectorParams q = readMarkerFile(dir / "markers.yml");
+  ASSERT_EQ(q.markers.size(), 2u);
+  EXPECT_EQ(q.markers[1].tool, "right");
+  EXPECT_EQ(q.markers[1].hue_lo, p.markers[1].hue_lo);
+  EXPECT_DOUBLE_EQ(q.markers[1].tip_offset_widths, 2.5);
+  EXPECT_EQ(createToolDetector((dir / "markers.yml").string())->name(), "marker");
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ColourMarkerDetector, BadMarkerFileNamesFileLineAndKey) {
+  const auto dir = test::scratchDir("marker_file_bad");
+  const auto path = dir / "markers.yml";
+  std::ofstream(path) << "%YAML:1.0\n---\ndetector: marker\nmarkers:\n"
+                         "  - { tool: left, hue: [40, 85], saturation: [90, 255] }\n"
+                         "  - { tool: right, hue: [95, 400], saturation: [90, 255] }\n";
+  const std::string message = errorOf([&] { readMarkerFile(path); });
+  EXPECT_NE(message.find(path.string() + ":4: markers: item 2: hue"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("[0, 179]"), std::string::npos) << message;
+}
+
+TEST(ToolDetectorFactory, NamesAndErrors) {
+  EXPECT_EQ(createToolDetector("shaft")->name(), "shaft");
+  EXPECT_EQ(createToolDetector("marker")->name(), "marker");
+  EXPECT_THROW(createToolDetector("haar"), UsageError);
+  const auto dir = test::scratchDir("detector_factory");
+  EXPECT_NE(errorOf([&] { createToolDetector((dir / "none.yml").string()); })
+                .find("none.yml: cannot open"),
+            std::string::npos);
+  std::ofstream(dir / "empty.yml") << "\n";
+  EXPECT_NE(errorOf([&] { createToolDetector((dir / "empty.yml").string()); }).find("empty"),
+            std::string::npos);
+  std::ofstream(dir / "other.yml") << "%YAML:1.0\n---\nwidth: 3\n";
+  const std::string m = errorOf([&] { createToolDetector((dir / "other.yml").string()); });
+  EXPECT_NE(m.find("other.yml: detector: missing"), std::string::npos) << m;
+  std::ofstream(dir / "broken.yml") << "%YAML:1.0\n---\ndetector: trained\n  window_px: [\n";
+  const std::string b = errorOf([&] { createToolDetector((dir / "broken.yml").string()); });
+  EXPECT_NE(b.find("broken.yml"), std::string::npos) << b;
+}
+
+TEST(SuppressNearby, KeepsTheBestOfEachCluster) {
+  std::vector<ToolCandidate> cs(3);
+  cs[0].tip_px = {10, 10}, cs[0].score = 0.5;
+  cs[1].tip_px = {12, 10}, cs[1].score = 0.9;
+  cs[2].tip_px = {50, 10}, cs[2].score = 0.2;
+  const auto kept = suppressNearby(cs, 5);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_DOUBLE_EQ(kept[0].score, 0.9);
+  EXPECT_DOUBLE_EQ(kept[1].tip_px.x, 50);
+}
+
+}  // namespace
+}  // namespace lapar

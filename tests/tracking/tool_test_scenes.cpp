@@ -1,0 +1,67 @@
+#include "tests/tracking/tool_test_scenes.h"
+
+#include <cmath>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+namespace lapar::test {
+namespace {
+
+constexpr int kShift = 4;  // fillPoly fractional bits: sub-pixel vertices
+
+cv::Point fixedPoint(const cv::Point2d& p) {
+  // Pixel centres are at integers; fillPoly's vertices are too, so no half-pixel shift.
+  return {static_cast<int>(std::lround(p.x * (1 << kShift))),
+          static_cast<int>(std::lround(p.y * (1 << kShift)))};
+}
+
+void fillQuad(cv::Mat& image, const std::vector<cv::Point2d>& corners, const cv::Scalar& bgr) {
+  std::vector<cv::Point> pts;
+  for (const auto& c : corners) pts.push_back(fixedPoint(c));
+  cv::fillPoly(image, std::vector<std::vector<cv::Point>>{pts}, bgr, cv::LINE_AA, kShift);
+}
+
+cv::Point2d unit(const cv::Point2d& v) { return v * (1.0 / std::hypot(v.x, v.y)); }
+
+}  // namespace
+
+cv::Mat tissue(cv::Size size, uint64_t seed) {
+  cv::Mat image(size, CV_8UC3, cv::Scalar(70, 85, 175));
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> x(0, size.width - 1), y(0, size.height - 1), r(3, 14);
+  std::uniform_int_distribution<int> shade(-30, 30);
+  for (int i = 0; i < size.area() / 400; ++i) {
+    const int s = shade(rng);
+    cv::circle(image, {x(rng), y(rng)}, r(rng), cv::Scalar(70 + s / 2, 85 + s, 175 + s), -1,
+               cv::LINE_AA);
+  }
+  cv::Mat noise(size, CV_8UC3);
+  cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(4));
+  cv::theRNG().state = seed;
+  cv::add(image, noise, image, cv::noArray(), CV_8UC3);
+  cv::GaussianBlur(image, image, cv::Size(3, 3), 0);
+  return image;
+}
+
+cv::Point2d neckOf(const DrawnTool& t) { return t.tip + unit(t.trocar - t.tip) * t.jaw_px; }
+
+void drawTool(cv::Mat& image, const DrawnTool& t) {
+  const cv::Point2d along = unit(t.trocar - t.tip), across(-along.y, along.x);
+  const cv::Point2d neck = neckOf(t);
+  const double r = t.width_px / 2;
+  fillQuad(image, {neck + across * r, t.trocar + across * r, t.trocar - across * r,
+                   neck - across * r},
+           cv::Scalar(38, 36, 34));
+  // Closed jaws: grey metal tapering from the shaft's width to a third of it.
+  fillQuad(image, {neck + across * (0.8 * r), t.tip + across * (0.3 * r),
+                   t.tip - across * (0.3 * r), neck - across * (0.8 * r)},
+           cv::Scalar(170, 168, 165));
+  if (t.band) {
+    const cv::Point2d end = neck + along * t.band_px;
+    fillQuad(image, {neck + across * r, end + across * r, end - across * r, neck - across * r},
+             *t.band);
+  }
+}
+
+}  // namespace lapar::test

@@ -1,0 +1,32 @@
+#pragma once
+// Synthetic frames for the tip tests: seeded tissue-coloured texture with instruments drawn on
+// it (a dark shaft from outside the frame, grey metal jaws, optionally a coloured band), so
+// that every tip is known exactly. The tip is the far end of the closed jaws.
+
+#include <optional>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+namespace lapar::test {
+
+struct DrawnTool {
+  cv::Point2d tip;                // closed-jaw tip, frame pixels
+  cv::Point2d trocar;             // a point the shaft runs to (outside the frame)
+  double width_px = 12;           // shaft diameter
+  double jaw_px = 30;             // jaw length
+  std::optional<cv::Scalar> band; // BGR colour of a marker band just behind the jaws
+  double band_px = 24;            // band length along the shaft
+};
+
+// Reddish, speckled, seeded (BGR, CV_8UC3).
+cv::Mat tissue(cv::Size size, uint64_t seed);
+
+// Draws the tool over `image` (shaft, jaws, band) with sub-pixel accuracy.
+void drawTool(cv::Mat& image, const DrawnTool& tool);
+
+// Where the band's distal end lies (the jaws' base, the neck).
+cv::Point2d neckOf(const DrawnTool& tool);
+
+}  // namespace lapar::test

@@ -1,0 +1,181 @@
+// TipKalman on an analytic trajectory, and ToolTracker on synthetic sequences: identities
+// through a crossing, a short occlusion carried by optical flow, leaving and re-entering the view.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tests/tracking/tool_test_scenes.h"
+#include "tracking/shaft_detector.h"
+#include "tracking/tip_kalman.h"
+#include "tracking/tool_tracker.h"
+
+namespace lapar {
+namespace {
+
+const cv::Size kFrame(384, 288);
+constexpr double kFps = 25;
+
+TEST(TipKalman, FollowsAConstantVelocityTipBetterThanItsMeasurements) {
+  const double px_per_mm = 3.2, sigma = std::sqrt(0.49) * px_per_mm;
+  TipKalman k({}, px_per_mm);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, sigma);
+  const cv::Point2d p0(50, 200), v(40, -25);  // px, px/s
+  double raw2 = 0, filtered2 = 0;
+  int n = 0;
+  for (int i = 0; i < 200; ++i) {
+    const double t = i / kFps;
+    const cv::Point2d truth = p0 + v * t;
+    const cv::Point2d z = truth + cv::Point2d(noise(rng), noise(rng));
+    if (i == 0) {
+      k.init(z);
+      continue;
+    }
+    k.predict(1 / kFps);
+    k.update(z);
+    if (i < 50) continue;  // converged after two seconds
+    raw2 += std::pow(cv::norm(z - truth), 2);
+    filtered2 += std::pow(cv::norm(k.position() - truth), 2);
+    ++n;
+  }
+  EXPECT_LT(std::sqrt(filtered2 / n), 0.8 * std::sqrt(raw2 / n));
+  EXPECT_NEAR(k.velocityPxS()[0], v.x, 8);
+  EXPECT_NEAR(k.velocityPxS()[1], v.y, 8);
+}
+
+TEST(TipKalman, PredictionCarriesTheVelocityAndGrowsTheGate) {
+  TipKalman k({}, 1.0);
+  k.init({0, 0});
+  for (int i = 1; i <= 30; ++i) {
+    k.predict(1 / kFps);
+    k.update({10.0 * i / kFps * kFps, 0});  // 10 px per frame
+  }
+  const double before = k.innovationCovariance()(0, 0);
+  k.predict(1 / kFps);
+  EXPECT_NEAR(k.position().x, 310, 1.0);
+  EXPECT_GT(k.innovationCovariance()(0, 0), before);
+  // A far measurement is far in Mahalanobis terms; a near one is near.
+  EXPECT_GT(k.mahalanobis2({330, 0}), 13.8);
+  EXPECT_LT(k.mahalanobis2({310.5, 0}), 1.0);
+}
+
+// Renders frame i of a sequence whose tools are given per frame; `paint` may add occluders.
+cv::Mat render(int i, const std::vector<test::DrawnTool>& tools,
+               const std::function<void(cv::Mat&)>& paint = {}) {
+  cv::Mat frame = test::tissue(kFrame, 1);  // a static scene: the camera does not move
+  cv::Mat noise(kFrame, CV_8UC3);
+  cv::theRNG().state = 100 + i;
+  cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(1.5));
+  cv::add(frame, noise, frame, cv::noArray(), CV_8UC3);
+  for (const auto& t : tools) test::drawTool(frame, t);
+  if (paint) paint(frame);
+  return frame;
+}
+
+const ToolState& stateOf(const std::vector<ToolState>& states, const std::string& id) {
+  for (const auto& s : states)
+    if (s.id == id) return s;
+  throw std::runtime_error("no state for " + id);
+}
+
+int64_t pts(int i) { return static_cast<int64_t>(i * 1e6 / kFps); }
+
+TEST(ToolTracker, IdentitiesSurviveACrossing) {
+  // Two horizontal instruments whose tips pass each other 30 px apart vertically.
+  ToolTracker tracker(std::make_unique<ShaftDetector>());
+  int visible_both = 0;
+  for (int i = 0; i < 40; ++i) {
+    test::DrawnTool left, right;
+    left.tip = {110.0 + 4.5 * i, 128};
+    left.trocar = {-400, 118};
+    right.tip = {280.0 - 4.5 * i, 158};
+    right.trocar = {800, 170};
+    const auto states = tracker.update(render(i, {left, right}), pts(i));
+    const ToolState& l = stateOf(states, "left");
+    const ToolState& r = stateOf(states, "right");
+    if (i < 2) continue;  // tracks confirm on their second detection
+    ASSERT_NE(l.visibility, ToolVisibility::kOutOfView) << "frame " << i;
+    ASSERT_NE(r.visibility, ToolVisibility::kOutOfView) << "frame " << i;
+    visible_both += l.visibility == ToolVisibility::kVisible &&
+                    r.visibility == ToolVisibility::kVisible;
+    EXPECT_LT(cv::norm(l.tip_px - left.tip), 3.0) << "frame " << i << ": left at " << l.tip_px;
+    EXPECT_LT(cv::norm(r.tip_px - right.tip), 3.0) << "frame " << i << ": right at " << r.tip_px;
+  }
+  EXPECT_GE(visible_both, 36);
+}
+
+// Worst tip error in frames 12..17, where tissue covers the jaws (the shaft behind them stays in
+// view) while the tool turns back: a constant-velocity prediction alone goes the wrong way.
+double worstCoveredError(bool optical_flow, int& occluded) {
+  ToolTrackerParams params;
+  params.tools = {"left"};
+  params.optical_flow = optical_flow;
+  ToolTracker tracker(std::make_unique<ShaftDetector>(), params);
+  double worst = 0;
+  occluded = 0;
+  for (int i = 0; i < 24; ++i) {
+    const double y = i < 12 ? 80.0 + 4 * i : 124.0 - 4 * (i - 12);  // across its own axis
+    test::DrawnTool tool;
+    tool.tip = {190, y};
+    tool.trocar = {-400, y};
+    const bool covered = i >= 12 && i < 18;
+    auto cover = [&](cv::Mat& frame) {
+      if (!covered) return;
+      const cv::Rect patch(cvRound(tool.tip.x) - 36, 0, 56, kFrame.height);
+      test::tissue(kFrame, 9)(patch).copyTo(frame(patch));
+    };
+    const ToolState s = stateOf(tracker.update(render(i, {tool}, cover), pts(i)), "left");
+    if (i < 2) continue;
+    EXPECT_EQ(s.visibility, covered ? ToolVisibility::kOccluded : ToolVisibility::kVisible)
+        << "frame " << i;
+    occluded += s.visibility == ToolVisibility::kOccluded;
+    if (covered) worst = std::max(worst, cv::norm(s.tip_px - tool.tip));
+    else if (i < 12) EXPECT_LT(cv::norm(s.tip_px - tool.tip), 2.5) << "frame " << i;
+  }
+  return worst;
+}
+
+TEST(ToolTracker, OpticalFlowCarriesATipThroughAShortOcclusion) {
+  int occluded = 0;
+  EXPECT_LT(worstCoveredError(true, occluded), 4.0);
+  EXPECT_EQ(occluded, 6);
+  // Without the flow the same sequence goes wrong: the test can tell.
+  EXPECT_GT(worstCoveredError(false, occluded), 10.0);
+}
+
+TEST(ToolTracker, ALeavingToolIsOutOfViewThenComesBackUnderItsName) {
+  ToolTracker tracker(std::make_unique<ShaftDetector>());
+  std::vector<ToolVisibility> seen;
+  for (int i = 0; i < 60; ++i) {
+    // The right tool withdraws through the right border from frame 10 and returns at 40.
+    const double x = i < 10 ? 250 : i < 40 ? 250 + 25.0 * (i - 10) : 250;
+    test::DrawnTool right;
+    right.tip = {x, 150};
+    right.trocar = {x + 600, 140};
+    const auto states = tracker.update(render(i, {right}), pts(i));
+    EXPECT_EQ(stateOf(states, "left").visibility, ToolVisibility::kOutOfView);
+    seen.push_back(stateOf(states, "right").visibility);
+  }
+  EXPECT_EQ(seen[5], ToolVisibility::kVisible);
+  EXPECT_EQ(seen[25], ToolVisibility::kOutOfView);  // long gone
+  EXPECT_EQ(seen[39], ToolVisibility::kOutOfView);
+  EXPECT_EQ(seen[45], ToolVisibility::kVisible);
+}
+
+TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
+  ToolTrackerParams params;
+  params.tools = {"right", "left", "third"};
+  ToolTracker tracker(std::make_unique<ShaftDetector>(), params);
+  const auto states = tracker.update(test::tissue(kFrame, 2), 0);
+  ASSERT_EQ(states.size(), 3u);
+  EXPECT_EQ(states[0].id, "right");
+  EXPECT_EQ(states[2].id, "third");
+  for (const auto& s : states) EXPECT_EQ(s.visibility, ToolVisibility::kOutOfView);
+}
+
+}  // namespace
+}  // namespace lapar

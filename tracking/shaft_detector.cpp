@@ -1,0 +1,245 @@
+#include "tracking/shaft_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tracking/tool_geometry.h"
+
+namespace lapar {
+
+struct ShaftDetector::Shaft {
+  cv::Point2d distal_px;   // full-resolution end of the dark blob
+  cv::Vec2d out;           // unit, proximal -> distal
+  double width_px = 0;     // full resolution
+  double length_px = 0;
+  double score = 0;
+};
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kVeryDark = 30;  // below this, saturation means nothing: count as dark
+
+struct PixelClass {
+  bool dark = false, grey = false;
+};
+
+inline PixelClass classify(const uchar* bgr, int dark_max, double sat_max) {
+  const int mx = std::max({bgr[0], bgr[1], bgr[2]});
+  const int mn = std::min({bgr[0], bgr[1], bgr[2]});
+  PixelClass c;
+  c.grey = mx < kVeryDark || (mx - mn) < sat_max * mx;
+  c.dark = c.grey && mx < dark_max;
+  return c;
+}
+
+cv::Point2d toFull(const cv::Point2d& p, double scale) {
+  return (p + cv::Point2d(0.5, 0.5)) * (1.0 / scale) - cv::Point2d(0.5, 0.5);
+}
+
+// Pixels around the distal end in the shaft's own coordinates: along (towards the tip, 0 at
+// the coarse end) and across.
+struct AxisFrame {
+  cv::Point2d origin;
+  cv::Vec2d out, perp;
+  double along(double x, double y) const {
+    return (x - origin.x) * out[0] + (y - origin.y) * out[1];
+  }
+  double across(double x, double y) const {
+    return (x - origin.x) * perp[0] + (y - origin.y) * perp[1];
+  }
+  cv::Point2d at(double a, double c) const {
+    return origin + cv::Point2d(out[0] * a + perp[0] * c, out[1] * a + perp[1] * c);
+  }
+};
+
+// Where the dark shaft ends along the axis: the first 1-px bin past which fewer than half the
+// pixels near the axis are dark, interpolated between bins.
+double findNeck(const std::vector<int>& dark, const std::vector<int>& total, double a0) {
+  bool in_shaft = false;
+  double previous = 1;
+  for (size_t i = 0; i < dark.size(); ++i) {
+    if (total[i] == 0) continue;
+    const double f = static_cast<double>(dark[i]) / total[i];
+    if (f >= 0.5) in_shaft = true;
+    if (in_shaft && f < 0.5) {
+      const double t = (previous - 0.5) / std::max(previous - f, 1e-6);
+      return a0 + static_cast<double>(i) - 1 + std::clamp(t, 0.0, 1.0) + 0.5;
+    }
+    previous = f;
+  }
+  return a0 + static_cast<double>(dark.size());
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+ShaftDetector::ShaftDetector(ShaftDetectorParams params) : params_(params) {}
+
+std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) {
+  const double scale = std::min(1.0, static_cast<double>(params_.work_width_px) / bgr.cols);
+  if (scale < 1) cv::resize(bgr, small_, cv::Size(), scale, scale, cv::INTER_AREA);
+  const cv::Mat& work = scale < 1 ? small_ : bgr;
+  mask_.create(work.size(), CV_8UC1);
+  for (int y = 0; y < work.rows; ++y) {
+    const uchar* in = work.ptr<uchar>(y);
+    uchar* out = mask_.ptr<uchar>(y);
+    for (int x = 0; x < work.cols; ++x)
+      out[x] = classify(in + 3 * x, params_.dark_max, params_.sat_max).dark ? 255 : 0;
+  }
+  // Close first: a shaft's specular stripe would otherwise split it lengthwise.
+  const int k = std::max(3, cvRound(params_.morph_px * work.cols / 320.0) | 1);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
+  cv::morphologyEx(mask_, mask_, cv::MORPH_CLOSE, kernel);
+  cv::morphologyEx(mask_, mask_, cv::MORPH_OPEN, kernel);
+  const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
+
+  const double diagonal = std::hypot(work.cols, work.rows);
+  const int margin = 2;
+  std::vector<Shaft> shafts;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats_.at<int>(i, cv::CC_STAT_AREA);
+    const double min_width = params_.min_width_frac * work.cols;
+    if (area < params_.min_length_frac * diagonal * min_width) continue;
+    const cv::Rect box(stats_.at<int>(i, cv::CC_STAT_LEFT), stats_.at<int>(i, cv::CC_STAT_TOP),
+                       stats_.at<int>(i, cv::CC_STAT_WIDTH), stats_.at<int>(i, cv::CC_STAT_HEIGHT));
+    const BlobAxis axis = blobAxis(labels_, i, box);
+    if (axis.elongation < params_.min_elongation || axis.width < min_width ||
+        axis.length < params_.min_length_frac * diagonal)
+      continue;
+    // A shaft is cut by the border across its width at one end; a strip of dark floor or
+    // letterbox lies along the border.
+    const BorderContact contact = borderContact(labels_, i, box, axis, margin);
+    const double cut = margin * axis.width * 3.0;
+    if (contact.total > cut && contact.total > margin * 0.3 * axis.length) continue;
+    const bool at_a = contact.at_a > 0, at_b = contact.at_b > 0;
+    if (at_a == at_b) continue;  // inside the view (not an instrument) or through it (no tip)
+    Shaft s;
+    const cv::Point2d distal = at_a ? axis.end_b : axis.end_a;
+    s.out = at_a ? axis.dir : -axis.dir;
+    s.distal_px = toFull(distal, scale);
+    s.width_px = axis.width / scale;
+    s.length_px = axis.length / scale;
+    s.score = std::min(1.0, axis.length / (0.3 * diagonal)) *
+              std::min(1.0, axis.elongation / (2 * params_.min_elongation));
+    shafts.push_back(s);
+  }
+  std::sort(shafts.begin(), shafts.end(),
+            [](const Shaft& a, const Shaft& b) { return a.score > b.score; });
+  return shafts;
+}
+
+ToolCandidate ShaftDetector::refineTip(const cv::Mat& bgr, const Shaft& shaft) const {
+  AxisFrame f{shaft.distal_px, shaft.out, cv::Vec2d(-shaft.out[1], shaft.out[0])};
+  const double w = shaft.width_px;
+  const double jaw = params_.jaw_length_diameters * w;
+  const double tan_open = std::tan(params_.max_opening_deg * kPi / 180);
+  const double a_lo = -2.5 * w, a_hi = 1.5 * jaw + w;
+  const double c_max = 0.6 * w + a_hi * tan_open;
+  cv::Rect2d bounds;
+  {
+    std::vector<cv::Point2f> corners;
+    for (double a : {a_lo, a_hi})
+      for (double c : {-c_max, c_max}) corners.emplace_back(f.at(a, c));
+    bounds = cv::boundingRect(corners);
+  }
+  const cv::Rect roi = cv::Rect(bounds) & cv::Rect(0, 0, bgr.cols, bgr.rows);
+
+  // Along-axis profile of dark pixels near the axis: the neck is where the dark shaft ends.
+  const int bins = static_cast<int>(std::ceil(a_hi - a_lo));
+  std::vector<int> dark(bins, 0), total(bins, 0);
+  std::vector<int> width_count(bins, 0);
+  cv::Mat grey_mask = cv::Mat::zeros(roi.size(), CV_8UC1);
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const uchar* row = bgr.ptr<uchar>(y);
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      const double a = f.along(x, y), c = f.across(x, y);
+      if (a < a_lo || a >= a_hi) continue;
+      const PixelClass pc = classify(row + 3 * x, params_.dark_max, params_.sat_max);
+      const int bin = static_cast<int>(a - a_lo);
+      if (std::abs(c) <= 0.4 * w) {
+        ++total[bin];
+        dark[bin] += pc.dark;
+      }
+      if (pc.dark && std::abs(c) <= 1.3 * w) ++width_count[bin];
+      if (pc.grey && !pc.dark) grey_mask.at<uchar>(y - roi.y, x - roi.x) = 255;
+    }
+  }
+  const double neck = findNeck(dark, total, a_lo);
+  // The shaft's width just behind the neck sets the scale of the jaw model.
+  std::vector<double> behind;
+  for (int i = 0; i < bins; ++i) {
+    const double a = a_lo + i + 0.5;
+    if (a > neck - 2.0 * w && a < neck - 0.5 * w) behind.push_back(width_count[i]);
+  }
+  const double width = behind.size() >= 3 ? median(behind) : w;
+  const double jaw_px = params_.jaw_length_diameters * width;
+
+  // Jaw pixels: grey but not dark, past the neck, inside the opening cone, connected to it.
+  cv::Mat jaw_labels;
+  const int n = cv::connectedComponents(grey_mask, jaw_labels, 8, CV_32S);
+  std::vector<char> touches_neck(n, 0);
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) {
+      const int l = jaw_labels.at<int>(y, x);
+      if (l == 0) continue;
+      const double a = f.along(x + roi.x, y + roi.y), c = f.across(x + roi.x, y + roi.y);
+      if (std::abs(a - neck) < 0.3 * width && std::abs(c) < 0.6 * width) touches_neck[l] = 1;
+    }
+  struct Extreme {
+    double a = -1e9, c = 0;
+    bool found = false;
+  } side[2];
+  cv::Rect2d jaw_box(f.at(neck, 0), cv::Size2d(0, 0));
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) {
+      const int l = jaw_labels.at<int>(y, x);
+      if (l == 0 || !touches_neck[l]) continue;
+      const double px = x + roi.x, py = y + roi.y;
+      const double a = f.along(px, py) - neck, c = f.across(px, py);
+      if (a < -0.5 || a > 1.3 * jaw_px || std::abs(c) > 0.6 * width + a * tan_open) continue;
+      Extreme& e = side[c >= 0 ? 1 : 0];
+      if (a > e.a) e = {a, c, true};
+      jaw_box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
+    }
+
+  ToolCandidate cand;
+  cand.shaft_dir = -shaft.out;
+  cand.width_px = width;
+  cand.score = shaft.score;
+  if (!side[0].found && !side[1].found) {  // no jaws: the tip is where the dark shaft ends
+    cand.tip_px = f.at(neck, 0);
+    cand.box_px = cv::Rect2d(cand.tip_px - cv::Point2d(width, width), cv::Size2d(2 * width, 2 * width));
+    cand.score *= 0.6;
+    return cand;
+  }
+  const Extreme& p = side[1].found ? side[1] : side[0];
+  const Extreme& m = side[0].found ? side[0] : side[1];
+  // Pixel centres sit half a pixel inside the jaw's true extent.
+  const double mid_a = (p.a + m.a) / 2 + 0.5, mid_c = (p.c + m.c) / 2;
+  const double sin_open = std::min(std::abs(p.c - m.c) / 2 / std::max(jaw_px, 1.0),
+                                   std::sin(params_.max_opening_deg * kPi / 180));
+  const double tip_a = mid_a / std::sqrt(1 - sin_open * sin_open);
+  cand.tip_px = f.at(neck + tip_a, mid_c);
+  cand.box_px = jaw_box;
+  return cand;
+}
+
+std::vector<ToolCandidate> ShaftDetector::detect(const cv::Mat& bgr, const cv::Rect&) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  std::vector<ToolCandidate> out;
+  for (const Shaft& s : findShafts(bgr)) {
+    out.push_back(refineTip(bgr, s));
+    if (static_cast<int>(out.size()) >= params_.max_tools) break;
+  }
+  return out;
+}
+
+}  // namespace lapar

@@ -1,0 +1,82 @@
+#include "tracking/tool_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace lapar {
+
+BlobAxis blobAxis(const cv::Mat& labels, int label, const cv::Rect& box) {
+  CV_Assert(labels.type() == CV_32SC1);
+  // Two passes: moments for the axis, then the extreme projections onto it.
+  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const int* row = labels.ptr<int>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (row[x] != label) continue;
+      n += 1;
+      sx += x;
+      sy += y;
+      sxx += static_cast<double>(x) * x;
+      syy += static_cast<double>(y) * y;
+      sxy += static_cast<double>(x) * y;
+    }
+  }
+  BlobAxis axis;
+  axis.area = static_cast<int>(n);
+  if (n < 1) return axis;
+  axis.centre = {sx / n, sy / n};
+  const double cxx = sxx / n - axis.centre.x * axis.centre.x + 1.0 / 12;  // + pixel extent
+  const double cyy = syy / n - axis.centre.y * axis.centre.y + 1.0 / 12;
+  const double cxy = sxy / n - axis.centre.x * axis.centre.y;
+  const double half_trace = (cxx + cyy) / 2;
+  const double root = std::sqrt(std::max(0.0, (cxx - cyy) * (cxx - cyy) / 4 + cxy * cxy));
+  const double major = half_trace + root, minor = std::max(half_trace - root, 1e-9);
+  const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+  axis.dir = {std::cos(angle), std::sin(angle)};
+  axis.width = std::sqrt(12 * minor);
+  axis.elongation = std::sqrt(major / minor);
+
+  double t_min = std::numeric_limits<double>::max(), t_max = -t_min;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const int* row = labels.ptr<int>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (row[x] != label) continue;
+      const double t = (x - axis.centre.x) * axis.dir[0] + (y - axis.centre.y) * axis.dir[1];
+      t_min = std::min(t_min, t);
+      t_max = std::max(t_max, t);
+    }
+  }
+  // Pixel centres are sampled: the blob extends half a pixel further at each end.
+  t_min -= 0.5;
+  t_max += 0.5;
+  const cv::Point2d d(axis.dir[0], axis.dir[1]);
+  axis.end_a = axis.centre + d * t_min;
+  axis.end_b = axis.centre + d * t_max;
+  axis.length = t_max - t_min;
+  return axis;
+}
+
+BorderContact borderContact(const cv::Mat& labels, int label, const cv::Rect& box,
+                            const BlobAxis& axis, int margin_px) {
+  BorderContact contact;
+  const int w = labels.cols, h = labels.rows;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const int* row = labels.ptr<int>(y);
+    const bool edge_row = y < margin_px || y >= h - margin_px;
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (row[x] != label) continue;
+      if (!edge_row && x >= margin_px && x < w - margin_px) continue;
+      ++contact.total;
+      const double t = (x - axis.centre.x) * axis.dir[0] + (y - axis.centre.y) * axis.dir[1];
+      (t < 0 ? contact.at_a : contact.at_b)++;
+    }
+  }
+  return contact;
+}
+
+double distanceToBorder(const cv::Point2d& p, cv::Size size) {
+  return std::min({p.x + 0.5, p.y + 0.5, size.width - 0.5 - p.x, size.height - 0.5 - p.y});
+}
+
+}  // namespace lapar

@@ -1,0 +1,38 @@
+#pragma once
+// Shape measurements shared by the tip detectors: the principal axis of a segmented blob (a
+// marker band, a shaft) with its two ends, length and width, and which end of it lies where
+// the image border cuts the instrument.
+//
+// It does NOT segment anything: callers pass a label image from connected components.
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+namespace lapar {
+
+struct BlobAxis {
+  cv::Point2d centre;     // centroid
+  cv::Vec2d dir{1, 0};    // unit principal axis, from end_a towards end_b
+  cv::Point2d end_a, end_b;  // on the axis, at the blob's extreme projections
+  double length = 0;      // end_a to end_b
+  double width = 0;       // across the axis: sqrt(12 * minor variance) (exact for a bar)
+  double elongation = 1;  // sqrt(major / minor variance)
+  int area = 0;
+};
+
+// The principal axis of the pixels of `labels` (CV_32S) equal to `label` inside `box`.
+BlobAxis blobAxis(const cv::Mat& labels, int label, const cv::Rect& box);
+
+// How many of the blob's pixels lie within margin_px of the image border, near end_a and
+// near end_b (a shaft enters the view through the border at its proximal end).
+struct BorderContact {
+  int at_a = 0, at_b = 0;
+  int total = 0;
+};
+BorderContact borderContact(const cv::Mat& labels, int label, const cv::Rect& box,
+                            const BlobAxis& axis, int margin_px);
+
+// Distance from p to the nearest image border (negative outside the image).
+double distanceToBorder(const cv::Point2d& p, cv::Size size);
+
+}  // namespace lapar

@@ -1,0 +1,283 @@
+#include "tracking/tool_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include <opencv2/video/tracking.hpp>
+
+#include "media/error.h"
+#include "tracking/tool_geometry.h"
+
+namespace lapar {
+namespace {
+
+enum class TrackStatus { kLost, kTentative, kVisible, kOccluded };
+
+constexpr int kMinFlowPoints = 4;
+constexpr double kFlowBackErrorPx = 1.0;
+
+double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
+  const double na = cv::norm(a), nb = cv::norm(b);
+  if (na < 1e-9 || nb < 1e-9) return 0;
+  return std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0));
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+struct ToolTracker::Track {
+  std::string id;
+  TrackStatus status = TrackStatus::kLost;
+  TipKalman kalman;
+  int hits = 0, misses = 0;
+  cv::Vec2d shaft_dir;
+  double width_px = 0;
+  double confidence = 0;
+  int candidate = -1;     // assigned this frame
+  cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
+  bool active() const { return status != TrackStatus::kLost; }
+};
+
+ToolTracker::ToolTracker(std::unique_ptr<ToolDetector> detector, ToolTrackerParams params)
+    : detector_(std::move(detector)), params_(std::move(params)) {
+  if (!detector_) throw Error("tool tracker: no detector");
+  // A detector that names its instruments (markers, trained parts) names the tracks too.
+  if (!detector_->tools().empty()) params_.tools = detector_->tools();
+  if (params_.tools.empty()) throw Error("tool tracker: no tools to track");
+  for (const std::string& id : params_.tools) {
+    Track t;
+    t.id = id;
+    tracks_.push_back(t);
+  }
+}
+
+ToolTracker::~ToolTracker() = default;
+
+std::vector<ToolState> ToolTracker::update(const Frame& frame) {
+  if (frame.image.empty() || frame.image.type() != CV_8UC3)
+    throw Error("tool tracking: frame " + std::to_string(frame.index) +
+                " has no BGR image (open the source with want_image and BGR pixels)");
+  return update(frame.image, frame.pts_us);
+}
+
+std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  if (px_per_mm_ <= 0)
+    px_per_mm_ = params_.px_per_mm > 0 ? params_.px_per_mm : bgr.cols / params_.view_width_mm;
+  const double dt_s = last_pts_us_ < 0 ? 0.0 : (pts_us - last_pts_us_) / 1e6;
+  last_pts_us_ = pts_us;
+  predictAll(dt_s);
+  candidates_.clear();
+  for (ToolCandidate& c : detector_->detect(bgr))
+    if (c.score >= params_.min_score) candidates_.push_back(std::move(c));
+  associate(bgr.size());
+  const cv::Mat grey = greyImage(bgr);
+  carryUnseen(grey, bgr.size());
+  startTracks(bgr.size());
+  for (Track& t : tracks_)
+    if (t.active()) t.last_tip = t.kalman.position();
+  grey.copyTo(previous_grey_);
+  return states();
+}
+
+void ToolTracker::predictAll(double dt_s) {
+  for (Track& t : tracks_) {
+    t.candidate = -1;
+    if (t.active()) t.kalman.predict(dt_s);
+  }
+}
+
+// Joint assignment of candidates to active tracks that minimises the summed cost; a track left
+// without a candidate costs the gate, so any gated match is preferred to none.
+void ToolTracker::associate(cv::Size) {
+  assigned_.assign(candidates_.size(), -1);
+  std::vector<int> active;
+  for (size_t i = 0; i < tracks_.size(); ++i)
+    if (tracks_[i].active()) active.push_back(static_cast<int>(i));
+  const double none = params_.gate_chi2;
+  std::vector<std::vector<double>> cost(active.size(),
+                                        std::vector<double>(candidates_.size(), -1));
+  for (size_t a = 0; a < active.size(); ++a) {
+    const Track& t = tracks_[active[a]];
+    for (size_t c = 0; c < candidates_.size(); ++c) {
+      const ToolCandidate& cand = candidates_[c];
+      if (!cand.label.empty() && cand.label != t.id) continue;
+      const double d2 = t.kalman.mahalanobis2(cand.tip_px);
+      if (d2 > params_.gate_chi2) continue;
+      const double angle = angleBetween(t.shaft_dir, cand.shaft_dir);
+      cost[a][c] = d2 + params_.direction_weight * angle * angle;
+    }
+  }
+  std::vector<int> choice(active.size(), -1), best;
+  std::vector<char> taken(candidates_.size(), 0);
+  double best_cost = std::numeric_limits<double>::max();
+  std::function<void(size_t, double)> search = [&](size_t a, double sum) {
+    if (sum >= best_cost) return;
+    if (a == active.size()) {
+      best_cost = sum;
+      best = choice;
+      return;
+    }
+    for (size_t c = 0; c < candidates_.size(); ++c) {
+      if (taken[c] || cost[a][c] < 0) continue;
+      taken[c] = 1;
+      choice[a] = static_cast<int>(c);
+      search(a + 1, sum + cost[a][c]);
+      taken[c] = 0;
+    }
+    choice[a] = -1;
+    search(a + 1, sum + none);
+  };
+  search(0, 0.0);
+  for (size_t a = 0; a < active.size(); ++a) {
+    if (best.empty() || best[a] < 0) continue;
+    Track& t = tracks_[active[a]];
+    const ToolCandidate& c = candidates_[best[a]];
+    assigned_[best[a]] = active[a];
+    t.candidate = best[a];
+    t.kalman.update(c.tip_px);
+    ++t.hits;
+    t.misses = 0;
+    if (cv::norm(c.shaft_dir) > 0) t.shaft_dir = c.shaft_dir;
+    if (c.width_px > 0) t.width_px = c.width_px;
+    t.confidence = c.score;
+    if (t.status == TrackStatus::kOccluded ||
+        (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_frames))
+      t.status = TrackStatus::kVisible;
+  }
+}
+
+// Undetected tips: optical flow on the instrument just behind the tip carries them for a
+// while; a track whose prediction leaves the frame, or that stays unseen too long, is lost.
+void ToolTracker::carryUnseen(const cv::Mat& grey, cv::Size size) {
+  bool pyramids_built = false;
+  for (Track& t : tracks_) {
+    if (!t.active() || t.candidate >= 0) continue;
+    ++t.misses;
+    if (t.status == TrackStatus::kTentative || t.misses > params_.max_occluded_frames ||
+        distanceToBorder(t.kalman.position(), size) < -params_.out_of_view_margin_px) {
+      t.status = TrackStatus::kLost;
+      t.hits = 0;
+      continue;
+    }
+    t.status = TrackStatus::kOccluded;
+    t.confidence *= 0.8;
+    if (!params_.optical_flow || previous_grey_.size() != grey.size()) continue;
+    if (!pyramids_built) {
+      const PyramidParams pp{cv::Size(21, 21), 3};
+      previous_pyramid_.build(previous_grey_, 0, 0, pp);
+      pyramid_.build(grey, 0, 1, pp);
+      pyramids_built = true;
+    }
+    // Points along the shaft behind the last tip, far enough back that whatever covers the
+    // jaws covers only a minority of them (a grid when the axis is unknown).
+    const double w = t.width_px > 0 ? t.width_px : 12.0;
+    std::vector<cv::Point2f> from;
+    const bool axis = cv::norm(t.shaft_dir) > 0;
+    const cv::Vec2d along = axis ? t.shaft_dir : cv::Vec2d(1, 0);
+    const cv::Vec2d across(-along[1], along[0]);
+    for (double k = axis ? 0.5 : -1.0; k <= (axis ? 8.0 : 1.0); k += 0.5)
+      for (double s : {-0.25, 0.0, 0.25}) {
+        const cv::Point2d p = t.last_tip + cv::Point2d(along[0], along[1]) * (k * w) +
+                              cv::Point2d(across[0], across[1]) * (s * w * (axis ? 1 : 4));
+        if (distanceToBorder(p, size) > 2) from.emplace_back(p);
+      }
+    if (from.size() < kMinFlowPoints) continue;
+    std::vector<cv::Point2f> to, back;
+    std::vector<uchar> ok, ok_back;
+    std::vector<float> err;
+    const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03);
+    cv::calcOpticalFlowPyrLK(previous_pyramid_.levels(), pyramid_.levels(), from, to, ok, err,
+                             cv::Size(21, 21), previous_pyramid_.levelCount() - 1, term);
+    cv::calcOpticalFlowPyrLK(pyramid_.levels(), previous_pyramid_.levels(), to, back, ok_back,
+                             err, cv::Size(21, 21), previous_pyramid_.levelCount() - 1, term);
+    std::vector<double> dx, dy;
+    for (size_t i = 0; i < from.size(); ++i)
+      if (ok[i] && ok_back[i] && cv::norm(back[i] - from[i]) < kFlowBackErrorPx) {
+        dx.push_back(to[i].x - from[i].x);
+        dy.push_back(to[i].y - from[i].y);
+      }
+    if (dx.size() < kMinFlowPoints) continue;
+    t.kalman.update(t.last_tip + cv::Point2d(median(dx), median(dy)), params_.flow_r_scale);
+  }
+}
+
+void ToolTracker::startTracks(cv::Size size) {
+  std::vector<size_t> order(candidates_.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return candidates_[a].score > candidates_[b].score;
+  });
+  for (size_t ci : order) {
+    if (assigned_[ci] >= 0) continue;
+    const ToolCandidate& c = candidates_[ci];
+    // A second detection of an instrument that already has a track is not a new instrument.
+    const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
+      return t.active() && cv::norm(t.kalman.position() - c.tip_px) <
+                               std::max(30.0, 2.0 * std::max(t.width_px, c.width_px));
+    });
+    if (duplicate) continue;
+    std::string wanted = c.label;
+    if (wanted.empty() && std::abs(c.shaft_dir[0]) > 0.2)  // the trocar's side names the hand
+      wanted = c.shaft_dir[0] < 0 ? "left" : "right";
+    if (wanted.empty()) wanted = c.tip_px.x < size.width / 2.0 ? "left" : "right";
+    Track* free = nullptr;
+    for (Track& t : tracks_) {
+      if (t.active()) continue;
+      if (t.id == wanted) free = &t;
+      // One-tool setups (or unknown names) take any free track, unless the label says who.
+      if (!free && c.label.empty() && tracks_.size() == 1) free = &t;
+    }
+    if (!free) continue;
+    free->kalman = TipKalman(params_.kalman, px_per_mm_);
+    free->kalman.init(c.tip_px);
+    free->hits = 1;
+    free->misses = 0;
+    free->shaft_dir = c.shaft_dir;
+    free->width_px = c.width_px;
+    free->confidence = c.score;
+    free->candidate = static_cast<int>(ci);
+    free->status = params_.confirm_frames <= 1 ? TrackStatus::kVisible : TrackStatus::kTentative;
+    assigned_[ci] = static_cast<int>(free - tracks_.data());
+  }
+}
+
+std::vector<ToolState> ToolTracker::states() const {
+  std::vector<ToolState> out;
+  for (const Track& t : tracks_) {
+    ToolState s;
+    s.id = t.id;
+    s.tip_px = t.active() ? t.kalman.position() : t.last_tip;
+    switch (t.status) {
+      case TrackStatus::kVisible:
+        s.visibility = t.candidate >= 0 ? ToolVisibility::kVisible : ToolVisibility::kOccluded;
+        break;
+      case TrackStatus::kOccluded: s.visibility = ToolVisibility::kOccluded; break;
+      case TrackStatus::kTentative:
+      case TrackStatus::kLost: s.visibility = ToolVisibility::kOutOfView; break;
+    }
+    if (s.visibility != ToolVisibility::kOutOfView) {
+      const cv::Vec2d v = t.kalman.velocityPxS();
+      s.velocity_px_s = {v[0], v[1]};
+      s.confidence = t.confidence;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::optional<ToolCandidate> ToolTracker::assignedCandidate(const std::string& tool) const {
+  for (const Track& t : tracks_)
+    if (t.id == tool && t.candidate >= 0 && t.status != TrackStatus::kTentative &&
+        t.status != TrackStatus::kLost)
+      return candidates_[t.candidate];
+  return std::nullopt;
+}
+
+}  // namespace lapar

@@ -1,0 +1,86 @@
+#pragma once
+// ToolTracker: turns per-frame tip candidates into one stable track per instrument ("left",
+// "right"), every frame, as SceneState's ToolState list.
+//
+//   - a constant-velocity Kalman filter per instrument (TipKalman, thesis ch. V noise);
+//   - gated association: squared Mahalanobis distance of each candidate from each track's
+//     prediction (chi-square gate), plus a penalty for a different shaft direction, solved
+//     jointly for all tracks, so two tips that cross keep their identities;
+//   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
+//     near its last tip (FramePyramid) for up to max_occluded_frames (state "occluded"), then
+//     declared out of view; one whose prediction leaves the frame is out of view at once;
+//   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
+//     label, and become visible after confirm_frames consecutive detections.
+//
+// Expected usage:
+//   ToolTracker tracker(createToolDetector("shaft"));
+//   while (auto frame = source->read()) scene.tools = tracker.update(*frame);
+//
+// It does NOT triangulate (StereoTipLocator does) or draw anything.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "media/frame.h"
+#include "tracking/frame_pyramid.h"
+#include "tracking/scene_state.h"
+#include "tracking/tip_kalman.h"
+#include "tracking/tool_detector.h"
+
+namespace lapar {
+
+struct ToolTrackerParams {
+  // Track ids; replaced by the detector's own tools() when it names them.
+  std::vector<std::string> tools{"left", "right"};
+  TipKalmanParams kalman;
+  double px_per_mm = 0;             // image scale for Q and R; 0: frame width / view_width_mm
+  double view_width_mm = 120;       // nominal width of the view at working distance
+  double gate_chi2 = 13.8;          // 99.9 % of a 2-dof chi-square
+  double min_score = 0.3;           // weaker candidates are ignored
+  double direction_weight = 8.0;    // chi-square units per radian² of shaft-direction change
+  int confirm_frames = 2;           // consecutive detections before a new track is shown
+  int max_occluded_frames = 12;     // frames an undetected tip is carried before it is lost
+  double flow_r_scale = 0.25;       // optical-flow measurement noise, relative to R (it is
+                                    // sub-pixel on the shaft's edges)
+  bool optical_flow = true;
+  double out_of_view_margin_px = 2; // a prediction this far outside the frame has left it
+};
+
+class ToolTracker {
+ public:
+  explicit ToolTracker(std::unique_ptr<ToolDetector> detector, ToolTrackerParams params = {});
+  ~ToolTracker();
+
+  // One state per configured tool, in params.tools order, stamped with the frame's time.
+  std::vector<ToolState> update(const Frame& frame);
+  std::vector<ToolState> update(const cv::Mat& bgr, int64_t pts_us);
+
+  // This frame's candidates (after the score filter), for debugging and evaluation.
+  const std::vector<ToolCandidate>& candidates() const { return candidates_; }
+  // The candidate each tool was given this frame (nullopt: none).
+  std::optional<ToolCandidate> assignedCandidate(const std::string& tool) const;
+  const ToolDetector& detector() const { return *detector_; }
+  const ToolTrackerParams& params() const { return params_; }
+
+ private:
+  struct Track;
+  void predictAll(double dt_s);
+  void associate(cv::Size frame_size);
+  void carryUnseen(const cv::Mat& grey, cv::Size frame_size);
+  void startTracks(cv::Size frame_size);
+  std::vector<ToolState> states() const;
+
+  std::unique_ptr<ToolDetector> detector_;
+  ToolTrackerParams params_;
+  std::vector<Track> tracks_;
+  std::vector<ToolCandidate> candidates_;
+  std::vector<int> assigned_;  // per candidate: track index or -1
+  cv::Mat previous_grey_;
+  FramePyramid previous_pyramid_, pyramid_;
+  int64_t last_pts_us_ = -1;
+  double px_per_mm_ = 0;
+};
+
+}  // namespace lapar
