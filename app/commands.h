@@ -16,8 +16,10 @@ CommandRunner addCalibrateCommand(CLI::App& app);
 CommandRunner addInfoCommand(CLI::App& app);
 CommandRunner addLessonCommand(CLI::App& app);
 CommandRunner addMetricsCommand(CLI::App& app);
+CommandRunner addPlayCommand(CLI::App& app);
 CommandRunner addRenderCommand(CLI::App& app);
 CommandRunner addSynthCommand(CLI::App& app);
 CommandRunner addTrackCommand(CLI::App& app);
+CommandRunner addTrainDetectorCommand(CLI::App& app);
 
 }  // namespace lapar

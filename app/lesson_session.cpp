@@ -99,9 +99,11 @@ LessonSession::LessonSession(const std::filesystem::path& lesson_dir, cv::Size f
       method_(anchors),
       reference_(readImage(lesson_.reference_image.path, PixelFormat::kBgr8)),
       player_(lesson_, frame) {
-  tips_.open(outputs_.tips_csv, std::ios::binary | std::ios::trunc);
-  if (!tips_) throw Error("cannot write " + outputs_.tips_csv.string());
-  tips_ << kTipsHeader;
+  if (!outputs_.tips_csv.empty()) {
+    tips_.open(outputs_.tips_csv, std::ios::binary | std::ios::trunc);
+    if (!tips_) throw Error("cannot write " + outputs_.tips_csv.string());
+    tips_ << kTipsHeader;
+  }
   if (!lesson_.instruments.empty())
     std::fprintf(stderr,
                  "lapar: warning: %s: no instrument tracker is wired into lessons yet; tips, "
@@ -147,7 +149,7 @@ void LessonSession::recordTips(const SceneState& scene) {
       tips_ << ",,,";
     }
     std::snprintf(row, sizeof(row), ",%s,%.3f\n", toString(t.visibility).c_str(), t.confidence);
-    tips_ << row;
+    tips_ << row;  // a no-op without outputs
   }
 }
 
@@ -184,6 +186,7 @@ ToolTrack& LessonSession::trackOf(const std::string& tool) {
 }
 
 void LessonSession::writeOutputs() {
+  if (outputs_.tips_csv.empty()) return;
   tips_.flush();
   std::vector<StepSpan> steps;
   for (const PlayedStep& p : player_.playedSteps())

@@ -67,7 +67,7 @@ class ScriptedKeys {
 };
 
 struct LessonOutputs {
-  std::filesystem::path tips_csv, metrics_json, report_html;
+  std::filesystem::path tips_csv, metrics_json, report_html;  // all empty: write nothing
 };
 // The files beside `video`: OUT.mp4 -> OUT_tips.csv, OUT_metrics.json, OUT_report.html.
 LessonOutputs lessonOutputsBeside(const std::filesystem::path& video);

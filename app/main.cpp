@@ -20,9 +20,11 @@ int main(int argc, char** argv) {
   runners["info"] = lapar::addInfoCommand(app);
   runners["lesson"] = lapar::addLessonCommand(app);
   runners["metrics"] = lapar::addMetricsCommand(app);
+  runners["play"] = lapar::addPlayCommand(app);
   runners["render"] = lapar::addRenderCommand(app);
   runners["synth"] = lapar::addSynthCommand(app);
   runners["track"] = lapar::addTrackCommand(app);
+  runners["train-detector"] = lapar::addTrainDetectorCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,87 @@
+// `lapar play` under an X server (Xvfb in CI): the lesson plays in a window over a video in
+// real time, synthetic key presses (XTest) step through it, Esc ends it, and the composed view
+// is recorded to a playable fragmented MP4. Skips when $DISPLAY is not set.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include "media/video_reader.h"
+#include "tests/lesson/lesson_fixture.h"
+#include "tests/support/test_support.h"
+#include "tests/window/x_input.h"
+
+namespace lapar {
+namespace {
+
+namespace fs = std::filesystem;
+
+test::CommandResult lapar(std::vector<std::string> args, double timeout_s = 300) {
+  args.insert(args.begin(), test::laparBinary().string());
+  return test::runCommand(args, timeout_s);
+}
+
+void synth(const fs::path& out, double seconds, int tools) {
+  const auto r = lapar({"synth", "--output", out.string(), "--truth", out.string() + ".csv",
+                        "--size", "320x180", "--fps", "15", "--seed", "1", "--motion", "pan",
+                        "--tools", std::to_string(tools), "--seconds", std::to_string(seconds),
+                        "--preset", "ultrafast"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}
+
+void pressKey(test::XInput& x, const std::string& keysym) {
+  const int code = x.keycode(keysym);
+  x.key(code, true);
+  x.key(code, false);
+  x.flush();
+}
+
+TEST(PlayCommand, KeysStepThroughTheLessonAndTheViewIsRecorded) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("PlayCommand.Keys");
+  fs::create_directories(dir / "lesson");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 12.0, 2));
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
+  test::writeText(dir / "lesson" / "lesson.json", R"({
+    "lapar_lesson": 1, "title": "Play test", "reference_image": "reference.png",
+    "steps": [{"id": "s0", "title": "First", "advance": {"type": "key", "key": "n"}},
+              {"id": "s1", "title": "Second"},
+              {"id": "s2", "title": "Third"}]})");
+  test::DisplayLock lock;
+  test::CommandResult result;
+  std::atomic<bool> done{false};
+  std::thread play([&] {
+    result = lapar({"play", "--lesson", (dir / "lesson").string(), "--input",
+                    (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string()});
+    done = true;
+  });
+  // The tips file appears once the lesson is loaded; give the window a moment to map.
+  while (!fs::exists(dir / "rec_tips.csv") && !done)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  test::XInput x;
+  x.moveTo(40, 40);  // no window manager: the window sits at the origin, focus follows the pointer
+  pressKey(x, "n");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  pressKey(x, "space");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  pressKey(x, "Escape");
+  play.join();
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("step 2/3 \"s1\""), std::string::npos) << result.output;
+  EXPECT_NE(result.output.find("(key n)"), std::string::npos) << result.output;
+  EXPECT_NE(result.output.find("step 3/3 \"s2\""), std::string::npos) << result.output;
+  EXPECT_NE(result.output.find("(key space)"), std::string::npos) << result.output;
+  // Esc ended it before the 12 s video did; the recording holds what was shown.
+  auto reader = VideoReader::open(dir / "rec.mp4");
+  int frames = 0;
+  while (reader->read()) ++frames;
+  EXPECT_GT(frames, 10);
+  EXPECT_LT(frames, 12 * 15);
+}
+
+}  // namespace
+}  // namespace lapar
