@@ -12,9 +12,8 @@
 //   writeStereoCalibration("calib.yml", calib);
 //   StereoRig rig = loadStereoCalibration("calib.yml");
 //
-// Lengths are millimetres (the square size's unit); pixels follow OpenCV (centres at +0.5 is
-// NOT assumed: OpenCV's corner coordinates are used as they come). It does NOT rectify
-// (tracking/stereo.h does).
+// Lengths are millimetres (the square size's unit); pixel coordinates are OpenCV's. It does NOT
+// rectify (tracking/stereo.h does).
 
 #include <filesystem>
 #include <optional>

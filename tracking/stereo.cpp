@@ -1,5 +1,6 @@
 #include "tracking/stereo.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/calib3d.hpp>
@@ -95,6 +96,67 @@ std::vector<cv::Point2d> Rectification::rectifyRight(const std::vector<cv::Point
   return undistort(raw, rig.right, R2, cv::Mat(P2));
 }
 
+cv::Point2d Rectification::unrectifyRight(cv::Point2d r) const {
+  // The ray in the rectified right camera, rotated back into the right camera, projected.
+  const cv::Vec3d ray = R2.t() * cv::Vec3d((r.x - P2(0, 2)) / P2(0, 0), (r.y - P2(1, 2)) / P2(1, 1), 1);
+  std::vector<cv::Point2d> out;
+  cv::projectPoints(std::vector<cv::Point3d>{cv::Point3d(ray)}, cv::Vec3d(), cv::Vec3d(),
+                    cv::Mat(rig.right.camera_matrix), rig.right.distortion, out);
+  return out.front();
+}
+
+namespace {
+
+// Rows y0..y0+rows of one rectified view, grey, remapped from the raw image.
+cv::Mat rectifiedBand(const cv::Mat& raw, const cv::Mat& map1, const cv::Mat& map2, int y0,
+                      int rows) {
+  cv::Mat band, grey;
+  cv::remap(raw, band, map1.rowRange(y0, y0 + rows), map2.rowRange(y0, y0 + rows),
+            cv::INTER_LINEAR);
+  if (band.channels() == 1) return band;
+  cv::cvtColor(band, grey, band.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+// Vertex of the parabola through the peak and its neighbours (-0.5..0.5).
+double parabolaOffset(const cv::Mat& scores, int i) {
+  if (i <= 0 || i + 1 >= scores.cols) return 0;
+  const float a = scores.at<float>(0, i - 1), b = scores.at<float>(0, i), c = scores.at<float>(0, i + 1);
+  const double denom = a - 2 * b + c;
+  return denom < 0 ? std::clamp(0.5 * (a - c) / denom, -0.5, 0.5) : 0.0;
+}
+
+}  // namespace
+
+std::optional<cv::Point2d> matchAlongRow(const Rectification& rect, const cv::Mat& left_raw,
+                                         const cv::Mat& right_raw, cv::Point2d left_px,
+                                         const RowMatchSettings& s) {
+  const cv::Point2d l = rect.rectifyLeft({left_px}).front();
+  const int patch = s.patch_px | 1, half = patch / 2;
+  const int lx = cvRound(l.x), y0 = cvRound(l.y) - half;
+  const cv::Size size = rect.image_size;
+  if (y0 < 0 || y0 + patch > size.height || lx - half < 0 || lx + half >= size.width)
+    return std::nullopt;
+  const cv::Mat lb = rectifiedBand(left_raw, rect.left_map1, rect.left_map2, y0, patch);
+  const cv::Mat rb = rectifiedBand(right_raw, rect.right_map1, rect.right_map2, y0, patch);
+  const cv::Mat templ = lb.colRange(lx - half, lx + half + 1);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(templ, mean, sd);
+  if (sd[0] < 2.0) return std::nullopt;  // flat: any position matches
+  // Patch centres from lx - max_d to lx - min_d, clipped to the image.
+  const int c0 = std::max(half, static_cast<int>(std::floor(lx - s.max_disparity_px)));
+  const int c1 = std::min(size.width - 1 - half, static_cast<int>(std::ceil(lx - s.min_disparity_px)));
+  if (c1 <= c0) return std::nullopt;
+  cv::Mat scores;
+  cv::matchTemplate(rb.colRange(c0 - half, c1 + half + 1), templ, scores, cv::TM_CCOEFF_NORMED);
+  double best = 0;
+  cv::Point at;
+  cv::minMaxLoc(scores, nullptr, &best, nullptr, &at);
+  if (best < s.min_score) return std::nullopt;
+  const double xr = c0 + at.x + parabolaOffset(scores, at.x) + (l.x - lx);
+  return rect.unrectifyRight({xr, l.y});
+}
+
 std::vector<cv::Point3d> triangulate(const StereoRig& rig, const std::vector<cv::Point2d>& left_px,
                                      const std::vector<cv::Point2d>& right_px) {
   checkSameLength(left_px.size(), right_px.size());
@@ -140,6 +202,13 @@ TipLocator TipLocator::load(const std::filesystem::path& calibration, cv::Size i
   if (isStereoCalibration(calibration))
     return TipLocator(loadStereoCalibration(calibration), image_size, settings);
   return TipLocator(loadCameraCalibration(calibration), settings);
+}
+
+std::optional<cv::Point2d> TipLocator::matchRight(const cv::Mat& left_raw, const cv::Mat& right_raw,
+                                                  cv::Point2d left_px,
+                                                  const RowMatchSettings& settings) const {
+  if (!rect_) return std::nullopt;
+  return matchAlongRow(*rect_, left_raw, right_raw, left_px, settings);
 }
 
 bool TipLocator::plausible(const cv::Point3d& p) const {

@@ -11,7 +11,8 @@
 //   TipLocator tips(rig, {1280, 1024});
 //   std::optional<cv::Point3d> tip_mm = tips.locate(tip_left_px, tip_right_px);
 //
-// It does NOT match points between the views: the tip detector finds the tip in each view.
+// Points are matched between the views only along a rectified row (matchAlongRow), for a tip
+// the detector found in the left view alone.
 
 #include <optional>
 #include <vector>
@@ -39,6 +40,8 @@ struct Rectification {
   // Raw (distorted) pixel -> rectified pixel, per view.
   std::vector<cv::Point2d> rectifyLeft(const std::vector<cv::Point2d>& raw_px) const;
   std::vector<cv::Point2d> rectifyRight(const std::vector<cv::Point2d>& raw_px) const;
+  // Rectified right pixel -> raw (distorted) right pixel.
+  cv::Point2d unrectifyRight(cv::Point2d rectified_px) const;
 };
 
 // stereoRectify + undistort/rectify maps. alpha 0 keeps only valid pixels, 1 keeps all.
@@ -53,6 +56,19 @@ std::vector<cv::Point3d> triangulate(const StereoRig& rig, const std::vector<cv:
 std::vector<cv::Point3d> triangulateRectified(const Rectification& rect,
                                               const std::vector<cv::Point2d>& left_px,
                                               const std::vector<cv::Point2d>& right_px);
+
+// Where the left view's raw pixel left_px appears in the right view: normalised
+// cross-correlation of a patch around it along the same rectified row, sub-pixel. Raw right
+// pixel, or nullopt when the patch is flat or off the image, or the best score is weak.
+struct RowMatchSettings {
+  int patch_px = 21;                // odd
+  double min_disparity_px = 0;      // the search range along the row
+  double max_disparity_px = 256;
+  double min_score = 0.8;           // TM_CCOEFF_NORMED
+};
+std::optional<cv::Point2d> matchAlongRow(const Rectification& rect, const cv::Mat& left_raw,
+                                         const cv::Mat& right_raw, cv::Point2d left_px,
+                                         const RowMatchSettings& settings = {});
 
 // Pinhole depth of a marker seen width_px wide: Z = f * W / w (mm). nullopt for w <= 0.
 std::optional<double> depthFromWidthMm(double focal_px, double width_mm, double width_px);
@@ -85,6 +101,10 @@ class TipLocator {
                          Settings settings);
 
   bool stereo() const { return rect_.has_value(); }
+  // The tip's right-view pixel found along its rectified row (stereo only; else nullopt).
+  std::optional<cv::Point2d> matchRight(const cv::Mat& left_raw, const cv::Mat& right_raw,
+                                        cv::Point2d left_px,
+                                        const RowMatchSettings& settings = {}) const;
   std::optional<cv::Point3d> locate(const TipObservation& tip) const;
   std::optional<cv::Point3d> locate(cv::Point2d left_px,
                                     std::optional<cv::Point2d> right_px = std::nullopt) const {

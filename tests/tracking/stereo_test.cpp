@@ -177,6 +177,40 @@ TEST(TipLocator, TriangulatesGatesAndFallsBack) {
   EXPECT_FALSE(stereo.locate(l, l + (l - r)).has_value());
 }
 
+// A textured plane 100 mm in front of the left camera, seen by both views (no lens distortion,
+// so the right view is the plane-induced homography of the left): a left pixel's match along its
+// rectified row must land on its true right pixel, and triangulate onto the plane.
+TEST(RowMatch, FindsTheRightViewPixelOnATexturedPlane) {
+  StereoRig rig = syntheticRig();
+  rig.left.distortion = rig.right.distortion = {};
+  const double depth_mm = 100;
+  const cv::Matx33d plane = cv::Matx31d(rig.T[0], rig.T[1], rig.T[2]) *
+                            cv::Matx13d(0, 0, 1.0 / depth_mm);  // T n^T / d, plane z = d
+  const cv::Matx33d h = rig.right.camera_matrix * (rig.R + plane) * rig.left.camera_matrix.inv();
+  cv::Mat noise(1024, 1280, CV_8UC1), left, right;
+  cv::RNG(5).fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(noise, left, {0, 0}, 2.0);
+  cv::normalize(left, left, 0, 255, cv::NORM_MINMAX);
+  cv::warpPerspective(left, right, h, left.size(), cv::INTER_CUBIC);
+  TipLocator tips(rig, {1280, 1024}, {});
+  int matched = 0;
+  for (const cv::Point2d l : {cv::Point2d(640.3, 512.7), cv::Point2d(400, 300), cv::Point2d(900.6, 700.2)}) {
+    const cv::Vec3d hr = h * cv::Vec3d(l.x, l.y, 1);
+    const cv::Point2d truth(hr[0] / hr[2], hr[1] / hr[2]);
+    const auto r = tips.matchRight(left, right, l);
+    ASSERT_TRUE(r.has_value()) << l;
+    EXPECT_LT(cv::norm(*r - truth), 0.2) << l << ": " << *r << " vs " << truth;
+    const auto p = tips.locate(l, r);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_NEAR(p->z, depth_mm, 0.5);
+    ++matched;
+  }
+  EXPECT_EQ(matched, 3);
+  // A flat patch has no match.
+  const cv::Mat flat(1024, 1280, CV_8UC1, cv::Scalar(90));
+  EXPECT_FALSE(tips.matchRight(flat, flat, {640, 512}).has_value());
+}
+
 TEST(TipLocator, LoadsStereoOrMonoFiles) {
   const auto dir = test::scratchDir("tip_locator_load");
   const StereoRig rig = syntheticRig();
