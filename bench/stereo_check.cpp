@@ -108,6 +108,26 @@ std::string json(const char* name, const Stats& s) {
   return buf;
 }
 
+// matchAlongRow (the tip matcher) against the ORB+LK matches: how often it finds one, how far
+// from the LK position.
+std::string rowMatchJson(const Rectification& rect, const cv::Mat& left, const cv::Mat& right,
+                         const Matches& m) {
+  std::vector<double> err;
+  const size_t tried = std::min<size_t>(m.left.size(), 300);
+  for (size_t i = 0; i < tried; ++i)
+    if (auto r = lapar::matchAlongRow(rect, left, right, m.left[i]))
+      err.push_back(cv::norm(*r - m.right[i]));
+  std::sort(err.begin(), err.end());
+  size_t within1 = 0;
+  for (double e : err) within1 += e <= 1.0;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "\"row_match\": {\"tried\": %zu, \"found\": %zu, \"within_1px\": %zu, "
+                "\"median_err_px\": %.3f}",
+                tried, err.size(), within1, err.empty() ? -1.0 : err[err.size() / 2]);
+  return buf;
+}
+
 cv::Mat withLines(const cv::Mat& left, const cv::Mat& right) {
   cv::Mat both;
   cv::hconcat(left, right, both);
@@ -146,13 +166,14 @@ int run(int argc, char** argv) {
   const Matches raw = orbMatches(left, right);
   const Matches after = orbMatches(lr, rr);
   std::printf("{\"calibration\": \"%s\", \"video\": \"%s\", \"frame\": %d, \"view\": \"%dx%d\", "
-              "\"baseline_mm\": %.3f, \"focal_px\": %.2f, %s, %s, %s}\n",
+              "\"baseline_mm\": %.3f, \"focal_px\": %.2f, %s, %s, %s, %s}\n",
               argv[1], argv[2], frame, source->width(), source->height(), rig.baselineMm(),
               rect.focalPx(), json("raw", verticalDisparity(raw.left, raw.right)).c_str(),
               json("raw_matches_mapped", verticalDisparity(rect.rectifyLeft(raw.left),
                                                            rect.rectifyRight(raw.right)))
                   .c_str(),
-              json("rectified", verticalDisparity(after.left, after.right)).c_str());
+              json("rectified", verticalDisparity(after.left, after.right)).c_str(),
+              rowMatchJson(rect, left, right, raw).c_str());
   return 0;
 }
 
