@@ -1,6 +1,7 @@
 // `lapar track`: follows the anchors of an anchors.json through a video and writes, per frame
 // and anchor, its status, confidence and where its point is (tracks.csv), so that anyone can
-// evaluate the anchors against their own ground truth.
+// evaluate the anchors against their own ground truth; with --tips, it tracks the instrument
+// tips and writes them as the tips CSV (app/tip_export.h) that `lapar metrics` reads.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include "app/commands.h"
 #include "app/pipeline.h"
 #include "app/progress.h"
+#include "app/tip_export.h"
 #include "lesson/anchor_file.h"
 #include "media/error.h"
 #include "media/frame_source.h"
@@ -22,6 +24,7 @@ namespace {
 
 struct TrackArgs {
   std::string input, anchors, output, method = "lapar", reference;
+  std::string tips, detector = "shaft";
   int64_t frames = -1;
 };
 
@@ -114,28 +117,46 @@ int runTrack(const TrackArgs& args) {
   return g_interrupted.load() ? 130 : 0;
 }
 
+int runTrackCommand(const TrackArgs& args) {
+  if (args.anchors.empty() != args.output.empty())
+    throw UsageError("--anchors and --output go together (anchor tracks)");
+  if (args.anchors.empty() && args.tips.empty())
+    throw UsageError("nothing to track: give --anchors and --output, or --tips, or both");
+  if (!args.anchors.empty()) {
+    const int code = runTrack(args);
+    if (code != 0) return code;
+  }
+  return args.tips.empty() ? 0 : trackTips(args.input, args.detector, args.tips, args.frames);
+}
+
 }  // namespace
 
 CommandRunner addTrackCommand(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "track", "Follow anchors through a video and write their positions (tracks.csv)");
+      "track", "Follow anchors (tracks.csv) and/or instrument tips (tips.csv) through a video");
   cmd->add_option("--input,-i", args->input, "Input video, image sequence or camera")->required();
   cmd->add_option("--anchors", args->anchors,
                   "anchors.json: {\"reference_frame\": 0, \"anchors\": [{\"id\": \"a0\", "
                   "\"point\": [x, y], \"radius\": 40}, {\"id\": \"a1\", \"polygon\": [[x, y], "
-                  "...]}]} (optional \"model\": homography, similarity or translation)")
-      ->required();
+                  "...]}]} (optional \"model\": homography, similarity or translation)");
   cmd->add_option("--output,-o", args->output,
-                  "tracks.csv: frame,t_s,anchor,status,confidence,x_px,y_px")
-      ->required();
+                  "tracks.csv: frame,t_s,anchor,status,confidence,x_px,y_px");
+  cmd->add_option("--tips", args->tips,
+                  "Track the instrument tips into this CSV: "
+                  "frame,t_s,tool,x_px,y_px,x_mm,y_mm,z_mm,state,confidence (state visible, "
+                  "occluded or out_of_view; mm empty when uncalibrated)");
+  cmd->add_option("--detector", args->detector,
+                  "Tip detector: shaft (marker-free, default), marker (green band left, blue "
+                  "right), or a file: marker colours .yml, `lapar train-detector` model .yml, "
+                  "OpenCV cascade .xml");
   cmd->add_option("--method", args->method,
                   "lapar (default), thesis (the 2014 thesis's point LK), csrt or kcf");
   cmd->add_option("--reference", args->reference,
                   "The picture the anchors were marked on, when it is not a frame of this video "
                   "(another day's recording); its pixels are the anchors' coordinates");
   cmd->add_option("--frames", args->frames, "Track at most this many frames");
-  return [args] { return runTrack(*args); };
+  return [args] { return runTrackCommand(*args); };
 }
 
 }  // namespace lapar
