@@ -12,6 +12,7 @@
 #include "media/error.h"
 #include "media/image_io.h"
 #include "tracking/frame_pyramid.h"
+#include "tracking/tool_tracker.h"
 
 namespace lapar {
 namespace {
@@ -28,6 +29,19 @@ HandAssignment handsOf(const Lesson& lesson) {
 
 std::string withSuffix(const std::filesystem::path& video, const std::string& suffix) {
   return (video.parent_path() / (video.stem().string() + suffix)).string();
+}
+
+// The detector of the first instrument that names one ("shaft" by default: the box trainer's
+// dark instruments).
+std::string detectorSpec(const Lesson& lesson) {
+  for (const Instrument& i : lesson.instruments) {
+    if (!i.detector) continue;
+    if (std::holds_alternative<MarkerDetectorSettings>(*i.detector)) return "marker";
+    if (const auto* m = std::get_if<ModelDetectorSettings>(&*i.detector))
+      return m->model.path.string();
+    return "shaft";
+  }
+  return "shaft";
 }
 
 }  // namespace
@@ -104,11 +118,11 @@ LessonSession::LessonSession(const std::filesystem::path& lesson_dir, cv::Size f
     if (!tips_) throw Error("cannot write " + outputs_.tips_csv.string());
     tips_ << kTipsHeader;
   }
-  if (!lesson_.instruments.empty())
-    std::fprintf(stderr,
-                 "lapar: warning: %s: no instrument tracker is wired into lessons yet; tips, "
-                 "tip triggers and metrics stay empty\n",
-                 lesson_.dir.c_str());
+  if (!lesson_.instruments.empty()) {
+    tools_ = std::make_unique<ToolTracker>(createToolDetector(detectorSpec(lesson_)));
+    for (const Instrument& i : lesson_.instruments)
+      tool_ids_[i.hand == Hand::kLeft ? "left" : "right"] = i.id;
+  }
   startAnchors();
 }
 
@@ -124,6 +138,13 @@ SceneState LessonSession::track(const Frame& frame) {
   scene.pts_us = frame.pts_us;
   scene.frame_index = frame.index;
   if (!lesson_.anchors.empty()) scene.anchors = anchors_->update(frame);
+  if (!tools_) return scene;
+  for (ToolState& tool : tools_->update(frame)) {
+    const auto id = tool_ids_.find(tool.id);
+    if (id == tool_ids_.end()) continue;  // a hand the lesson has no instrument for
+    tool.id = id->second;
+    scene.tools.push_back(std::move(tool));
+  }
   return scene;
 }
 

@@ -11,7 +11,9 @@
 //   while (frame) compositor.draw(session.frame(*frame, keys));
 //   session.writeOutputs(output_video_path);
 //
-// Instruments: no tool tracker is wired in yet, so tips are empty (the outputs say so).
+// Instruments: a ToolTracker (the detector type of the lesson's first instrument that names
+// one, else shaft geometry; the detectors' own settings) finds the tips; its "left" / "right"
+// hands become the lesson's instrument ids. It needs the frames' BGR image (Frame::image).
 // Does NOT decode the input video, draw or encode.
 
 #include <filesystem>
@@ -34,6 +36,7 @@
 namespace lapar {
 
 class OverlayClip;
+class ToolTracker;
 
 // The pictures a LessonPlayer asks for: video overlays' clips (one decoder per showing of an
 // overlay, so a step entered again restarts its clip) and still images.
@@ -83,6 +86,8 @@ class LessonSession {
   DrawList frame(const Frame& frame, const std::vector<std::string>& keys = {});
   const StepState& step() const { return step_; }
   const Lesson& lesson() const { return lesson_; }
+  // True when the frames must carry their BGR image (instruments are tracked).
+  bool needsImage() const { return tools_ != nullptr; }
   // Writes the metrics JSON and the report (the tips CSV is written as frames go).
   void writeOutputs();
 
@@ -99,6 +104,8 @@ class LessonSession {
   TrackerMethod method_;
   cv::Mat reference_;
   std::unique_ptr<AnchorTracker> anchors_;
+  std::unique_ptr<ToolTracker> tools_;
+  std::map<std::string, std::string> tool_ids_;  // the tracker's hand -> instrument id
   LessonPlayer player_;
   LessonPictures pictures_;
   std::ofstream tips_;

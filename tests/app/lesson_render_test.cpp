@@ -1,7 +1,8 @@
 // `lapar render --lesson`: a lesson played off-screen over a `lapar synth` video, anchored on
 // the plate (the reference frame is frame 0 of the same scene without instruments): steps
-// advance on time, on a scripted key and on all instruments out of view; the clip is drawn
-// where the lesson puts it; the training-run outputs are written beside the video. A bad lesson
+// advance on time and on a scripted key, and not on "all instruments out of view" while the
+// tracked instruments are in view; the clip is drawn where the lesson puts it; the
+// training-run outputs (with the tracked tips) are written beside the video. A bad lesson
 // fails before anything is rendered, listing every problem. The bundled tutorials pass
 // `lapar lesson check` once their media are made by tutorials/make_media.sh.
 #include <gmock/gmock.h>
@@ -18,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using nlohmann::json;
 
 test::CommandResult lapar(std::vector<std::string> args, double timeout_s = 300) {
@@ -96,11 +98,15 @@ TEST_F(LessonRender, PlaysTheLessonAndWritesTheTrainingRunOutputs) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("lesson: step 2/3 \"cut\" at 0.53 s (time 0.5 s)"));
   EXPECT_THAT(r.output, HasSubstr("lesson: step 3/3 \"out\" at 1.27 s (key n)"));
-  EXPECT_THAT(r.output, HasSubstr("(all instruments out of view for 0.25 s)"));
+  // Both instruments stay in view in this scene: the last step must not end.
+  EXPECT_THAT(r.output, Not(HasSubstr("lesson: finished")));
 
   const std::string tips = test::readText(*dir_ / "good" / "run_tips.csv");
   EXPECT_EQ(tips.substr(0, tips.find('\n')),
             "frame,t_s,tool,x_px,y_px,x_mm,y_mm,z_mm,state,confidence");
+  EXPECT_THAT(tips, HasSubstr(",left,"));
+  EXPECT_THAT(tips, HasSubstr(",right,"));
+  EXPECT_THAT(tips, HasSubstr(",visible,"));
   const json metrics = json::parse(test::readText(*dir_ / "good" / "run_metrics.json"));
   ASSERT_EQ(metrics["steps"].size(), 3u);
   EXPECT_EQ(metrics["steps"][1]["id"], "cut");
