@@ -26,7 +26,7 @@ void PlayerTrails::add(const SceneState& scene) {
   const double t_s = scene.pts_us / 1e6;
   for (const ToolState& tool : scene.tools) {
     auto& points = tools_[tool.id];
-    const bool seen = tool.visibility == ToolVisibility::kVisible;
+    const bool seen = tool.visibility != ToolVisibility::kOutOfView;  // occluded: carried by flow
     points.push_back({t_s, cv::Point2f(static_cast<float>(tool.tip_px.x),
                                        static_cast<float>(tool.tip_px.y)), seen});
     while (!points.empty() && points.front().t_s < t_s - keep_s_) points.pop_front();

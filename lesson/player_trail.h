@@ -1,7 +1,8 @@
 #pragma once
 // The recent path of each instrument's tip, kept from the SceneStates the player sees, and its
 // drawing as a tip_trail overlay: a polyline over the last length_s that fades towards its
-// tail, broken where the tip was not seen, and a ring at the tip. Frame pixels, scene clock.
+// tail, broken where the tip was out of view (occluded tips, carried by the tracker, count),
+// and a ring at the tip. Frame pixels, scene clock.
 // (The player's own small trail, until lesson/tip_trail.h's markers take over.)
 
 #include <deque>
