@@ -14,16 +14,19 @@ TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 
 missing() { [ "${FORCE:-0}" = 1 ] || [ ! -s "$1" ]; }
+# Runs a command quietly; on failure shows what it said.
+quiet() {
+  "$@" >"$TMP/log" 2>&1 || { cat "$TMP/log" >&2; echo "make_media.sh: failed: $*" >&2; return 1; }
+}
 
 # synth_clip OUT SEED MOTION TOOLS SECONDS CAPTION
 synth_clip() {
   local out=$1
   missing "$out" || return 0
   mkdir -p "$(dirname "$out")"
-  "$LAPAR" synth --output "$TMP/raw.mp4" --truth "$TMP/raw.csv" --size 320x180 --fps 15 \
-    --seed "$2" --motion "$3" --tools "$4" --seconds "$5" --preset veryfast >/dev/null 2>&1
-  "$LAPAR" render --input "$TMP/raw.mp4" --output "$out" --text "$6" --preset veryfast \
-    >/dev/null 2>&1
+  quiet "$LAPAR" synth --output "$TMP/raw.mp4" --truth "$TMP/raw.csv" --size 320x180 --fps 15 \
+    --seed "$2" --motion "$3" --tools "$4" --seconds "$5" --preset veryfast
+  quiet "$LAPAR" render --input "$TMP/raw.mp4" --output "$out" --text "$6" --preset veryfast
   echo "made $out" >&2
 }
 
@@ -31,9 +34,9 @@ synth_clip() {
 for lesson in pattern-cutting peg-transfer intracorporeal-suturing; do
   mkdir -p "$DEST/$lesson"
   if missing "$DEST/$lesson/reference.png"; then
-    [ -s "$TMP/reference.png" ] || "$LAPAR" synth --output "$TMP/reference.png" \
+    [ -s "$TMP/reference.png" ] || quiet "$LAPAR" synth --output "$TMP/reference.png" \
       --truth "$TMP/reference.csv" --size 1280x720 --seed 1 --motion mixed --tools 0 \
-      --seconds 0.04 >/dev/null 2>&1
+      --seconds 0.04
     cp "$TMP/reference.png" "$DEST/$lesson/reference.png"
     echo "made $DEST/$lesson/reference.png" >&2
   fi
@@ -44,10 +47,10 @@ synth_clip "$DEST/pattern-cutting/clips/demo.mp4" 7 zoom 2 3 "Expert demo: cut o
 overview=$DEST/peg-transfer/images/overview.png
 if missing "$overview"; then
   mkdir -p "$(dirname "$overview")"
-  "$LAPAR" synth --output "$TMP/peg.png" --truth "$TMP/peg.csv" --size 376x212 --seed 3 \
-    --motion pan --tools 2 --seconds 0.04 >/dev/null 2>&1
-  "$LAPAR" render --input "$TMP/peg.png" --output "$overview" \
-    --text "Touch the pegs in turn" >/dev/null 2>&1
+  quiet "$LAPAR" synth --output "$TMP/peg.png" --truth "$TMP/peg.csv" --size 376x212 --seed 3 \
+    --motion pan --tools 2 --seconds 0.04
+  quiet "$LAPAR" render --input "$TMP/peg.png" --output "$overview" \
+    --text "Touch the pegs in turn"
   echo "made $overview" >&2
 fi
 
