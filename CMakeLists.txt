@@ -37,6 +37,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET
   libavformat libavcodec libavutil libswscale libavdevice)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # glTF images, through tinygltf
 
 # Sources are globbed per module so each module folder is self-describing.
 function(lapar_module_sources out dir)
@@ -71,7 +72,8 @@ lapar_embed_shaders(${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp $
 lapar_module_sources(RENDER_SRCS render)
 add_library(lapar_render STATIC ${RENDER_SRCS} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
 target_link_libraries(lapar_render PUBLIC lapar_lesson PkgConfig::EPOXY glm::glm
-  PRIVATE glfw OpenGL::EGL Freetype::Freetype Fontconfig::Fontconfig TinyGLTF::TinyGLTF)
+  PRIVATE glfw OpenGL::EGL Freetype::Freetype Fontconfig::Fontconfig TinyGLTF::TinyGLTF
+  PkgConfig::STB)
 
 # ---- app: the `lapar` command ----
 file(GLOB APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)

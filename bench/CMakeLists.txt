@@ -19,3 +19,9 @@ target_link_libraries(eval_anchors PRIVATE lapar_app)
 add_executable(stereo_check stereo_check.cpp)
 target_include_directories(stereo_check PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(stereo_check PRIVATE lapar_tracking)
+
+# ---- glTF models (issue 7): loads the shared conformance set, checks each loads or is refused
+# as expected (bench/, since it reads ../shared/data) ----
+add_executable(gltf_conformance gltf_conformance.cpp)
+target_include_directories(gltf_conformance PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(gltf_conformance PRIVATE lapar_render)

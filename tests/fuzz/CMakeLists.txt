@@ -20,3 +20,16 @@ target_compile_options(lapar_lesson_parse_fuzz PRIVATE
 target_link_options(lapar_lesson_parse_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(lapar_lesson_parse_fuzz PRIVATE opencv_core opencv_imgproc
   nlohmann_json::nlohmann_json)
+
+# glTF loading (issue 7): tinygltf and lapar's checks, images through Debian's libstb.
+set(GLTF_PARSE_SRCS render/gltf_accessor.cpp render/gltf_convert.cpp render/gltf_convert_mesh.cpp
+  render/gltf_tinygltf.cpp)
+list(TRANSFORM GLTF_PARSE_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)
+add_executable(lapar_gltf_parse_fuzz gltf_parse_fuzz.cpp ${GLTF_PARSE_SRCS})
+target_include_directories(lapar_gltf_parse_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(lapar_gltf_parse_fuzz PRIVATE
+  -O1 -g -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
+  -fno-sanitize-recover=undefined)
+target_link_options(lapar_gltf_parse_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(lapar_gltf_parse_fuzz PRIVATE opencv_core TinyGLTF::TinyGLTF PkgConfig::STB
+  nlohmann_json::nlohmann_json)
