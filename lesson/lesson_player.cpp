@@ -9,7 +9,7 @@
 #include "lesson/lesson_placement.h"
 #include "lesson/lesson_triggers.h"
 #include "lesson/overlay_items.h"
-#include "lesson/player_trail.h"
+#include "lesson/tip_trail.h"
 
 namespace lapar {
 namespace {
@@ -40,6 +40,24 @@ std::pair<int64_t, int64_t> clipTimes(const VideoOverlay& video, double play_s) 
   if (duration <= start_us) return {play_us, play_us};
   if (video.loop) return {start_us + (play_us - start_us) % (duration - start_us), play_us};
   return {std::min(play_us, duration), play_us};
+}
+
+// The tip_trail overlay's look in lesson/tip_trail.h's terms (its sizes are at 1080p).
+TipTrailStyle trailStyle(const TipTrailOverlay& trail, double frame_px_per_ref_px,
+                         cv::Size frame) {
+  TipTrailStyle style;
+  style.trail_s = trail.length_s;
+  style.colors = {{trail.tool, trail.color}};
+  const double to_1080p = 1080.0 / std::max(1, frame.height);
+  style.line_width_px = static_cast<float>(trail.width_px * frame_px_per_ref_px * to_1080p);
+  return style;
+}
+
+std::vector<ToolState> toolNamed(const SceneState& scene, const std::string& id) {
+  std::vector<ToolState> tools;
+  for (const ToolState& t : scene.tools)
+    if (t.id == id) tools.push_back(t);
+  return tools;
 }
 
 HudConfig hudConfig(const HudOverlay& hud, const Lesson& lesson) {
@@ -83,7 +101,7 @@ struct LessonPlayer::Impl {
   cv::Size frame;
   PlayerOptions options;
   MotionAnalyzer analyzer;
-  PlayerTrails trails;
+  std::map<std::string, TipTrail> trails;  // by tip_trail overlay id
   std::vector<OverlayState> overlays;
   std::vector<PlayedStep> played;
   std::optional<StepTriggers> triggers;
@@ -107,6 +125,10 @@ struct LessonPlayer::Impl {
       OverlayState s;
       s.overlay = &o;
       s.step = step_index;
+      if (const auto* trail = std::get_if<TipTrailOverlay>(&o.content)) {
+        const double scale = FrameMapping::screen(lesson.referenceSize(), frame).scaleAt({0, 0});
+        trails.emplace(o.id, TipTrail(trailStyle(*trail, scale, frame)));
+      }
       if (const auto* t = std::get_if<TargetOverlay>(&o.content))
         if (const LessonTarget* target = lesson.findTarget(t->target))
           s.target_fill = targetFillImage(*t, *target, "lesson-target:" + o.id);
@@ -252,10 +274,20 @@ struct LessonPlayer::Impl {
     live.step = step.id;
     return live;
   }
-  void drawContent(OverlayState&, const TipTrailOverlay& trail, const ItemStyle& style,
+  void drawContent(OverlayState& s, const TipTrailOverlay&, const ItemStyle& style,
                    PlayerFrame& out) {
-    const auto scale = static_cast<float>(style.mapping.scaleAt({0, 0}));
-    trails.append(trail, scene_s, style.opacity, scale, out.draw);
+    DrawList items;
+    trails.at(s.overlay->id).append(last_pts_us.value_or(0), frame, items);
+    for (DrawItem& item : items.items) {
+      if (auto* line = std::get_if<PolylineItem>(&item)) line->color.a *= style.opacity;
+      out.draw.items.push_back(std::move(item));
+    }
+  }
+
+  void addTips(const SceneState& scene) {
+    for (const OverlayState& s : overlays)
+      if (const auto* trail = std::get_if<TipTrailOverlay>(&s.overlay->content))
+        trails.at(s.overlay->id).add(scene.pts_us, toolNamed(scene, trail->tool));
   }
   void drawContent(OverlayState& s, const TargetOverlay& t, const ItemStyle& style,
                    PlayerFrame& out) {
@@ -307,7 +339,7 @@ struct LessonPlayer::Impl {
     handleKeys(input, out);
     if (!step.paused) step.lesson_s += dt_s;
     analyzer.add(scene);
-    trails.add(scene);
+    addTips(scene);
     checkTriggers(scene, input, out);
     if (!step.finished) played.back().t_end_s = scene_s;
     step.step_s = step.lesson_s - step_started_s;
