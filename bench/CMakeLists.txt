@@ -15,6 +15,12 @@ add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchor
 target_include_directories(eval_anchors PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(eval_anchors PRIVATE lapar_app)
 
+# ---- instrument tips (issue 4): accuracy and speed of the tip detectors and tracker, a plain
+# executable (bench/eval_tips.sh drives it over lapar synth sequences and the cholec footage) ----
+add_executable(eval_tips eval_tips.cpp)
+target_include_directories(eval_tips PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(eval_tips PRIVATE lapar_app)
+
 # ---- calibration and stereo (issue 4): does a calibration rectify its stereo video? ----
 add_executable(stereo_check stereo_check.cpp)
 target_include_directories(stereo_check PRIVATE ${PROJECT_SOURCE_DIR})

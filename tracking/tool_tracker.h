@@ -38,7 +38,7 @@ struct ToolTrackerParams {
   double px_per_mm = 0;             // image scale for Q and R; 0: frame width / view_width_mm
   double view_width_mm = 120;       // nominal width of the view at working distance
   double gate_chi2 = 13.8;          // 99.9 % of a 2-dof chi-square
-  double min_score = 0.3;           // weaker candidates are ignored
+  double min_score = 0.15;          // weaker candidates are ignored
   double direction_weight = 8.0;    // chi-square units per radian² of shaft-direction change
   int confirm_frames = 2;           // consecutive detections before a new track is shown
   int max_occluded_frames = 12;     // frames an undetected tip is carried before it is lost
