@@ -11,6 +11,7 @@
 #include "render/color.h"
 #include "render/dirty_region.h"
 #include "render/gl_check.h"
+#include "render/gl_uniforms.h"
 #include "render/polyline_mesh.h"
 #include "render/shader_library.h"
 #include "render/text_renderer.h"
@@ -24,26 +25,6 @@ constexpr int kOverlayUnit = 3;
 const char* const kBackgroundKey = "compositor/background";
 
 cv::Vec4f premultiply(const Color& c) { return {c.r * c.a, c.g * c.a, c.b * c.a, c.a}; }
-
-void setUniform(const gl::Program& p, const char* name, int v) { glUniform1i(p.uniform(name), v); }
-void setUniform(const gl::Program& p, const char* name, float v) {
-  glUniform1f(p.uniform(name), v);
-}
-void setUniform(const gl::Program& p, const char* name, cv::Vec2f v) {
-  glUniform2f(p.uniform(name), v[0], v[1]);
-}
-void setUniform(const gl::Program& p, const char* name, cv::Vec3f v) {
-  glUniform3f(p.uniform(name), v[0], v[1], v[2]);
-}
-void setUniform(const gl::Program& p, const char* name, cv::Vec4f v) {
-  glUniform4f(p.uniform(name), v[0], v[1], v[2], v[3]);
-}
-void setUniform(const gl::Program& p, const char* name, const cv::Matx33f& m) {
-  glUniformMatrix3fv(p.uniform(name), 1, GL_TRUE, m.val);  // row-major
-}
-void setUniform(const gl::Program& p, const char* name, const cv::Matx44f& m) {
-  glUniformMatrix4fv(p.uniform(name), 1, GL_TRUE, m.val);
-}
 
 // GL window coordinates of the pixels x0..x1 (exclusive), as rect.vert.glsl wants them.
 cv::Vec4f windowRect(const cv::Rect& r) {

@@ -1,0 +1,92 @@
+// Cost of drawing a glTF model on the current GL driver (llvmpipe here; LP_NUM_THREADS=0 for
+// single-threaded CPU cost): a 100k-triangle textured, lit sphere (a generated model, as the
+// tests use) over a 1080p frame, depth-tested, ending with glFinish. Target: <= 8 ms per frame.
+//   LP_NUM_THREADS=0 ./build/bench/model_bench
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+
+#include <epoxy/gl.h>
+#include <opencv2/core.hpp>
+
+#include "render/gl_context.h"
+#include "render/gl_objects.h"
+#include "render/gltf_pose.h"
+#include "render/model_renderer.h"
+
+namespace lapar {
+namespace {
+
+const cv::Size kSize(1920, 1080);
+
+GlContext& context() {
+  static std::unique_ptr<GlContext> c = createHeadlessContext();
+  return *c;
+}
+
+// rings x segments x 2 triangles, radius 40 at 150 (filling about a third of the frame height).
+std::shared_ptr<ModelAsset> sphere(int rings, int segments) {
+  auto asset = std::make_shared<ModelAsset>();
+  ModelPrimitive p;
+  for (int r = 0; r <= rings; ++r)
+    for (int s = 0; s <= segments; ++s) {
+      const float th = static_cast<float>(CV_PI * r / rings), ph = static_cast<float>(2 * CV_PI * s / segments);
+      const cv::Vec3f n(std::sin(th) * std::cos(ph), -std::cos(th), std::sin(th) * std::sin(ph));
+      p.positions.push_back(40 * n + cv::Vec3f(0, 0, 150));
+      p.normals.push_back(n);
+      p.uv[0].push_back({static_cast<float>(s) / segments, static_cast<float>(r) / rings});
+    }
+  for (int r = 0; r < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const uint32_t a = r * (segments + 1) + s, b = a + segments + 1;
+      p.indices.insert(p.indices.end(), {a, a + 1, b, a + 1, b + 1, b});
+    }
+  p.material = 0;
+  p.min = {-40, -40, 110};
+  p.max = {40, 40, 190};
+  ModelImage image;
+  image.rgba.create(1024, 1024, CV_8UC4);
+  cv::randu(image.rgba, 0, 255);
+  asset->images.push_back(image);
+  asset->textures.push_back({0, true, true});
+  ModelMaterial m;
+  m.base_color_texture.texture = 0;
+  m.metallic = 0.2f;
+  m.roughness = 0.5f;
+  asset->materials.push_back(m);
+  asset->meshes.push_back({"sphere", {p}, {}});
+  ModelNode node;
+  node.mesh = 0;
+  asset->nodes.push_back(node);
+  asset->roots = {0};
+  return asset;
+}
+
+void BM_Model1080p(benchmark::State& state) {
+  context().makeCurrent();
+  const auto asset = sphere(static_cast<int>(state.range(0)), 2 * static_cast<int>(state.range(0)));
+  GpuModel model(asset);
+  ModelRenderer renderer;
+  gl::Texture color = gl::Texture::create2D(GL_RGBA8, kSize.width, kSize.height);
+  gl::Framebuffer fbo = gl::Framebuffer::createWithColor(color);
+  gl::Renderbuffer depth = gl::Renderbuffer::create(GL_DEPTH24_STENCIL8, kSize.width, kSize.height);
+  fbo.attachDepth(depth);
+  fbo.bind();
+  glViewport(0, 0, kSize.width, kSize.height);
+  ModelCamera camera;
+  camera.camera_matrix = intrinsicsFromFov(kSize, 70);
+  camera.image_size = kSize;
+  const ModelPose pose = poseModel(*asset, -1, 0);
+  for (auto _ : state) {
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    renderer.draw(model, pose, cv::Matx44f::eye(), camera);
+    glFinish();
+  }
+  state.counters["triangles"] = static_cast<double>(asset->triangleCount());
+}
+// 224 rings x 448 segments = 200k triangles would be too many: 158 x 316 x 2 = 99.9k.
+BENCHMARK(BM_Model1080p)->Arg(158)->Arg(50)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace lapar
