@@ -171,6 +171,9 @@ TEST_F(OpencvChessboards, WrittenFilesLoadBack) {
   for (const char* key : {"M1", "D1", "M2", "D2", "R", "T", "E", "F", "R1", "R2", "P1", "P2", "Q",
                           "rms", "image_width", "image_height"})
     EXPECT_FALSE(fs[key].isNone()) << key;
+  // XML, as OpenCV's stereo_calib.cpp can also write.
+  writeStereoCalibration(dir_ / "stereo.xml", *stereo_, kBoard);
+  EXPECT_LT(cv::norm(loadStereoCalibration(dir_ / "stereo.xml").T - stereo_->rig.T), 1e-9);
   cv::FileStorage mono_fs(mono_path.string(), cv::FileStorage::READ);
   for (const char* key : {"camera_matrix", "distortion_coefficients", "rms", "image_width"})
     EXPECT_FALSE(mono_fs[key].isNone()) << key;
@@ -190,6 +193,16 @@ TEST(CalibrationFiles, LoadsOpencvSampleFiles) {
         << e.what();
     EXPECT_NE(std::string(e.what()).find("extrinsics.yml"), std::string::npos) << e.what();
   }
+  // With an extrinsics.yml written as stereo_calib.cpp writes it (R T R1 R2 P1 P2 Q).
+  const auto ex = test::scratchDir("calibration_extrinsics") / "extrinsics.yml";
+  {
+    cv::FileStorage fs(ex.string(), cv::FileStorage::WRITE);
+    fs << "R" << cv::Mat(cv::Matx33d::eye()) << "T" << cv::Mat(cv::Vec3d(-83.3, 1.0, 0.0));
+    fs << "R1" << cv::Mat(cv::Matx33d::eye()) << "P1" << cv::Mat(cv::Matx34d::eye());
+  }
+  const StereoRig rig = loadStereoCalibration(test::opencvSampleDir() / "intrinsics.yml", ex);
+  EXPECT_NEAR(rig.right.camera_matrix(0, 2), 334.557, 1e-3);
+  EXPECT_NEAR(rig.baselineMm(), std::hypot(83.3, 1.0), 1e-9);
   // Its left camera is still a camera calibration.
   EXPECT_NEAR(loadCameraCalibration(test::opencvSampleDir() / "intrinsics.yml").camera_matrix(0, 0),
               534.803, 1e-3);
