@@ -3,6 +3,8 @@
 #   (a) lapar render with a picture-in-picture video overlay and a caption
 #   (b) the peer: ffmpeg's overlay + drawtext filters, same overlay and caption
 #   (c) the floor: a plain ffmpeg transcode
+#   (d) lapar render --lesson tutorials/pattern-cutting: 2 anchors, a clip, the outline, the HUD
+#       and tip tracking (issue 6's benchmark: target d/b <= 1.25)
 # All three use libx264 with the same preset and crf. Each runs REPEATS times; medians are
 # reported with fps, peak RSS and the ratios a/b and a/c; runs are interleaved so background
 # load falls on all three alike. Results: a table on stdout and one JSON object in
@@ -26,17 +28,19 @@ done
 mkdir -p "$OUT"
 [ -x "$LAPAR" ] || { echo "build lapar first (./run build)" >&2; exit 1; }
 
-INPUT=$OUT/input_1080p30_${SECONDS_}s.mp4
+# Seed 1: the scene the bundled tutorials are authored on, so (d) tracks real anchors.
+INPUT=$OUT/input_1080p30_${SECONDS_}s_seed1.mp4
 PIP=$OUT/pip_640x360.mp4
 if [ ! -f "$INPUT" ]; then
   echo "generating the 1080p input with lapar synth (once)..." >&2
   "$LAPAR" synth --output "$INPUT" --truth "$OUT/input_truth.csv" --size 1920x1080 \
-    --seconds "$SECONDS_" --motion mixed --tools 2 --seed 3 --preset veryfast --crf 16
+    --seconds "$SECONDS_" --motion mixed --tools 2 --seed 1 --preset veryfast --crf 16
 fi
 if [ ! -f "$PIP" ]; then
   "$LAPAR" synth --output "$PIP" --truth "$OUT/pip_truth.csv" --size 640x360 --seconds 4 \
     --motion zoom --tools 1 --seed 8 --preset veryfast --crf 18
 fi
+tutorials/make_media.sh "$LAPAR"  # the lessons' media, made once
 CAPTION="Pattern cutting: follow the marked circle"
 CAPTION_FF=${CAPTION//:/\\\\:}  # drawtext needs ':' escaped through two parser levels
 FONT=$(fc-match -f '%{file}' 'DejaVu Sans')
@@ -60,8 +64,8 @@ summary() {
 
 FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 -show_entries stream=nb_read_packets \
   -of csv=p=0 "$INPUT")
-rm -f "$OUT"/{a,b,c}.runs
-# Interleaved (a, b, c, a, b, c, ...) so that background load falls on all three alike.
+rm -f "$OUT"/{a,b,c,d}.runs
+# Interleaved (a, b, c, d, a, b, c, d, ...) so that background load falls on all three alike.
 for r in $(seq "$REPEATS"); do
   echo "round $r of $REPEATS..." >&2
   timed a "$LAPAR" render --input "$INPUT" --output "$OUT/a_lapar.mp4" \
@@ -71,10 +75,13 @@ for r in $(seq "$REPEATS"); do
     -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/b_ffmpeg_overlay.mp4"
   timed c ffmpeg -y -loglevel error -i "$INPUT" \
     -c:v libx264 -preset "$PRESET" -crf "$CRF" -pix_fmt yuv420p "$OUT/c_ffmpeg_plain.mp4"
+  timed d "$LAPAR" render --lesson tutorials/pattern-cutting --input "$INPUT" \
+    --output "$OUT/d_lesson.mp4" --preset "$PRESET" --crf "$CRF" --keys 2.5=space,5=space,8=space
 done
 read -r A_WALL A_RSS A_CPU < <(summary a)
 read -r B_WALL B_RSS B_CPU < <(summary b)
 read -r C_WALL C_RSS C_CPU < <(summary c)
+read -r D_WALL D_RSS D_CPU < <(summary d)
 
 OUT_FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 \
   -show_entries stream=nb_read_packets -of csv=p=0 "$OUT/a_lapar.mp4")
@@ -83,7 +90,7 @@ OUT_FRAMES=$(ffprobe -v error -count_packets -select_streams v:0 \
   2>"$OUT/profile.txt" >/dev/null
 
 awk -v f="$FRAMES" -v of="$OUT_FRAMES" -v a="$A_WALL" -v b="$B_WALL" -v c="$C_WALL" \
-    -v ac="$A_CPU" -v bc="$B_CPU" -v cc="$C_CPU" \
+    -v ac="$A_CPU" -v bc="$B_CPU" -v cc="$C_CPU" -v d="$D_WALL" -v dc="$D_CPU" -v dr="$D_RSS" \
     -v ar="$A_RSS" -v br="$B_RSS" -v cr="$C_RSS" -v preset="$PRESET" -v crf="$CRF" \
     -v reps="$REPEATS" -v cpu="$(nproc)" -v out="$OUT/results.json" 'BEGIN {
   printf "input: %d frames 1920x1080 30 fps, libx264 preset %s crf %d, %d runs each, %d cores\n",
@@ -92,16 +99,19 @@ awk -v f="$FRAMES" -v of="$OUT_FRAMES" -v a="$A_WALL" -v b="$B_WALL" -v c="$C_WA
   printf "%-34s %9.2f %8.1f %10.0f %9.1f\n", "(a) lapar render (pip + caption)", a, f / a, ar / 1024, ac
   printf "%-34s %9.2f %8.1f %10.0f %9.1f\n", "(b) ffmpeg overlay + drawtext", b, f / b, br / 1024, bc
   printf "%-34s %9.2f %8.1f %10.0f %9.1f\n", "(c) ffmpeg plain transcode", c, f / c, cr / 1024, cc
+  printf "%-34s %9.2f %8.1f %10.0f %9.1f\n", "(d) lapar render --lesson", d, f / d, dr / 1024, dc
   printf "a/b = %.3f (target <= 1.0)   a/c = %.3f (target <= 1.10)   lapar output frames: %d\n",
          a / b, a / c, of
   printf "CPU time: a/b = %.3f   a/c = %.3f\n", ac / bc, ac / cc
+  printf "lesson: d/b = %.3f (target <= 1.25)   CPU d/b = %.3f\n", d / b, dc / bc
   printf "{\"frames\": %d, \"output_frames\": %d, \"preset\": \"%s\", \"crf\": %d, \"repeats\": %d, " \
          "\"lapar_s\": %.3f, \"ffmpeg_overlay_s\": %.3f, \"ffmpeg_plain_s\": %.3f, " \
          "\"a_over_b\": %.4f, \"a_over_c\": %.4f, \"cpu_a_over_b\": %.4f, \"cpu_a_over_c\": %.4f, " \
          "\"lapar_peak_rss_mb\": %.1f, " \
-         "\"ffmpeg_overlay_peak_rss_mb\": %.1f, \"ffmpeg_plain_peak_rss_mb\": %.1f}\n",
+         "\"ffmpeg_overlay_peak_rss_mb\": %.1f, \"ffmpeg_plain_peak_rss_mb\": %.1f, " \
+         "\"lesson_s\": %.3f, \"d_over_b\": %.4f, \"cpu_d_over_b\": %.4f, \"lesson_peak_rss_mb\": %.1f}\n",
          f, of, preset, crf, reps, a, b, c, a / b, a / c, ac / bc, ac / cc, ar / 1024, br / 1024,
-         cr / 1024 > out
+         cr / 1024, d, d / b, dc / bc, dr / 1024 > out
 }'
 echo "quality against the input, outside the overlay (Y PSNR, dB):"
 for f in a_lapar b_ffmpeg_overlay c_ffmpeg_plain; do
