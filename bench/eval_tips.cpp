@@ -40,6 +40,7 @@ struct Args {
   std::string video, truth, labels, detector = "shaft", frames, name, csv, dump;
   int tools = 2;
   double min_score = -1;  // < 0: the tracker's default
+  int max_occluded = -1;  // < 0: the tracker's default
   bool timing = false;
   int timing_frames = 60;
 };
@@ -219,6 +220,7 @@ int runAccuracy(const Args& args) {
   auto raw = createToolDetector(args.detector);
   ToolTrackerParams tp;
   if (args.min_score >= 0) tp.min_score = args.min_score;
+  if (args.max_occluded >= 0) tp.max_occluded_frames = args.max_occluded;
   tp.tools = args.tools == 1 ? std::vector<std::string>{"left"}
                              : std::vector<std::string>{"left", "right"};
   ToolTracker tracker(createToolDetector(args.detector), tp);
@@ -328,6 +330,7 @@ int main(int argc, char** argv) {
   app.add_option("--tools", args.tools, "Instruments tracked: 1 or 2 (default 2)");
   app.add_option("--name", args.name, "Row name in the table");
   app.add_option("--min-score", args.min_score, "Candidates below this score are ignored");
+  app.add_option("--max-occluded", args.max_occluded, "Frames a tip is carried unseen");
   app.add_option("--csv", args.csv, "Append the numbers to this CSV");
   app.add_option("--dump", args.dump, "Write every matched pair to this CSV");
   app.add_flag("--timing", args.timing, "Time the tracker at 384x288, 720p and 1080p");
