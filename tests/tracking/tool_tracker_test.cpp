@@ -133,8 +133,11 @@ double worstCoveredError(bool optical_flow, int& occluded) {
     EXPECT_EQ(s.visibility, covered ? ToolVisibility::kOccluded : ToolVisibility::kVisible)
         << "frame " << i;
     occluded += s.visibility == ToolVisibility::kOccluded;
-    if (covered) worst = std::max(worst, cv::norm(s.tip_px - tool.tip));
-    else if (i < 12) EXPECT_LT(cv::norm(s.tip_px - tool.tip), 2.5) << "frame " << i;
+    if (covered) {
+      worst = std::max(worst, cv::norm(s.tip_px - tool.tip));
+    } else if (i < 12) {
+      EXPECT_LT(cv::norm(s.tip_px - tool.tip), 2.5) << "frame " << i;
+    }
   }
   return worst;
 }
