@@ -126,8 +126,13 @@ AnchorTemplate::Scale AnchorTemplate::makeScale(const cv::Mat& reference, double
   sc.to_reference = {1 / t, 0, ox, 0, 1 / t, oy, 0, 0, 1};
   const cv::Size size(static_cast<int>(std::ceil(box.width * t)) + 2 * margin + 1,
                       static_cast<int>(std::ceil(box.height * t)) + 2 * margin + 1);
-  cv::Mat source = reference;
-  if (t < 1) cv::GaussianBlur(reference, source, cv::Size(), 0.5 / t);  // no aliasing
+  // Blurred into its own buffer: `source = reference` would share the caller's pixels, and
+  // GaussianBlur would write over its reference frame (a video's Y plane, say).
+  cv::Mat source;
+  if (t < 1)
+    cv::GaussianBlur(reference, source, cv::Size(), 0.5 / t);  // no aliasing
+  else
+    source = reference;
   cv::warpAffine(source, sc.patch, cv::Mat(cv::Matx23d(1 / t, 0, ox, 0, 1 / t, oy)), size,
                  cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT_101);
   sc.support_mask = cv::Mat::zeros(size, CV_8U);

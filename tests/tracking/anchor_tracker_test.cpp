@@ -228,6 +228,18 @@ TEST(LaparAnchors, RejectsUntrackableAndDuplicateAnchors) {
   EXPECT_TRUE(tracker->update(f).empty());
 }
 
+// A grey reference is used without a copy; building the coarser template scales once blurred
+// it in place, so every anchor added after the first saw (and left) a more blurred frame.
+TEST(LaparAnchors, AddingAnchorsLeavesTheReferenceImageUntouched) {
+  cv::Mat grey;
+  cv::warpPerspective(texture(), grey, viewOf(kFrame, {500, 400}), kFrame);
+  const cv::Mat original = grey.clone();
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  tracker->addAnchor(pointAnchor("a", {240, 180}, 60), grey);
+  tracker->addAnchor(pointAnchor("b", {120, 100}, 50), grey);
+  EXPECT_EQ(cv::norm(grey, original, cv::NORM_INF), 0.0);
+}
+
 TEST(LaparAnchors, TracksOnTheYPlaneWhenTheFrameHasOne) {
   const auto frames = renderSequence(texture(), kFrame, 5, [](int k) {
     return viewOf(kFrame, {500 + 3.0 * k, 400});
