@@ -1,6 +1,6 @@
 // Cost of lapar's anchors on one core (cv::setNumThreads(1)): the pyramid shared per frame,
 // one anchor's registration, and whole updates with 1 / 4 / 16 anchors at 720p and 1080p.
-// Frames are a texture from Debian's opencv-doc panned back and forth (grey, as the render
+// Frames are a mosaic of Debian's opencv-doc pictures panned back and forth (grey, as the render
 // path's Y plane), so tracking stays continuous while the benchmark loops.
 //
 // Per-anchor cost = (update with N anchors - shared pyramid) / N. Read the CPU column: the
@@ -29,6 +29,16 @@ struct Clip {
   std::vector<AnchorSpec> anchors;
 };
 
+// Per pixel: how many corner-like pixels a disc of `radius` about it would hold (box approx.).
+cv::Mat textureScore(const cv::Mat& grey, double radius) {
+  cv::Mat eig, score;
+  cv::cornerMinEigenVal(grey, eig, 3);
+  cv::threshold(eig, eig, 0.002, 1.0, cv::THRESH_BINARY);
+  const int k = static_cast<int>(2 * radius) | 1;
+  cv::boxFilter(eig, score, -1, cv::Size(k, k));
+  return score;
+}
+
 cv::Size sizeFor(int height) { return height == 720 ? cv::Size(1280, 720) : cv::Size(1920, 1080); }
 
 const Clip& clip(int height, int anchors) {
@@ -36,15 +46,23 @@ const Clip& clip(int height, int anchors) {
   auto key = std::make_pair(height, anchors);
   auto it = clips.find(key);
   if (it != clips.end()) return it->second;
-  cv::Mat texture = cv::imread("/usr/share/doc/opencv-doc/examples/data/graf1.png",
-                               cv::IMREAD_GRAYSCALE);
-  if (texture.empty()) throw std::runtime_error("needs opencv-doc's graf1.png");
+  // Four of opencv-doc's pictures in a 2x2 mosaic, each scaled up less than 2x: one picture
+  // stretched over the whole frame leaves smooth, blurred patches that a tracker rightly drops.
   const cv::Size size = sizeFor(height);
-  cv::resize(texture, texture, cv::Size(size.width * 3 / 2, size.height * 3 / 2), 0, 0,
-             cv::INTER_CUBIC);
+  const cv::Size tile(size.width * 3 / 4, size.height * 3 / 4);
+  cv::Mat texture(tile.height * 2, tile.width * 2, CV_8U);
+  const char* names[] = {"graf1.png", "baboon.jpg", "building.jpg", "box_in_scene.png"};
+  for (int i = 0; i < 4; ++i) {
+    const cv::Mat picture = cv::imread(
+        std::string("/usr/share/doc/opencv-doc/examples/data/") + names[i], cv::IMREAD_GRAYSCALE);
+    if (picture.empty()) throw std::runtime_error(std::string("needs opencv-doc's ") + names[i]);
+    cv::Mat part = texture(cv::Rect((i % 2) * tile.width, (i / 2) * tile.height, tile.width,
+                                    tile.height));
+    cv::resize(picture, part, tile, 0, 0, cv::INTER_CUBIC);
+  }
   Clip c;
   for (int k = 0; k < kFrames; ++k) {
-    // Half a sine period there and back: 10 px per frame at most at 1080p.
+    // One sine period there and back: 20 px per frame at most at 1080p.
     const double phase = std::sin(2 * CV_PI * k / kFrames);
     const double dx = 0.08 * size.width * phase, dy = 0.05 * size.height * phase;
     const cv::Matx23d m(1, 0, -size.width / 4.0 - dx, 0, 1, -size.height / 4.0 - dy);
@@ -55,14 +73,20 @@ const Clip& clip(int height, int anchors) {
     c.frames.push_back(f);
   }
   c.reference = c.frames[0].yuv.y;
-  // Anchors on a grid over the middle of the frame.
+  // Anchors on a grid over the middle of the frame, each at its cell's most textured spot: a
+  // smooth patch would be lost and the benchmark would time re-acquisition instead.
   const int cols = anchors >= 16 ? 4 : anchors >= 4 ? 2 : 1;
   const int rows = (anchors + cols - 1) / cols;
   const double radius = 60.0 * height / 1080.0;
+  const cv::Mat texture_score = textureScore(c.reference, radius);
   for (int i = 0; i < anchors; ++i) {
-    const double x = size.width * (0.2 + 0.6 * ((i % cols) + 0.5) / cols);
-    const double y = size.height * (0.2 + 0.6 * ((i / cols) + 0.5) / rows);
-    c.anchors.push_back({"a" + std::to_string(i), pointRegion({x, y}, radius)});
+    const cv::Rect2d cell(size.width * (0.2 + 0.6 * (i % cols) / cols),
+                          size.height * (0.2 + 0.6 * (i / cols) / rows), 0.6 * size.width / cols,
+                          0.6 * size.height / rows);
+    cv::Point best;
+    cv::minMaxLoc(texture_score(cv::Rect(cell)), nullptr, nullptr, nullptr, &best);
+    const cv::Point2d centre(cell.x + best.x, cell.y + best.y);
+    c.anchors.push_back({"a" + std::to_string(i), pointRegion(centre, radius)});
   }
   return clips.emplace(key, std::move(c)).first->second;
 }

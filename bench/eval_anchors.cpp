@@ -25,6 +25,7 @@
 #include "bench/eval_anchors_scenes.h"
 #include "media/error.h"
 #include "media/frame_source.h"
+#include "tracking/anchor_geometry.h"
 #include "tracking/anchor_tracker.h"
 #include "tracking/geometry.h"
 
@@ -37,6 +38,8 @@ const cv::Vec2d kTilt{0.08, -0.05};  // a little perspective in every warped vie
 struct Args {
   std::string data = "../shared/data", synth_dir, groups = "all", methods = "lapar,thesis,csrt,kcf";
   std::string size = "1920x1080", csv, plot, plot_group = "drift60";
+  std::string dump_dir;  // PNGs of lapar's failing anchor-frames
+  std::string label;     // appended to the group names of the output (a second set of runs)
   std::string synth_size = "1280x720", textures = "endovis,opencv,surgt";
   double seconds = 10.0, synth_seconds = 10.0, radius = 60.0;
   int anchors = 4;
@@ -288,21 +291,48 @@ struct Results {
 
 // One line per anchor-frame that counts against a method: trackable but not within 24 px, or
 // reported while off by more than 24 px.
-void logFailure(const EvalSequence& seq, TrackerMethod m, int frame, const AnchorTruth& truth,
+bool logFailure(const EvalSequence& seq, TrackerMethod m, int frame, const AnchorTruth& truth,
                 const AnchorState& state, const cv::Point2d& p) {
   const bool pose = hasPose(state.status);
   const double error =
       pose ? cv::norm(applyHomography(state.reference_to_frame, p) - applyHomography(truth.h, p))
            : -1;
   const bool trackable = truth.inside >= 0.98 && truth.occluded <= 0.5;
-  if ((trackable && !(pose && error <= kSuccessPx)) || (pose && error > kSuccessPx))
-    std::fprintf(stderr, "failure %s %s frame %d %s %s error %.1f inside %.2f covered %.2f\n",
-                 seq.name().c_str(), toString(m).c_str(), frame, state.id.c_str(),
-                 toString(state.status).c_str(), error, truth.inside, truth.occluded);
+  if (!((trackable && !(pose && error <= kSuccessPx)) || (pose && error > kSuccessPx)))
+    return false;
+  std::fprintf(stderr, "failure %s %s frame %d %s %s error %.1f inside %.2f covered %.2f\n",
+               seq.name().c_str(), toString(m).c_str(), frame, state.id.c_str(),
+               toString(state.status).c_str(), error, truth.inside, truth.occluded);
+  return true;
+}
+
+// The frame around a failing anchor: the true region in green, the reported one in red.
+void dumpFailure(const std::string& dir, const EvalSequence& seq, const EvalFrame& f, int frame,
+                 size_t anchor, const AnchorState& state) {
+  const AnchorSpec& spec = seq.anchors()[anchor];
+  cv::Mat img = f.frame.image.clone();
+  auto draw = [&](const cv::Matx33d& h, const cv::Scalar& colour) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : mapPoints(h, spec.region.outline))
+      pts.emplace_back(cvRound(p.x), cvRound(p.y));
+    cv::polylines(img, std::vector<std::vector<cv::Point>>{pts}, true, colour, 2, cv::LINE_AA);
+  };
+  draw(f.truth[anchor].h, {0, 255, 0});
+  if (hasPose(state.status)) draw(state.reference_to_frame, {0, 0, 255});
+  const cv::Point2d c = applyHomography(f.truth[anchor].h, spec.region.point);
+  const cv::Rect2d extent = boundingBox(spec.region.outline);
+  const int half = static_cast<int>(2 * std::max(extent.width, extent.height));
+  const cv::Rect box = cv::Rect(cvRound(c.x) - half, cvRound(c.y) - half, 2 * half, 2 * half) &
+                       cv::Rect(0, 0, img.cols, img.rows);
+  if (box.empty()) return;
+  std::string name = seq.name() + "_" + std::to_string(frame) + "_" + spec.id + ".png";
+  std::replace(name.begin(), name.end(), '/', '_');
+  cv::imwrite(dir + "/" + name, img(box));
 }
 
 void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, bool drift,
-                 bool trace, bool log_failures, Results& results) {
+                 bool trace, const Args& args, Results& results) {
+  int dumped = 0;
   std::vector<MethodRun> runs;
   for (TrackerMethod m : methods) {
     MethodRun run;
@@ -326,7 +356,12 @@ void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, b
       for (size_t i = 0; i < states.size(); ++i) {
         const cv::Point2d p = seq.anchors()[i].region.point;
         run.scorers[i].add(f->truth[i], states[i], p, run.score);
-        if (log_failures) logFailure(seq, run.method, frames, f->truth[i], states[i], p);
+        const bool failed =
+            args.log_failures && logFailure(seq, run.method, frames, f->truth[i], states[i], p);
+        // A few per sequence, enough to see what went wrong.
+        if (failed && !args.dump_dir.empty() && run.method == TrackerMethod::kLapar &&
+            dumped < 12 && (dumped++, true))
+          dumpFailure(args.dump_dir, seq, *f, frames, i, states[i]);
         if (hasPose(states[i].status)) {
           sum += cv::norm(applyHomography(states[i].reference_to_frame, p) -
                           applyHomography(f->truth[i].h, p));
@@ -409,7 +444,7 @@ void printTable(const Results& results, const std::vector<TrackerMethod>& method
 // One row per group and method, with the table's own text for re-acquisition and drift, so
 // that runs over different groups can be merged into one table (eval_anchors.sh).
 void writeCsv(const Results& results, const std::vector<TrackerMethod>& methods,
-              const std::vector<Group>& groups, const std::string& path) {
+              const std::vector<Group>& groups, const std::string& label, const std::string& path) {
   std::ofstream out(path);
   out << "order,group,camera_motion,method,anchor_frames,trackable,success_rate,median_px,p95_px,"
          "delta_avg,wrong_frames,wrong_rate,reacquire,drift,ms_per_frame,ms_per_anchor\n";
@@ -423,7 +458,9 @@ void writeCsv(const Results& results, const std::vector<TrackerMethod>& methods,
       auto sit = it->second.find(toString(m));
       if (sit == it->second.end()) continue;
       const MethodScore& s = sit->second;
-      out << g * 10 + static_cast<int>(m) << ',' << kGroups[g].name << ','
+      // Labelled rows sort after the group's own.
+      out << g * 10 + static_cast<int>(m) + (label.empty() ? 0 : 5) << ','
+          << kGroups[g].name + label << ','
           << (kGroups[g].camera_motion ? 1 : 0) << ',' << toString(m) << ',' << s.frames << ','
           << s.trackable << ',' << s.successRate() << ',' << s.percentile(0.5) << ','
           << s.percentile(0.95) << ',' << s.deltaAvg() << ',' << s.wrong_tracking << ','
@@ -513,7 +550,7 @@ int run(const Args& args) {
       if (hm.empty()) throw Error(d + "H1to3p.xml: no matrix");
       auto seq = makeStillSequence("graf/graf1-graf3", "graf", readImage(d + "graf1.png"),
                                    readImage(d + "graf3.png"), cv::Matx33d(hm), 30, 50);
-      runSequence(*seq, methods, false, false, args.log_failures, results);
+      runSequence(*seq, methods, false, false, args, results);
     } else if (g.name.rfind("synth-", 0) == 0) {
       if (args.synth_dir.empty()) {
         std::fprintf(stderr, "  skipped (no --synth-dir)\n");
@@ -531,18 +568,18 @@ int run(const Args& args) {
       const std::string base = args.synth_dir + "/synth_" + motion;
       auto seq = makeSynthSequence(g.name + "/synth", g.name, base + ".mp4", base + ".csv", scene,
                                    args.anchors, args.radius * o.height / 1080.0 * 1.2);
-      runSequence(*seq, methods, false, false, args.log_failures, results);
+      runSequence(*seq, methods, false, false, args, results);
     } else {
       needTextures();
       for (const auto& [tname, texture] : textures) {
         auto seq = makeWarpedSequence(warpedOptions(g.name, tname, texture, args, size));
         const bool trace = g.name == args.plot_group && tname == "endovis";
-        runSequence(*seq, methods, g.name == "drift60", trace, args.log_failures, results);
+        runSequence(*seq, methods, g.name == "drift60", trace, args, results);
       }
     }
   }
   printTable(results, methods, groups, stdout);
-  if (!args.csv.empty()) writeCsv(results, methods, groups, args.csv);
+  if (!args.csv.empty()) writeCsv(results, methods, groups, args.label, args.csv);
   if (!args.plot.empty() && !results.traces.empty())
     writePlot(results, args.plot,
              "Anchor error (px, log scale): " + args.plot_group + ", EndoVis texture, " +
@@ -570,10 +607,14 @@ int main(int argc, char** argv) {
   app.add_option("--anchors", args.anchors, "Anchors per sequence (default 4)");
   app.add_option("--radius", args.radius, "Anchor radius at 1080p (default 60)");
   app.add_option("--csv", args.csv, "Also write the scores as CSV");
+  app.add_option("--label", args.label, "Appended to the group names in the CSV");
   app.add_option("--plot", args.plot, "Also plot error against time for --plot-group (PNG)");
   app.add_option("--plot-group", args.plot_group, "Group to plot (default drift60)");
   app.add_flag("--log-failures", args.log_failures,
                "Print every anchor-frame that counts against a method (stderr)");
+  app.add_option("--dump-failures", args.dump_dir,
+                 "With --log-failures: PNGs of the first of lapar's failing anchor-frames per "
+                 "sequence (true region green, reported red) into this folder");
   CLI11_PARSE(app, argc, argv);
   try {
     return lapar::run(args);

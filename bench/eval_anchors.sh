@@ -12,10 +12,11 @@
 # Prints one markdown table (group x method) and leaves per-run CSVs and an error-vs-time plot.
 #
 #   bench/eval_anchors.sh [BUILD_DIR] [OUT_DIR]      (env: LAPAR_DATA, EVAL_SECONDS, EVAL_SIZE,
-#                                                     EVAL_METHODS, EVAL_TEXTURES)
+#                                                     EVAL_METHODS, EVAL_TEXTURES, EVAL_PLAN)
 #
 # The data is read from ../shared/data (LAPAR_DATA overrides); the project's tests never do.
-# Two evaluation processes run side by side, one core each; timings are per thread (CPU time).
+# Two evaluation processes run side by side (five with EVAL_PLAN=shared, see below); timings
+# are per thread (CPU time).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-$ROOT/build}
@@ -47,23 +48,43 @@ for motion in pan tilt diagonal zoom roll shake mixed; do
 done
 
 common=(--data "$DATA" --synth-dir "$OUT" --synth-size "$SYNTH_SIZE" --synth-seconds "$SECS"
-        --seconds "$SECS" --size "$SIZE" --methods "$METHODS" --textures "$TEXTURES" --log-failures)
-# Two halves of about equal cost (CSRT dominates), one core each.
-"$EVAL" "${common[@]}" --csv "$OUT/part1.csv" \
-  --groups pan,tilt,diagonal,zoom,roll,shake,occlusion,full-occlusion,out-of-view,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
-  > "$OUT/part1.md" 2> "$OUT/part1.log" &
-p1=$!
-"$EVAL" "${common[@]}" --csv "$OUT/part2.csv" --plot "$OUT/drift60.png" \
-  --groups light,blur,noise,drift60,graf,synth-roll,synth-shake,synth-mixed \
-  > "$OUT/part2.md" 2> "$OUT/part2.log" &
-p2=$!
-wait $p1 $p2
+        --size "$SIZE" --log-failures)
+rm -f "$OUT"/part*.csv
+if [ "${EVAL_PLAN:-full}" = full ]; then
+  # Two halves of about equal cost (CSRT dominates), one core each.
+  all=(--seconds "$SECS" --methods "$METHODS" --textures "$TEXTURES")
+  "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part1.csv" \
+    --groups pan,tilt,diagonal,zoom,roll,shake,occlusion,full-occlusion,out-of-view,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
+    > "$OUT/part1.md" 2> "$OUT/part1.log" &
+  "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part2.csv" --plot "$OUT/drift60.png" \
+    --groups light,blur,noise,drift60,graf,synth-roll,synth-shake,synth-mixed \
+    > "$OUT/part2.md" 2> "$OUT/part2.log" &
+else
+  # EVAL_PLAN=shared, for a busy machine (about a sixth of the full run's CPU time): the
+  # EndoVis texture only, 6 s per warped sequence (10 s where an event needs it); CSRT (150 ms
+  # per frame) only on the warped camera motions, lighting, blur, noise, partial occlusion and
+  # graf.
+  one=(--textures endovis --methods lapar,thesis,csrt,kcf)
+  cheap=(--textures endovis --methods lapar,thesis,kcf)
+  "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part1.csv" \
+    --groups pan,tilt,diagonal,zoom,roll,shake,graf > "$OUT/part1.md" 2> "$OUT/part1.log" &
+  "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part2.csv" \
+    --groups light,blur,noise,occlusion > "$OUT/part2.md" 2> "$OUT/part2.log" &
+  "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part3.csv" \
+    --groups synth-pan,synth-tilt,synth-diagonal,synth-zoom,synth-roll,synth-shake,synth-mixed \
+    > "$OUT/part3.md" 2> "$OUT/part3.log" &
+  "$EVAL" "${common[@]}" "${cheap[@]}" --seconds 10 --csv "$OUT/part5.csv" \
+    --groups full-occlusion,out-of-view > "$OUT/part5.md" 2> "$OUT/part5.log" &
+  "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part6.csv" --plot "$OUT/drift60.png" \
+    --groups drift60 > "$OUT/part6.md" 2> "$OUT/part6.log" &
+fi
+wait
 
 # One table, in the evaluation's group order.
 {
   echo "| group | method | within 24 px | median px | p95 px | δ_avg | tracking while > 24 px off | re-acquire frames (median / max) | drift px (median / max) | ms / frame |"
   echo "|---|---|---|---|---|---|---|---|---|---|"
-  tail -q -n +2 "$OUT/part1.csv" "$OUT/part2.csv" | sort -t, -k1,1n | awk -F, '{
+  tail -q -n +2 "$OUT"/part*.csv | sort -t, -k1,1n | awk -F, '{
     median = ($8 == "nan" ? "-" : sprintf("%.2f", $8)); p95 = ($9 == "nan" ? "-" : sprintf("%.2f", $9))
     printf "| %s%s | %s | %.2f %% | %s | %s | %.3f | %.2f %% (%d) | %s | %s | %.2f |\n",
       $2, ($3 == 1 ? " *" : ""), $4, 100 * $7, median, p95, $10, 100 * $12, $11, $13, $14, $15
