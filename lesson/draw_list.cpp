@@ -28,6 +28,7 @@ struct BoundsVisitor {
     return boundsOfPoints(line.points.data(), line.points.size(), line.width_px * 2.0f + 1.0f);
   }
   cv::Rect2f operator()(const TextItem&) const { return {}; }
+  cv::Rect2f operator()(const ModelItem&) const { return {}; }
   cv::Rect2f operator()(const RectItem& rect) const {
     return {rect.rect.x - 1, rect.rect.y - 1, rect.rect.width + 2, rect.rect.height + 2};
   }

@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include <opencv2/core/matx.hpp>
 #include <opencv2/core/types.hpp>
 
 #include "media/frame.h"
@@ -79,15 +80,28 @@ struct RectItem {
   float corner_radius_px = 0.0f;
 };
 
-using DrawItem = std::variant<QuadItem, PolylineItem, TextItem, RectItem>;
+// A glTF model (the file, loaded and kept by the compositor) posed in the camera frame: OpenCV
+// axes (x right, y down, z forward) in millimetres, projected with the frame's intrinsics and
+// depth-tested against the list's other models. glTF's metres are the caller's to scale.
+struct ModelItem {
+  std::string file;
+  cv::Matx44f model_to_camera = cv::Matx44f::eye();
+  cv::Matx33d camera_matrix = cv::Matx33d::eye();  // of the frame, in frame pixels
+  int animation = -1;  // index into the model's animations; -1: rest pose
+  double time_s = 0;   // animation time (loops)
+  float opacity = 1.0f;
+};
+
+using DrawItem = std::variant<QuadItem, PolylineItem, TextItem, RectItem, ModelItem>;
 
 struct DrawList {
   int64_t pts_us = 0;
   std::vector<DrawItem> items;
 };
 
-// Axis-aligned bounds of what an item can touch, in frame pixels (conservative; text bounds
-// need the font, so the compositor computes those itself and this returns an empty rect).
+// Axis-aligned bounds of what an item can touch, in frame pixels (conservative; text and model
+// bounds need the font or the model, so the compositor computes those itself and this returns
+// an empty rect).
 cv::Rect2f itemBounds(const DrawItem& item);
 
 // The corners of an axis-aligned rectangle, in QuadItem order.

@@ -8,6 +8,7 @@
 #include "lesson/hud.h"
 #include "lesson/lesson_placement.h"
 #include "lesson/lesson_triggers.h"
+#include "lesson/model_placement.h"
 #include "lesson/overlay_items.h"
 #include "lesson/tip_trail.h"
 
@@ -99,13 +100,13 @@ struct OverlayState {
 struct LessonPlayer::Impl {
   const Lesson& lesson;
   cv::Size frame;
+  cv::Matx33d camera_matrix = cv::Matx33d::eye();  // this frame's (calibrated, or from a FOV)
   PlayerOptions options;
   MotionAnalyzer analyzer;
   std::map<std::string, TipTrail> trails;  // by tip_trail overlay id
   std::vector<OverlayState> overlays;
   std::vector<PlayedStep> played;
   std::optional<StepTriggers> triggers;
-  std::map<std::string, bool> noticed;
   StepState step;
   double step_started_s = 0;    // lesson clock
   double step_panel_opacity = 0;
@@ -294,15 +295,21 @@ struct LessonPlayer::Impl {
     if (const LessonTarget* target = lesson.findTarget(t.target))
       appendTarget(t, *target, s.target_fill, style, out.draw);
   }
-  void drawContent(OverlayState&, const Model3dOverlay&, const ItemStyle&, PlayerFrame&) {}
-
-  // Said once, when such an overlay is first due.
-  void noticeUnrendered(const OverlayState& s, PlayerFrame& out) {
-    if (!s.wanted || !std::holds_alternative<Model3dOverlay>(s.overlay->content)) return;
-    if (noticed[s.overlay->id]) return;
-    noticed[s.overlay->id] = true;
-    out.notices.push_back(std::string("lesson.json:") + s.overlay->json_path +
-                          ": 3D models are not rendered yet (glTF support, issue 7); skipped");
+  // On its anchor's plane (lesson/model_placement.h); its first animation, if any, plays on
+  // the overlay's clock.
+  void drawContent(OverlayState&, const Model3dOverlay& m, const ItemStyle& style,
+                   PlayerFrame& out) {
+    const auto plane = planeToCamera(style.mapping.reference_to_frame, camera_matrix,
+                                     lesson.referenceSize(), frame);
+    if (!plane) return;
+    ModelItem item;
+    item.file = m.media.path.string();
+    item.model_to_camera = modelOnPlane(m, *plane, camera_matrix, lesson.referenceSize(), frame);
+    item.camera_matrix = camera_matrix;
+    item.animation = 0;
+    item.time_s = style.time_s;
+    item.opacity = style.opacity;
+    out.draw.items.push_back(std::move(item));
   }
 
   void drawStepPanel(double dt_s, PlayerFrame& out) {
@@ -343,9 +350,9 @@ struct LessonPlayer::Impl {
     checkTriggers(scene, input, out);
     if (!step.finished) played.back().t_end_s = scene_s;
     step.step_s = step.lesson_s - step_started_s;
+    camera_matrix = scene.intrinsics ? scene.intrinsics->camera_matrix : intrinsicsFromFov(frame);
     for (OverlayState& s : overlays) {
       updateState(s, scene, dt_s);
-      noticeUnrendered(s, out);
       draw(s, out);
     }
     if (options.show_instructions) drawStepPanel(out.step_changed ? 0 : dt_s, out);

@@ -12,6 +12,8 @@
 #include "render/dirty_region.h"
 #include "render/gl_check.h"
 #include "render/gl_uniforms.h"
+#include "render/gltf_model.h"
+#include "render/model_renderer.h"
 #include "render/polyline_mesh.h"
 #include "render/shader_library.h"
 #include "render/text_renderer.h"
@@ -109,6 +111,11 @@ struct Compositor::Impl {
   bool planes_uploaded = false;   // this frame's background is in the output planes
   FrameFit fit;
   DirtyRegion dirty;
+  // glTF models (ModelItem): loaded on first use and kept by file; one depth buffer for all.
+  std::map<std::string, std::unique_ptr<GpuModel>> models;
+  std::unique_ptr<ModelRenderer> model_renderer;
+  gl::Renderbuffer overlay_depth;
+  bool depth_cleared = false;  // this frame
   CompositorStats stats;
   cv::Matx44f rgb_to_yuv, yuv_to_rgb_out;
 
@@ -132,6 +139,9 @@ struct Compositor::Impl {
   void fillRoundedBox(const cv::Rect2f& box, float radius, const cv::Vec4f& color,
                       cv::Size target_size);
   void drawRectItem(const RectItem& item);
+  void drawModel(const ModelItem& item);
+  GpuModel& model(const std::string& file);
+  void prepareDepth();
   // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
   // for the compose variant (0 none, 1 I420, 2 RGB).
   int bindBackgroundTextures(const gl::Texture* replacement, cv::Matx44f* yuv_to_rgb);
@@ -210,6 +220,7 @@ void Compositor::Impl::startFrame(cv::Size frame_size) {
   }
   glDisable(GL_SCISSOR_TEST);
   dirty.clear();
+  depth_cleared = false;
   fit = fitFrame(frame_size, size);
   cache.endFrame();
   ++stats.frames;
@@ -473,6 +484,74 @@ void Compositor::Impl::drawRectItem(const RectItem& item) {
   drawRoundedRect(cv::Rect2f(a, b), item.corner_radius_px * scale, item.fill);
 }
 
+GpuModel& Compositor::Impl::model(const std::string& file) {
+  auto it = models.find(file);
+  if (it == models.end()) {
+    auto asset = std::make_shared<const ModelAsset>(loadModel(file));
+    it = models.emplace(file, std::make_unique<GpuModel>(std::move(asset))).first;
+  }
+  return *it->second;
+}
+
+// The overlay layer gets a depth buffer with the first model, cleared once per frame.
+void Compositor::Impl::prepareDepth() {
+  if (!overlay_depth) {
+    overlay_depth = gl::Renderbuffer::create(GL_DEPTH24_STENCIL8, size.width, size.height);
+    overlay_fbo.attachDepth(overlay_depth);
+    overlay_fbo.checkComplete("Compositor model depth");
+    model_renderer = std::make_unique<ModelRenderer>();
+  }
+  if (!depth_cleared) {
+    glClearDepth(1.0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    depth_cleared = true;
+  }
+}
+
+// Where a posed model can land in output pixels: its primitives' boxes projected (the whole
+// target when a corner is behind the camera).
+cv::Rect2f modelBounds(const ModelAsset& a, const ModelPose& pose, const cv::Matx44f& to_camera,
+                       const cv::Matx33d& k, cv::Size size) {
+  float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+  for (size_t n = 0; n < a.nodes.size(); ++n) {
+    if (a.nodes[n].mesh < 0) continue;
+    // Skinned vertices go where their joints take them, not where the node's box says.
+    if (a.nodes[n].skin >= 0) return cv::Rect2f(-1, -1, size.width + 2, size.height + 2);
+    for (const ModelPrimitive& p : a.meshes[a.nodes[n].mesh].primitives)
+      for (int c = 0; c < 8; ++c) {
+        const cv::Vec4f corner((c & 1 ? p.max : p.min)[0], (c & 2 ? p.max : p.min)[1],
+                               (c & 4 ? p.max : p.min)[2], 1);
+        const cv::Vec4f q = to_camera * pose.world[n] * corner;
+        if (q[2] <= 1e-3f) return cv::Rect2f(-1, -1, size.width + 2, size.height + 2);
+        const float u = static_cast<float>(k(0, 0) * q[0] / q[2] + k(0, 2));
+        const float v = static_cast<float>(k(1, 1) * q[1] / q[2] + k(1, 2));
+        x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
+      }
+  }
+  if (x1 < x0) return {};
+  return cv::Rect2f(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4);
+}
+
+void Compositor::Impl::drawModel(const ModelItem& item) {
+  if (item.opacity <= 0.0f || item.file.empty()) return;
+  GpuModel& m = model(item.file);
+  prepareDepth();
+  // The frame's intrinsics in output pixels: toOutput is u -> s (u + 0.5) + offset - 0.5.
+  const double s = fit.scale;
+  const cv::Matx33d to_output(s, 0, 0.5 * s + fit.offset.x - 0.5, 0, s, 0.5 * s + fit.offset.y - 0.5,
+                              0, 0, 1);
+  ModelCamera camera;
+  camera.camera_matrix = to_output * item.camera_matrix;
+  camera.image_size = size;
+  const ModelPose pose = poseModel(m.asset(), item.animation, item.time_s);
+  ModelLight light;
+  light.opacity = std::clamp(item.opacity, 0.0f, 1.0f);
+  model_renderer->draw(m, pose, item.model_to_camera, camera, light);
+  dirty.add(modelBounds(m.asset(), pose, item.model_to_camera, camera.camera_matrix, size));
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+}
+
 int Compositor::Impl::bindBackgroundTextures(const gl::Texture* replacement,
                                              cv::Matx44f* yuv_to_rgb) {
   const gl::Texture* shown = replacement ? replacement : picture;
@@ -622,6 +701,7 @@ void Compositor::draw(const DrawList& list) {
     if (const auto* q = std::get_if<QuadItem>(&item)) d.drawQuad(*q);
     else if (const auto* l = std::get_if<PolylineItem>(&item)) d.drawPolyline(*l);
     else if (const auto* r = std::get_if<RectItem>(&item)) d.drawRectItem(*r);
+    else if (const auto* m = std::get_if<ModelItem>(&item)) d.drawModel(*m);
   }
   d.flushText();
   glDisable(GL_BLEND);

@@ -60,10 +60,6 @@ gl::Texture onePixel(const cv::Vec4b& rgba) {
 
 }  // namespace
 
-cv::Matx33d intrinsicsFromFov(cv::Size size, double fov_deg) {
-  const double f = 0.5 * size.width / std::tan(0.5 * fov_deg * CV_PI / 180.0);
-  return {f, 0, (size.width - 1) / 2.0, 0, f, (size.height - 1) / 2.0, 0, 0, 1};
-}
 
 struct GpuModel::Primitive {
   gl::VertexArray vao;
@@ -296,6 +292,7 @@ void ModelRenderer::drawPrimitive(GpuModel& model, const ModelPose& pose, int no
   setUniform(program, "u_light_color", light.color);
   setUniform(program, "u_sky", light.sky);
   setUniform(program, "u_ground", light.ground);
+  setUniform(program, "u_opacity", light.opacity);
   // A mirroring transform turns the faces' winding round.
   glFrontFace(cv::determinant(upper) < 0 ? GL_CCW : GL_CW);
   if (m.double_sided) glDisable(GL_CULL_FACE);

@@ -14,6 +14,7 @@
 
 #include <opencv2/core/matx.hpp>
 
+#include "lesson/model_placement.h"  // intrinsicsFromFov
 #include "render/gl_objects.h"
 #include "render/gltf_model.h"
 #include "render/gltf_pose.h"
@@ -27,14 +28,12 @@ struct ModelCamera {
   double far_z = 5000.0;
 };
 
-// Intrinsics for a horizontal field of view when the camera is not calibrated.
-cv::Matx33d intrinsicsFromFov(cv::Size image_size, double horizontal_fov_deg);
-
 struct ModelLight {
   cv::Vec3f towards_light{-0.35f, -0.6f, -0.72f};  // camera frame: from above left, near the lens
   cv::Vec3f color{2.2f, 2.1f, 2.0f};
   cv::Vec3f sky{0.42f, 0.42f, 0.45f};
   cv::Vec3f ground{0.18f, 0.15f, 0.14f};
+  float opacity = 1.0f;  // multiplies the whole model (fades)
 };
 
 class GpuModel {

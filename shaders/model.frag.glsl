@@ -27,6 +27,7 @@ uniform vec3 u_light_color;
 uniform vec3 u_sky;
 uniform vec3 u_ground;
 uniform float u_double_sided;
+uniform float u_opacity;            // the item's fade
 
 out vec4 frag_color;
 
@@ -115,5 +116,5 @@ void main() {
   color += u_emissive;
 #endif
 #endif
-  frag_color = vec4(encodeSrgb(clamp(color, 0.0, 1.0)) * base.a, base.a);
+  frag_color = vec4(encodeSrgb(clamp(color, 0.0, 1.0)) * base.a, base.a) * u_opacity;
 }

@@ -9,6 +9,7 @@
 
 #include "lesson/lesson_loader.h"
 #include "lesson/lesson_player.h"
+#include "lesson/model_placement.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {
@@ -422,17 +423,25 @@ TEST(LessonPlayer, TargetsImagesAndModels) {
   };
   int64_t t = 0;
   PlayerFrame f = player.update(scene(t));
-  ASSERT_EQ(f.notices.size(), 1u);
-  EXPECT_NE(f.notices[0].find("/steps/0/overlays/2"), std::string::npos);
+  EXPECT_TRUE(f.notices.empty());
   t += kFrameUs;
   f = playUntil(player, t, 1'000'000, scene);
-  EXPECT_TRUE(f.notices.empty()) << "said once";
-  ASSERT_EQ(f.draw.items.size(), 3u);  // target fill, border, image
+  ASSERT_EQ(f.draw.items.size(), 4u);  // target fill, border, image, model
   const auto& fill = std::get<QuadItem>(f.draw.items[0]);
   EXPECT_EQ(fill.image.rgba.type(), CV_8UC4);
   EXPECT_NEAR(fill.corners[0].x, 299.5, 1e-3);
   EXPECT_EQ(f.pictures.size(), 1u);
   EXPECT_EQ(f.pictures[0].item, 2u);
+  // The model stands on the plate at reference pixel (100, 100): with the reference frame as
+  // the current one, its origin projects there, and its glTF up points at the camera.
+  const auto& model = std::get<ModelItem>(f.draw.items[3]);
+  EXPECT_NE(model.file.find("models/m.glb"), std::string::npos);
+  const cv::Vec4f origin = model.model_to_camera * cv::Vec4f(0, 0, 0, 1);
+  const cv::Vec3d px = model.camera_matrix * cv::Vec3d(origin[0], origin[1], origin[2]);
+  EXPECT_NEAR(px[0] / px[2], 100, 1e-3);
+  EXPECT_NEAR(px[1] / px[2], 100, 1e-3);
+  EXPECT_NEAR(origin[2], kReferenceDepthMm, 1e-3);
+  EXPECT_LT((model.model_to_camera * cv::Vec4f(0, 1, 0, 0))[2], 0) << "up, towards the camera";
   EXPECT_EQ(f.pictures[0].media->src, "images/a.png");
 }
 

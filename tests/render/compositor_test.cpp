@@ -8,6 +8,7 @@
 #include "render/compositor.h"
 #include "render/i420_readback.h"
 #include "tests/render/gl_test.h"
+#include "tests/render/gltf_builder.h"
 #include "tests/support/golden_image.h"
 #include "tests/support/test_support.h"
 
@@ -470,6 +471,40 @@ TEST_F(CompositorTest, PanelsGoStraightIntoThePlanesForExport) {
   covered.items.insert(covered.items.begin(), below);
   render(false, covered, &direct);
   EXPECT_EQ(direct, 1) << "only the left panel";
+}
+
+TEST_F(CompositorTest, ModelsAreDrawnWithTheFramesIntrinsicsAndFade) {
+  // A red unlit square 40 mm wide at 100 mm, in front of the camera of a 320x240 frame shown
+  // in a 640x480 output (so the model must follow the fit too).
+  test::GltfBuilder b;
+  b.triangleMesh({-20, -20, 100, 20, -20, 100, 20, 20, 100, -20, 20, 100}, {0, 3, 2, 0, 2, 1});
+  b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {1, 0, 0, 1}}}},
+                          {"extensions", {{"KHR_materials_unlit", nlohmann::json::object()}}}}};
+  b.primitive()["material"] = 0;
+  const std::string file = b.writeGltf(test::scratchDir("Compositor.Model")).string();
+  const cv::Size frame(320, 240), out(640, 480);
+  ModelItem model;
+  model.file = file;
+  model.camera_matrix = cv::Matx33d(200, 0, 159.5, 0, 200, 119.5, 0, 0, 1);
+  for (bool rgba_output : {true, false}) {
+    CompositorOptions o = options601(out);
+    o.rgba_output = rgba_output;
+    Compositor compositor(o);
+    for (float opacity : {1.0f, 0.5f}) {
+      model.opacity = opacity;
+      compositor.beginFrame(i420Frame(cv::Mat(frame, CV_8UC3, cv::Scalar(0, 255, 0))));
+      compositor.draw({0, {model}});
+      compositor.composeI420();
+      const cv::Mat bgr = i420ToBgr(readPlanes(compositor));
+      // Frame pixels 159.5 +- 40 -> output 320 +- 80.
+      const cv::Vec3b centre = bgr.at<cv::Vec3b>(240, 320), inside = bgr.at<cv::Vec3b>(240, 245);
+      const cv::Vec3b outside = bgr.at<cv::Vec3b>(240, 235);
+      EXPECT_NEAR(centre[2], 255 * opacity, 8) << "red, rgba " << rgba_output;
+      EXPECT_NEAR(centre[1], 255 * (1 - opacity), 8) << "green video behind";
+      EXPECT_NEAR(inside[2], 255 * opacity, 8);
+      EXPECT_LT(outside[2], 12) << "outside the square";
+    }
+  }
 }
 
 TEST_F(CompositorTest, RoundedRectanglesFillTheirPixels) {
