@@ -351,10 +351,12 @@ struct LessonPlayer::Impl {
     if (!step.finished) played.back().t_end_s = scene_s;
     step.step_s = step.lesson_s - step_started_s;
     camera_matrix = scene.intrinsics ? scene.intrinsics->camera_matrix : intrinsicsFromFov(frame);
-    for (OverlayState& s : overlays) {
-      updateState(s, scene, dt_s);
-      draw(s, out);
-    }
+    for (OverlayState& s : overlays) updateState(s, scene, dt_s);
+    // HUDs last: guidance in the scene (a 3D model included) must not cover the read-outs.
+    for (OverlayState& s : overlays)
+      if (!std::holds_alternative<HudOverlay>(s.overlay->content)) draw(s, out);
+    for (OverlayState& s : overlays)
+      if (std::holds_alternative<HudOverlay>(s.overlay->content)) draw(s, out);
     if (options.show_instructions) drawStepPanel(out.step_changed ? 0 : dt_s, out);
     out.step = step;
     return out;

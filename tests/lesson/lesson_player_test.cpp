@@ -377,6 +377,25 @@ TEST(LessonPlayer, HudKeyHidesTheHudAndReacquireIsReported) {
   EXPECT_FALSE(player.update(sceneAt(t)).reacquire_anchors);
 }
 
+TEST(LessonPlayer, HudsAreDrawnOverTheScenesGuidance) {
+  json steps = keySteps(1);
+  steps[0]["overlays"] = {{{"type", "outline"}, {"shape", "circle"}, {"center", {320, 180}},
+                           {"radius_px", 50}}};
+  const Lesson lesson = lessonFrom(
+      {{"instruments", {{{"id", "right"}, {"hand", "right"}}}},
+       {"overlays", {{{"type", "hud"}, {"widgets", {"clock"}}}}},  // listed first
+       {"steps", steps}},
+      "HudOnTop");
+  PlayerOptions options;
+  options.show_instructions = false;
+  LessonPlayer player(lesson, kFrame, options);
+  int64_t t = 0;
+  const PlayerFrame f = playUntil(player, t, 1'000'000);
+  ASSERT_GE(f.draw.items.size(), 2u);
+  EXPECT_TRUE(std::holds_alternative<PolylineItem>(f.draw.items[0])) << "the outline first";
+  EXPECT_FALSE(std::holds_alternative<PolylineItem>(f.draw.items.back())) << "the HUD last";
+}
+
 TEST(LessonPlayer, OutlinesScaleDashAndAnimate) {
   json steps = keySteps(1);
   steps[0]["overlays"] = {
