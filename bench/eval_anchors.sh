@@ -15,7 +15,7 @@
 #                                                     EVAL_METHODS, EVAL_TEXTURES, EVAL_PLAN)
 #
 # The data is read from ../shared/data (LAPAR_DATA overrides); the project's tests never do.
-# Two evaluation processes run side by side (five with EVAL_PLAN=shared, see below); timings
+# Two evaluation processes run side by side (six with EVAL_PLAN=shared, see below); timings
 # are per thread (CPU time).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -60,8 +60,8 @@ if [ "${EVAL_PLAN:-full}" = full ]; then
     --groups light,blur,noise,drift60,graf,synth-roll,synth-shake,synth-mixed \
     > "$OUT/part2.md" 2> "$OUT/part2.log" &
 else
-  # EVAL_PLAN=shared, for a busy machine (about a sixth of the full run's CPU time): the
-  # EndoVis texture only, 6 s per warped sequence (10 s where an event needs it); CSRT (150 ms
+  # EVAL_PLAN=shared, for a busy machine (about a fifth of the full run's CPU time): every
+  # method on the EndoVis texture only, 6 s per warped sequence (10 s where an event needs it); CSRT (150 ms
   # per frame) only on the warped camera motions, lighting, blur, noise, partial occlusion and
   # graf.
   one=(--textures endovis --methods lapar,thesis,csrt,kcf)
@@ -77,6 +77,11 @@ else
     --groups full-occlusion,out-of-view > "$OUT/part5.md" 2> "$OUT/part5.log" &
   "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part6.csv" --plot "$OUT/drift60.png" \
     --groups drift60 > "$OUT/part6.md" 2> "$OUT/part6.log" &
+  # lapar alone on the other two textures (rows labelled [opencv+surgt]).
+  "$EVAL" "${common[@]}" --textures opencv,surgt --methods lapar --seconds 6 \
+    --label " [opencv+surgt]" --csv "$OUT/part4.csv" \
+    --groups pan,tilt,diagonal,zoom,roll,shake,light,blur,noise,occlusion \
+    > "$OUT/part4.md" 2> "$OUT/part4.log" &
 fi
 wait
 
