@@ -110,6 +110,11 @@ std::string css(const Color& c) {
   return buffer;
 }
 
+
+cv::Scalar bgr(const Color& c) { return cv::Scalar(c.b * 255, c.g * 255, c.r * 255); }
+
+}  // namespace
+
 std::string escapeXml(const std::string& s) {
   std::string out;
   for (const char c : s) {
@@ -121,10 +126,6 @@ std::string escapeXml(const std::string& s) {
   }
   return out;
 }
-
-cv::Scalar bgr(const Color& c) { return cv::Scalar(c.b * 255, c.g * 255, c.r * 255); }
-
-}  // namespace
 
 Color toolColor(size_t index) {
   static const Color kColors[] = {{0.12f, 0.47f, 0.71f, 1}, {0.84f, 0.37f, 0.0f, 1},

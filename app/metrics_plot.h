@@ -44,6 +44,9 @@ struct PlotFigure {
 };
 
 std::string toSvg(const PlotFigure& figure);
+
+// Text for XML/HTML content and attribute values (<, >, &, ").
+std::string escapeXml(const std::string& s);
 cv::Mat toImage(const PlotFigure& figure, double scale = 2.0);  // BGR
 
 // The colour of the i-th tool in every plot and table.

@@ -9,17 +9,6 @@
 namespace lapar {
 namespace {
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
 
 std::string number(double v) {
   char buffer[64];
@@ -45,7 +34,7 @@ std::string bandText(const Band* band) {
 
 std::string cell(const std::optional<double>& v, const Band* band, const std::string& why,
                  bool integer = false) {
-  if (!v) return "<td class=\"na\" title=\"" + escape(why.empty() ? "not available" : why) +
+  if (!v) return "<td class=\"na\" title=\"" + escapeXml(why.empty() ? "not available" : why) +
                  "\">n/a</td>";
   const BandStatus status = classify(band, v);
   const std::string text = integer ? std::to_string(std::llround(*v)) : number(*v);
@@ -71,13 +60,13 @@ std::string whyMissing(const ToolMetrics& m, Metric metric, const RunMetrics& ru
 void scopeTable(std::ostringstream& h, const ScopeMetrics& scope, const RunMetrics& run,
                 const ReferenceBands* bands, const std::string& step) {
   std::vector<std::pair<std::string, const ToolMetrics*>> columns;
-  for (const auto& [id, m] : scope.tools) columns.emplace_back(escape(id), &m);
+  for (const auto& [id, m] : scope.tools) columns.emplace_back(escapeXml(id), &m);
   if (scope.dominant) {
-    columns.emplace_back("Dominant<br><span class=\"dim\">" + escape(run.hands.dominant()) +
+    columns.emplace_back("Dominant<br><span class=\"dim\">" + escapeXml(run.hands.dominant()) +
                              "</span>",
                          &*scope.dominant);
     columns.emplace_back("Non-dominant<br><span class=\"dim\">" +
-                             escape(run.hands.nonDominant()) + "</span>",
+                             escapeXml(run.hands.nonDominant()) + "</span>",
                          &*scope.non_dominant);
     columns.emplace_back("Average", &*scope.average);
   }
@@ -139,9 +128,9 @@ std::string metricsReportHtml(const RunMetrics& run, const std::string& source,
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
     << "<title>lapar training-run report</title><style>" << kStyle << "</style></head><body>\n";
-  h << "<h1>Training-run report</h1>\n<p class=\"meta\">" << escape(source) << " &middot; "
+  h << "<h1>Training-run report</h1>\n<p class=\"meta\">" << escapeXml(source) << " &middot; "
     << number(duration) << " s &middot; " << run.series.size() << " instrument(s) &middot; "
-    << "dominant hand: <b>" << escape(run.hands.dominant()) << "</b></p>\n<p class=\"meta\">"
+    << "dominant hand: <b>" << escapeXml(run.hands.dominant()) << "</b></p>\n<p class=\"meta\">"
     << (run.unit == LengthUnit::kMillimetre
             ? "Lengths in <b>millimetres</b> (calibrated" +
                   std::string(run.has_depth ? ", 3D)." : ", 2D: depth metrics not available).")
@@ -149,21 +138,21 @@ std::string metricsReportHtml(const RunMetrics& run, const std::string& source,
                           "are not available)."))
     << "</p>\n";
   if (bands) {
-    h << "<p class=\"meta legend\">Compared with <b>" << escape(bands->label.empty() ? bands->source : bands->label)
+    h << "<p class=\"meta legend\">Compared with <b>" << escapeXml(bands->label.empty() ? bands->source : bands->label)
       << "</b>: <span class=\"good\" style=\"background:#d9f2dd\">within</span>"
       << "<span style=\"background:#fdf0cc\">acceptable</span>"
       << "<span style=\"background:#f9d7d4\">outside</span></p>\n";
   }
-  for (const std::string& note : run.notes) h << "<p class=\"note\">" << escape(note) << "</p>\n";
+  for (const std::string& note : run.notes) h << "<p class=\"note\">" << escapeXml(note) << "</p>\n";
   for (const auto& [id, m] : run.task.tools)
-    if (!m.note.empty()) h << "<p class=\"note\"><b>" << escape(id) << "</b>: " << escape(m.note) << "</p>\n";
+    if (!m.note.empty()) h << "<p class=\"note\"><b>" << escapeXml(id) << "</b>: " << escapeXml(m.note) << "</p>\n";
 
   h << "<h2 id=\"summary\">Whole task</h2>\n";
   scopeTable(h, run.task, run, bands, "");
   if (!run.steps.empty()) {
     h << "<h2 id=\"steps\">Steps</h2>\n";
     for (const ScopeMetrics& step : run.steps) {
-      h << "<h3 class=\"step\">" << escape(step.id) << " <span class=\"dim\">"
+      h << "<h3 class=\"step\">" << escapeXml(step.id) << " <span class=\"dim\">"
         << number(step.t_start_s) << "&ndash;" << number(step.t_end_s) << " s</span></h3>\n";
       scopeTable(h, step, run, bands, step.id);
     }
@@ -180,7 +169,7 @@ std::string metricsReportHtml(const RunMetrics& run, const std::string& source,
     << "<th>Visible</th><th>Median interval</th><th>Irregular</th><th>Duplicates merged</th>"
     << "<th>Out of order</th><th>Gaps</th><th>Longest gap</th><th>Segments</th></tr></thead><tbody>\n";
   for (const ToolQuality& q : run.quality)
-    h << "<tr><th>" << escape(q.tool) << "</th><td>" << q.rows << "</td><td>" << q.visible_samples
+    h << "<tr><th>" << escapeXml(q.tool) << "</th><td>" << q.rows << "</td><td>" << q.visible_samples
       << "</td><td>" << number(q.median_interval_s * 1000) << " ms</td><td>" << q.irregular_intervals
       << "</td><td>" << q.duplicates_merged << "</td><td>" << q.out_of_order << "</td><td>" << q.gaps
       << "</td><td>" << number(q.longest_gap_s) << " s</td><td>" << q.segments << "</td></tr>\n";
@@ -194,7 +183,7 @@ std::string metricsReportHtml(const RunMetrics& run, const std::string& source,
     << "/s. Gaps longer than " << s.gap_s << " s count as not seen. Definitions: docs/METRICS.md.</p>";
   if (!png_files.empty()) {
     h << "<p>PNG versions of the plots:";
-    for (const std::string& f : png_files) h << " " << escape(f);
+    for (const std::string& f : png_files) h << " " << escapeXml(f);
     h << "</p>";
   }
   h << "<p>Made by lapar metrics.</p></footer>\n</body></html>\n";

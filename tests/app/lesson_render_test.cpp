@@ -22,13 +22,8 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using nlohmann::json;
 
-test::CommandResult lapar(std::vector<std::string> args, double timeout_s = 300) {
-  args.insert(args.begin(), test::laparBinary().string());
-  return test::runCommand(args, timeout_s);
-}
-
 void synth(const fs::path& out, double seconds, int tools) {
-  const auto r = lapar({"synth", "--output", out.string(), "--truth", out.string() + ".csv",
+  const auto r = test::runLapar({"synth", "--output", out.string(), "--truth", out.string() + ".csv",
                         "--size", "320x180", "--fps", "15", "--seed", "1", "--motion", "pan",
                         "--tools", std::to_string(tools), "--seconds", std::to_string(seconds),
                         "--preset", "ultrafast"});
@@ -92,7 +87,7 @@ cv::Mat frameAt(const fs::path& video, int index) {
 TEST_F(LessonRender, PlaysTheLessonAndWritesTheTrainingRunOutputs) {
   const fs::path lesson = lessonDir("good", lessonJson());
   const fs::path out = *dir_ / "good" / "run.mp4";
-  const auto r = lapar({"render", "--lesson", lesson.string(), "--input",
+  const auto r = test::runLapar({"render", "--lesson", lesson.string(), "--input",
                         (*dir_ / "input.mp4").string(), "--output", out.string(), "--keys",
                         "1.23=n", "--preset", "ultrafast"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -126,7 +121,7 @@ TEST_F(LessonRender, BadLessonFailsListingEveryProblem) {
   lesson["steps"][1]["overlays"][0]["anchor"] = "plat";
   const fs::path dir = lessonDir("bad", lesson);
   const fs::path out = *dir_ / "bad" / "run.mp4";
-  const auto r = lapar({"render", "--lesson", dir.string(), "--input",
+  const auto r = test::runLapar({"render", "--lesson", dir.string(), "--input",
                         (*dir_ / "input.mp4").string(), "--output", out.string()});
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("lesson.json:/steps/0/overlays/0/src: file "
@@ -137,7 +132,7 @@ TEST_F(LessonRender, BadLessonFailsListingEveryProblem) {
 
 TEST_F(LessonRender, BadKeysAreUsageErrors) {
   const fs::path dir = lessonDir("keys", lessonJson());
-  const auto r = lapar({"render", "--lesson", dir.string(), "--input",
+  const auto r = test::runLapar({"render", "--lesson", dir.string(), "--input",
                         (*dir_ / "input.mp4").string(), "--output",
                         (*dir_ / "keys" / "run.mp4").string(), "--keys", "1=nokey"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
@@ -158,7 +153,7 @@ TEST(Tutorials, EveryTutorialPassesLessonCheckWithItsMadeMedia) {
       {(tutorials / "make_media.sh").string(), test::laparBinary().string(), dest.string()}, 600);
   ASSERT_EQ(made.exit_code, 0) << made.output;
   for (const auto& name : names) {
-    const auto r = lapar({"lesson", "check", (dest / name).string()}, 120);
+    const auto r = test::runLapar({"lesson", "check", (dest / name).string()}, 120);
     EXPECT_EQ(r.exit_code, 0) << name << ":\n" << r.output;
     EXPECT_THAT(r.output, HasSubstr("ok: ")) << name;
   }

@@ -16,20 +16,7 @@
 namespace lapar {
 namespace {
 
-std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    rows.push_back(cells);
-  }
-  return rows;
-}
+using test::readCsv;
 
 cv::Matx33d homographyOfRow(const std::vector<std::string>& row) {
   cv::Matx33d h;

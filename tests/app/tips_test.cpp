@@ -13,32 +13,13 @@ namespace lapar {
 namespace {
 
 using Rows = std::vector<std::vector<std::string>>;
-
-Rows readCsv(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  Rows rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
-test::CommandResult lapar(std::vector<std::string> args) {
-  args.insert(args.begin(), test::laparBinary().string());
-  return test::runCommand(args);
-}
+using test::readCsv;
 
 class TipsCommands : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = test::suiteScratchDir("tips_commands");
-    const auto r = lapar({"synth", "--output", path("synth.mp4"), "--truth", path("truth.csv"),
+    const auto r = test::runLapar({"synth", "--output", path("synth.mp4"), "--truth", path("truth.csv"),
                           "--seconds", "2", "--size", "384x288", "--tools", "2", "--seed", "5"});
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
@@ -48,7 +29,7 @@ class TipsCommands : public ::testing::Test {
 std::filesystem::path TipsCommands::dir_;
 
 TEST_F(TipsCommands, TrackWritesTipsThatMetricsReads) {
-  const auto r = lapar({"track", "--input", path("synth.mp4"), "--tips", path("tips.csv")});
+  const auto r = test::runLapar({"track", "--input", path("synth.mp4"), "--tips", path("tips.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Rows rows = readCsv(path("tips.csv"));
   ASSERT_FALSE(rows.empty());
@@ -69,7 +50,7 @@ TEST_F(TipsCommands, TrackWritesTipsThatMetricsReads) {
                                states.count("out_of_view"));
   EXPECT_GT(states["visible"], 20);
 
-  const auto m = lapar({"metrics", "--tracks", path("tips.csv"), "--json", path("m.json")});
+  const auto m = test::runLapar({"metrics", "--tracks", path("tips.csv"), "--json", path("m.json")});
   ASSERT_EQ(m.exit_code, 0) << m.output;
   std::ifstream json(path("m.json"));
   const std::string text((std::istreambuf_iterator<char>(json)), {});
@@ -94,12 +75,12 @@ void writeLabels(const std::string& truth, const std::string& labels) {
 
 TEST_F(TipsCommands, TrainDetectorMakesAModelThatTrackLoads) {
   writeLabels(path("truth.csv"), path("labels.csv"));
-  const auto t = lapar({"train-detector", "--video", path("synth.mp4"), "--labels",
+  const auto t = test::runLapar({"train-detector", "--video", path("synth.mp4"), "--labels",
                         path("labels.csv"), "--output", path("model.yml"), "--frames", "0:40"});
   ASSERT_EQ(t.exit_code, 0) << t.output;
   EXPECT_NE(t.output.find("left:"), std::string::npos) << t.output;
   EXPECT_NE(t.output.find("right:"), std::string::npos) << t.output;
-  const auto r = lapar({"track", "--input", path("synth.mp4"), "--detector", path("model.yml"),
+  const auto r = test::runLapar({"track", "--input", path("synth.mp4"), "--detector", path("model.yml"),
                         "--tips", path("trained_tips.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("hog+svm detector"), std::string::npos) << r.output;
@@ -108,22 +89,22 @@ TEST_F(TipsCommands, TrainDetectorMakesAModelThatTrackLoads) {
 
 TEST_F(TipsCommands, BadLabelsAndDetectorsSayWhereAndWhy) {
   std::ofstream(path("bad_labels.csv")) << "frame,tool,x_px,y_px\n0,left,10,20\n1,left,ten,20\n";
-  const auto t = lapar({"train-detector", "--video", path("synth.mp4"), "--labels",
+  const auto t = test::runLapar({"train-detector", "--video", path("synth.mp4"), "--labels",
                         path("bad_labels.csv"), "--output", path("bad.yml")});
   EXPECT_EQ(t.exit_code, 1);
   EXPECT_NE(t.output.find(path("bad_labels.csv") + ":3:8: x_px: expected a number"),
             std::string::npos)
       << t.output;
   std::ofstream(path("header.csv")) << "frame,x,y\n";
-  const auto h = lapar({"train-detector", "--video", path("synth.mp4"), "--labels",
+  const auto h = test::runLapar({"train-detector", "--video", path("synth.mp4"), "--labels",
                         path("header.csv"), "--output", path("bad.yml")});
   EXPECT_NE(h.output.find(":1:1: expected the header frame,tool,x_px,y_px"), std::string::npos)
       << h.output;
-  const auto d = lapar({"track", "--input", path("synth.mp4"), "--detector", "sift", "--tips",
+  const auto d = test::runLapar({"track", "--input", path("synth.mp4"), "--detector", "sift", "--tips",
                         path("x.csv")});
   EXPECT_EQ(d.exit_code, 2);
   EXPECT_NE(d.output.find("unknown detector 'sift'"), std::string::npos) << d.output;
-  const auto n = lapar({"track", "--input", path("synth.mp4")});
+  const auto n = test::runLapar({"track", "--input", path("synth.mp4")});
   EXPECT_EQ(n.exit_code, 2);
   EXPECT_NE(n.output.find("nothing to track"), std::string::npos) << n.output;
 }

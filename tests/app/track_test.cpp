@@ -14,21 +14,7 @@ namespace lapar {
 namespace {
 
 using Rows = std::vector<std::vector<std::string>>;
-
-Rows readCsv(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  Rows rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    rows.push_back(cells);
-  }
-  return rows;
-}
+using test::readCsv;
 
 std::vector<std::string> lapar(std::vector<std::string> args) {
   args.insert(args.begin(), test::laparBinary().string());

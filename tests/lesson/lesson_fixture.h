@@ -24,18 +24,6 @@ inline std::filesystem::path exampleSourceDir() {
   return sourceDir() / "tests" / "lesson" / "data" / "example";
 }
 
-inline std::string readText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-inline void writeText(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
-
 inline nlohmann::json exampleJson() {
   return nlohmann::json::parse(readText(exampleSourceDir() / "lesson.json"));
 }

@@ -21,12 +21,6 @@ namespace fs = std::filesystem;
 using test::GltfBuilder;
 using ::testing::HasSubstr;
 
-std::string readFile(const fs::path& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-void writeFile(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
-
 // One animation with one sampler driving one node's property.
 nlohmann::json animation(int input, int output, int node, const char* path,
                          const char* interpolation = "LINEAR") {
@@ -44,13 +38,8 @@ ModelAsset load(GltfBuilder& b, const std::string& test) {
   return loadModel(b.writeGltf(test::scratchDir("Gltf." + test)));
 }
 
-std::string loadError(GltfBuilder& b, const std::string& test) {
-  try {
-    load(b, test);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "loaded";
+std::string loadError(GltfBuilder& b, const std::string& name) {
+  return test::errorOf([&] { load(b, name); });
 }
 
 TEST(GltfModel, IndexedQuadWithMaterial) {
@@ -250,14 +239,14 @@ TEST(GltfModelErrors, UnsupportedRequiredExtensionAndVersion) {
 
 TEST(GltfModelErrors, ExternalFilesStayInTheModelsFolder) {
   const fs::path outside = test::scratchDir("Gltf.Outside") / "secret.bin";
-  writeFile(outside, std::string(64, 'x'));
+  test::writeText(outside, std::string(64, 'x'));
   for (const std::string& uri : std::vector<std::string>{outside.string(), "../Gltf.Outside/secret.bin"}) {
     GltfBuilder b;
     b.triangleMesh(kQuad, {0, 1, 2});
     const fs::path file = b.writeGltf(test::scratchDir("Gltf.Escape"));
-    nlohmann::json j = nlohmann::json::parse(readFile(file));
+    nlohmann::json j = nlohmann::json::parse(test::readText(file));
     j["buffers"][0]["uri"] = uri;
-    writeFile(file, j.dump());
+    test::writeText(file, j.dump());
     try {
       loadModel(file);
       ADD_FAILURE() << uri << " was read";
@@ -282,10 +271,8 @@ TEST(GltfModelErrors, MissingBinTruncatedGlbAndNotGltf) {
 
   EXPECT_THROW(parseModel("hello, not json", "text.gltf", {}), Error);
   EXPECT_THROW(parseModel("", "empty.gltf", {}), Error);
-  EXPECT_THAT([] {
-    try { loadModel("/nonexistent/model.gltf"); } catch (const Error& e) { return std::string(e.what()); }
-    return std::string();
-  }(), HasSubstr("/nonexistent/model.gltf: no such file"));
+  EXPECT_THAT(test::errorOf([] { loadModel("/nonexistent/model.gltf"); }),
+              HasSubstr("/nonexistent/model.gltf: no such file"));
 }
 
 TEST(GltfModelErrors, AnimationCountsMustMatch) {

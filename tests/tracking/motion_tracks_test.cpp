@@ -3,19 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "media/error.h"
+#include "tests/support/test_support.h"
 #include "tracking/motion_tracks.h"
 
 namespace lapar {
 namespace {
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::errorOf;
 
 const char* const kTips =
     "frame,t_s,tool,x_px,y_px,x_mm,y_mm,z_mm,state,confidence\n"

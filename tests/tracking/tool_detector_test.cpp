@@ -157,14 +157,7 @@ TEST(ColourMarkerDetector, MarkerFileRoundTrips) {
   EXPECT_EQ(createToolDetector((dir / "markers.yml").string())->name(), "marker");
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::errorOf;
 
 TEST(ColourMarkerDetector, BadMarkerFileNamesFileLineAndKey) {
   const auto dir = test::scratchDir("marker_file_bad");

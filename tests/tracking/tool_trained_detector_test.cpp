@@ -112,14 +112,7 @@ TEST(TrainedTipDetector, RefusesToTrainWithoutTips) {
   EXPECT_THROW(trainTipModel(set, {}), Error);
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::errorOf;
 
 TEST(TrainedTipDetector, BadModelFilesNameFileLineAndKey) {
   const auto dir = test::scratchDir("trained_bad");

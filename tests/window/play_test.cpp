@@ -19,13 +19,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-test::CommandResult lapar(std::vector<std::string> args, double timeout_s = 300) {
-  args.insert(args.begin(), test::laparBinary().string());
-  return test::runCommand(args, timeout_s);
-}
-
 void synth(const fs::path& out, double seconds, int tools) {
-  const auto r = lapar({"synth", "--output", out.string(), "--truth", out.string() + ".csv",
+  const auto r = test::runLapar({"synth", "--output", out.string(), "--truth", out.string() + ".csv",
                         "--size", "320x180", "--fps", "15", "--seed", "1", "--motion", "pan",
                         "--tools", std::to_string(tools), "--seconds", std::to_string(seconds),
                         "--preset", "ultrafast"});
@@ -54,7 +49,7 @@ TEST(PlayCommand, KeysStepThroughTheLessonAndTheViewIsRecorded) {
   test::CommandResult result;
   std::atomic<bool> done{false};
   std::thread play([&] {
-    result = lapar({"play", "--lesson", (dir / "lesson").string(), "--input",
+    result = test::runLapar({"play", "--lesson", (dir / "lesson").string(), "--input",
                     (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string()});
     done = true;
   });
