@@ -195,12 +195,7 @@ int runPlay(const PlayArgs& args) {
       if (auto done = readback.push(compositor, frame->pts_us, frame->index))
         composed.push(std::move(*done));
     }
-    compositor.composeRgba();
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    int w = 0, h = 0;
-    window->framebufferSize(&w, &h);
-    compositor.present(w, h);
-    window->swapBuffers();
+    showInWindow(compositor, *window);
     if (quit || g_interrupted.load()) break;
   }
   if (composed.encode)

@@ -225,12 +225,7 @@ int runRender(const RenderArgs& args) {
     }
     if (done) encode.push(std::move(*done));
     if (window) {
-      compositor.composeRgba();
-      glBindFramebuffer(GL_FRAMEBUFFER, 0);
-      int w = 0, h = 0;
-      window->framebufferSize(&w, &h);
-      compositor.present(w, h);
-      window->swapBuffers();
+      showInWindow(compositor, *window);
       for (const WindowEvent& e : window->pollEvents()) {
         const bool quit_key = e.type == WindowEvent::Type::kKey && e.action == GLFW_PRESS &&
                               (e.key == GLFW_KEY_ESCAPE || e.key == GLFW_KEY_Q);

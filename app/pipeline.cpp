@@ -3,8 +3,19 @@
 #include <csignal>
 
 #include "media/error.h"
+#include "render/compositor.h"
+#include "render/glfw_window.h"
 
 namespace lapar {
+
+void showInWindow(Compositor& compositor, GlfwWindow& window) {
+  compositor.composeRgba();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  int w = 0, h = 0;
+  window.framebufferSize(&w, &h);
+  compositor.present(w, h);
+  window.swapBuffers();
+}
 
 std::atomic<bool> g_interrupted{false};
 

@@ -16,6 +16,13 @@
 
 namespace lapar {
 
+class Compositor;
+class GlfwWindow;
+
+// Shows the frame just composed in the window (composes the RGBA view, letterboxed to the
+// window's framebuffer) and swaps its buffers.
+void showInWindow(Compositor& compositor, GlfwWindow& window);
+
 // Set by SIGINT / SIGTERM (see installInterruptHandler): pipelines stop reading and finish the
 // output cleanly with the frames so far.
 extern std::atomic<bool> g_interrupted;
