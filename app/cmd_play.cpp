@@ -6,12 +6,15 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <mutex>
 #include <thread>
 
 #include "app/commands.h"
 #include "app/lesson_session.h"
 #include "app/pipeline.h"
+#include "app/window_keys.h"
 #include "media/bounded_queue.h"
 #include "media/error.h"
 #include "media/frame_source.h"
@@ -31,7 +34,9 @@ struct PlayArgs {
 };
 
 // Frames as they come, newest first: a file is paced by its timestamps (real time), a camera by
-// itself; whatever the GL thread has not taken when a newer frame arrives is dropped.
+// itself; whatever the GL thread has not taken when a newer frame arrives is dropped. A file
+// can be paused: reading stops and the pacing resumes where it left off; its frames' pts then
+// run on the session's clock (the video's time plus the time spent paused).
 class LiveFrames {
  public:
   explicit LiveFrames(FrameSource& source) : source_(source), queue_(1) {
@@ -39,27 +44,54 @@ class LiveFrames {
   }
   ~LiveFrames() {
     queue_.close();
+    setPaused(false);
     thread_.join();
   }
   std::optional<Frame> next() { return queue_.pop(); }
+  bool pausable() const { return !source_.live(); }
+  void setPaused(bool paused) {
+    if (!pausable()) return;
+    {
+      std::lock_guard lock(mutex_);
+      if (paused == paused_) return;
+      paused_ = paused;
+      if (paused)
+        paused_at_ = Clock::now();
+      else
+        paused_total_ += Clock::now() - paused_at_;
+    }
+    resumed_.notify_all();
+  }
   int64_t dropped() const { return dropped_.load(); }
   void rethrow() const {
     if (error_) std::rethrow_exception(error_);
   }
 
  private:
+  using Clock = std::chrono::steady_clock;
+
+  // Waits while paused; returns the time spent paused so far.
+  Clock::duration waitWhilePaused() {
+    std::unique_lock lock(mutex_);
+    resumed_.wait(lock, [&] { return !paused_; });
+    return paused_total_;
+  }
+
   void run() {
     try {
       const bool pace = !source_.live();
-      const auto start = std::chrono::steady_clock::now();
+      const auto start = Clock::now();
       std::optional<int64_t> first_us;
       while (!queue_.closed() && !g_interrupted.load()) {
+        const Clock::duration paused = waitWhilePaused();
         std::optional<Frame> frame = source_.read();
         if (!frame) break;
         if (!first_us) first_us = frame->pts_us;
-        if (pace)
-          std::this_thread::sleep_until(start +
+        if (pace) {
+          std::this_thread::sleep_until(start + paused +
                                         std::chrono::microseconds(frame->pts_us - *first_us));
+          frame->pts_us += std::chrono::duration_cast<std::chrono::microseconds>(paused).count();
+        }
         dropped_ += static_cast<int64_t>(queue_.pushDroppingOldest(std::move(*frame)));
       }
     } catch (...) {
@@ -70,48 +102,15 @@ class LiveFrames {
 
   FrameSource& source_;
   BoundedQueue<Frame> queue_;
+  std::mutex mutex_;
+  std::condition_variable resumed_;
+  bool paused_ = false;
+  Clock::time_point paused_at_;
+  Clock::duration paused_total_{};
   std::atomic<int64_t> dropped_{0};
   std::exception_ptr error_;
   std::thread thread_;
 };
-
-// GLFW key -> the lesson's key name ("" for keys lessons do not name).
-std::string lessonKeyName(int key) {
-  if (key >= GLFW_KEY_A && key <= GLFW_KEY_Z)
-    return std::string(1, static_cast<char>('a' + key - GLFW_KEY_A));
-  if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9)
-    return std::string(1, static_cast<char>('0' + key - GLFW_KEY_0));
-  if (key >= GLFW_KEY_F1 && key <= GLFW_KEY_F12)
-    return "f" + std::to_string(key - GLFW_KEY_F1 + 1);
-  switch (key) {
-    case GLFW_KEY_SPACE: return "space";
-    case GLFW_KEY_ENTER: return "enter";
-    case GLFW_KEY_TAB: return "tab";
-    case GLFW_KEY_BACKSPACE: return "backspace";
-    case GLFW_KEY_LEFT: return "left";
-    case GLFW_KEY_RIGHT: return "right";
-    case GLFW_KEY_UP: return "up";
-    case GLFW_KEY_DOWN: return "down";
-    case GLFW_KEY_PAGE_UP: return "page_up";
-    case GLFW_KEY_PAGE_DOWN: return "page_down";
-    case GLFW_KEY_HOME: return "home";
-    case GLFW_KEY_END: return "end";
-    default: return "";
-  }
-}
-
-// The keys pressed since the last frame; Esc or a close request sets `quit`.
-std::vector<std::string> pollKeys(GlfwWindow& window, bool& quit) {
-  std::vector<std::string> keys;
-  for (const WindowEvent& e : window.pollEvents()) {
-    if (e.type == WindowEvent::Type::kClose) quit = true;
-    if (e.type != WindowEvent::Type::kKey || e.action != GLFW_PRESS) continue;
-    if (e.key == GLFW_KEY_ESCAPE) quit = true;
-    const std::string name = lessonKeyName(e.key);
-    if (!name.empty()) keys.push_back(name);
-  }
-  return keys;
-}
 
 std::unique_ptr<VideoWriter> openRecording(const std::string& path, const StreamInfo& in,
                                            cv::Size size) {
@@ -161,6 +160,99 @@ std::unique_ptr<GlfwWindow> openWindow(const PlayArgs& args, cv::Size size) {
   return GlfwWindow::open(wo);
 }
 
+// The composed view of each frame: drawn, recorded (when asked) and shown.
+struct View {
+  Compositor& compositor;
+  I420Readback& readback;
+  Recording& composed;
+  GlfwWindow& window;
+
+  void show(const Frame& frame, const DrawList& list) {
+    compositor.beginFrame(frame);
+    compositor.uploadBackground();
+    compositor.draw(list);
+    if (composed.encode) {
+      compositor.composeI420();
+      if (auto done = readback.push(compositor, frame.pts_us, frame.index))
+        composed.push(std::move(*done));
+    }
+    showInWindow(compositor, window);
+  }
+  void finish() {
+    if (composed.encode)
+      while (auto done = readback.drain()) composed.push(std::move(*done));
+  }
+};
+
+// Plays the lesson until the input ends or the trainee quits. While the lesson is paused over
+// a file, the file waits too and the last frame is shown again (the lesson still sees keys and
+// its fades go on); a camera goes on and only the lesson's clock stops.
+class PlayLoop {
+ public:
+  PlayLoop(LessonSession& session, LiveFrames& frames, View& view, Recording& raw,
+           Rational frame_rate)
+      : session_(session), frames_(frames), view_(view), raw_(raw),
+        hold_interval_(frame_rate.valid() ? std::chrono::microseconds(static_cast<int64_t>(
+                                                1e6 / frame_rate.toDouble()))
+                                          : std::chrono::microseconds(33'333)) {}
+
+  void run() {
+    while (!quit_ && !g_interrupted.load()) {
+      if (held_ && session_.step().paused && frames_.pausable()) {
+        holdFrame();
+        continue;
+      }
+      auto frame = frames_.next();
+      if (!frame) break;
+      playFrame(std::move(*frame));
+    }
+  }
+  int64_t frames() const { return count_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  void playFrame(Frame frame) {
+    if (first_pts_ < 0) first_pts_ = frame.pts_us;
+    frame.pts_us -= first_pts_;
+    if (held_ && frame.pts_us <= held_->pts_us) return;  // read before the pause: stale
+    frame.index = count_++;
+    raw_.push(frame);
+    const WindowInput input = pollWindowInput(view_.window);
+    quit_ = input.quit;
+    const DrawList list = session_.frame(frame, input.keys);
+    view_.show(frame, list);
+    held_ = std::move(frame);
+    paused_since_ = Clock::now();
+    held_pts_ = held_->pts_us;
+    frames_.setPaused(session_.step().paused);
+  }
+
+  void holdFrame() {
+    std::this_thread::sleep_for(hold_interval_);
+    const WindowInput input = pollWindowInput(view_.window);
+    quit_ = input.quit;
+    Frame again = *held_;
+    again.pts_us = held_pts_ + std::chrono::duration_cast<std::chrono::microseconds>(
+                                   Clock::now() - paused_since_).count();
+    again.index = count_++;
+    view_.show(again, session_.hold(again.pts_us, input.keys));
+    held_->pts_us = again.pts_us;
+    frames_.setPaused(session_.step().paused);
+  }
+
+  LessonSession& session_;
+  LiveFrames& frames_;
+  View& view_;
+  Recording& raw_;
+  const Clock::duration hold_interval_;
+  std::optional<Frame> held_;  // the frame shown last
+  int64_t held_pts_ = 0;       // its own pts
+  Clock::time_point paused_since_;
+  int64_t count_ = 0, first_pts_ = -1;
+  bool quit_ = false;
+};
+
 int runPlay(const PlayArgs& args) {
   installInterruptHandler();
   auto source = openInput(args);
@@ -178,34 +270,17 @@ int runPlay(const PlayArgs& args) {
   Compositor compositor(co);
   I420Readback readback(size, in.matrix, in.range);
   Recording composed(args.record, in, size), raw(args.record_raw, in, size);
+  View view{compositor, readback, composed, *window};
   LiveFrames frames(*source);
-  int64_t count = 0, first_pts = -1;
-  bool quit = false;
-  while (auto frame = frames.next()) {
-    if (first_pts < 0) first_pts = frame->pts_us;
-    frame->pts_us -= first_pts;
-    frame->index = count++;
-    raw.push(*frame);
-    const DrawList list = session.frame(*frame, pollKeys(*window, quit));
-    compositor.beginFrame(*frame);
-    compositor.uploadBackground();
-    compositor.draw(list);
-    if (composed.encode) {
-      compositor.composeI420();
-      if (auto done = readback.push(compositor, frame->pts_us, frame->index))
-        composed.push(std::move(*done));
-    }
-    showInWindow(compositor, *window);
-    if (quit || g_interrupted.load()) break;
-  }
-  if (composed.encode)
-    while (auto done = readback.drain()) composed.push(std::move(*done));
+  PlayLoop loop(session, frames, view, raw, in.frame_rate);
+  loop.run();
+  view.finish();
   frames.rethrow();
   composed.finish();
   raw.finish();
   session.writeOutputs();
   std::fprintf(stderr, "played %lld frames (%lld stale frames dropped)%s%s\n",
-               static_cast<long long>(count), static_cast<long long>(frames.dropped()),
+               static_cast<long long>(loop.frames()), static_cast<long long>(frames.dropped()),
                args.record.empty() ? "" : ", recorded to ", args.record.c_str());
   return g_interrupted.load() ? 130 : 0;
 }

@@ -2,6 +2,7 @@
 // Threads: decode -> (bounded queue) -> GL on the main thread -> (bounded queue) -> encode.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "app/cli_util.h"
 #include "app/commands.h"
 #include "app/lesson_session.h"
+#include "app/window_keys.h"
 #include "app/overlay_clip.h"
 #include "app/pipeline.h"
 #include "app/progress.h"
@@ -23,10 +25,16 @@
 #include "render/i420_readback.h"
 
 #include <epoxy/gl.h>
-#include <GLFW/glfw3.h>
 
 namespace lapar {
 namespace {
+
+// A lesson's keys for one frame: the scripted ones (--keys), then those pressed in the window.
+std::vector<std::string> lessonKeys(std::vector<std::string> scripted,
+                                    const std::vector<std::string>& pressed) {
+  scripted.insert(scripted.end(), pressed.begin(), pressed.end());
+  return scripted;
+}
 
 struct RenderArgs {
   std::string input, output, size, codec = "x264", preset = "medium";
@@ -190,12 +198,14 @@ int runRender(const RenderArgs& args) {
   DecodeThread decode(*reader, prof, args.frames);
   EncodeThread encode(*writer, prof);
   int64_t count = 0, first_pts = -1;
+  std::vector<std::string> window_keys;
   while (auto frame = decode.next()) {
     if (first_pts < 0) first_pts = frame->pts_us;
     const int64_t t_us = frame->pts_us - first_pts;
     frame->pts_us = t_us;
     frame->index = count;
-    DrawList list = lesson ? lesson->frame(*frame, keys.due(t_us)) : overlays.at(t_us);
+    DrawList list = lesson ? lesson->frame(*frame, lessonKeys(keys.due(t_us), window_keys))
+                           : overlays.at(t_us);
     if (anchors.enabled()) {
       // Tracking runs on this thread for now: it needs the frame before anything is drawn.
       DrawList pinned = anchors.items(*frame);
@@ -226,11 +236,10 @@ int runRender(const RenderArgs& args) {
     if (done) encode.push(std::move(*done));
     if (window) {
       showInWindow(compositor, *window);
-      for (const WindowEvent& e : window->pollEvents()) {
-        const bool quit_key = e.type == WindowEvent::Type::kKey && e.action == GLFW_PRESS &&
-                              (e.key == GLFW_KEY_ESCAPE || e.key == GLFW_KEY_Q);
-        if (quit_key || e.type == WindowEvent::Type::kClose) g_interrupted.store(true);
-      }
+      WindowInput input = pollWindowInput(*window);
+      const bool q = std::find(input.keys.begin(), input.keys.end(), "q") != input.keys.end();
+      if (input.quit || (q && !lesson)) g_interrupted.store(true);  // with a lesson q is its key
+      window_keys = std::move(input.keys);  // the lesson sees them with the next frame
     }
     progress.update(++count);
   }

@@ -188,9 +188,19 @@ void LessonSession::report(const PlayerFrame& out) {
 }
 
 DrawList LessonSession::frame(const Frame& frame, const std::vector<std::string>& keys) {
-  const SceneState scene = track(frame);
-  recordTips(scene);
-  PlayerFrame out = player_.update(scene, PlayerInput{keys});
+  last_scene_ = track(frame);
+  recordTips(last_scene_);
+  return play(last_scene_, PlayerInput{keys});
+}
+
+DrawList LessonSession::hold(int64_t pts_us, const std::vector<std::string>& keys) {
+  SceneState scene = last_scene_;
+  scene.pts_us = std::max(pts_us, last_scene_.pts_us);
+  return play(scene, PlayerInput{keys, true});
+}
+
+DrawList LessonSession::play(const SceneState& scene, const PlayerInput& input) {
+  PlayerFrame out = player_.update(scene, input);
   for (const PictureRequest& r : out.pictures)
     std::get<QuadItem>(out.draw.items[r.item]).image = pictures_.picture(r);
   if (out.reacquire_anchors) startAnchors();

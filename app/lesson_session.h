@@ -84,6 +84,9 @@ class LessonSession {
   // What to draw over `frame` (its pts_us from the start of the run), `keys` pressed since
   // the previous frame (lesson key names).
   DrawList frame(const Frame& frame, const std::vector<std::string>& keys = {});
+  // What to draw over the previous frame again at pts_us (a paused video): the lesson sees the
+  // keys and its fades go on, nothing is tracked or recorded.
+  DrawList hold(int64_t pts_us, const std::vector<std::string>& keys = {});
   const StepState& step() const { return step_; }
   const Lesson& lesson() const { return lesson_; }
   // True when the frames must carry their BGR image (instruments are tracked).
@@ -96,6 +99,7 @@ class LessonSession {
   SceneState track(const Frame& frame);
   void recordTips(const SceneState& scene);
   void report(const PlayerFrame& out);
+  DrawList play(const SceneState& scene, const PlayerInput& input);
   ToolTrack& trackOf(const std::string& tool);
 
   Lesson lesson_;
@@ -110,6 +114,7 @@ class LessonSession {
   LessonPictures pictures_;
   std::ofstream tips_;
   TrackSet tracks_;  // the tips as written, for the run's metrics (pixels)
+  SceneState last_scene_;
   StepState step_;
 };
 

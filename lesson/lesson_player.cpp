@@ -345,8 +345,10 @@ struct LessonPlayer::Impl {
     if (played.empty()) enterStep(0, out);
     handleKeys(input, out);
     if (!step.paused) step.lesson_s += dt_s;
-    analyzer.add(scene);
-    addTips(scene);
+    if (!input.repeat_scene) {
+      analyzer.add(scene);
+      addTips(scene);
+    }
     checkTriggers(scene, input, out);
     if (!step.finished) played.back().t_end_s = scene_s;
     step.step_s = step.lesson_s - step_started_s;

@@ -50,6 +50,9 @@ struct PlayerOptions {
 // Input since the previous frame.
 struct PlayerInput {
   std::vector<std::string> keys;  // lesson key names, in the order pressed
+  // The previous scene shown again later (a paused video): the clock and fades go on, its tips
+  // are not counted twice by the metrics or the trails.
+  bool repeat_scene = false;
 };
 
 // A picture the caller must supply for a QuadItem of the DrawList.

@@ -497,5 +497,36 @@ TEST(LessonPlayer, TipTrailFollowsTheToolAndPlayedStepsAreRecorded) {
   EXPECT_EQ(run.task.tools.size(), 1u);
 }
 
+TEST(LessonPlayer, ARepeatedSceneKeepsTheClockGoingButCountsNoTips) {
+  json steps = keySteps(2);
+  steps[1]["overlays"] = {{{"type", "text"}, {"text", "second"}, {"at", {10, 10}}}};
+  const Lesson lesson =
+      lessonFrom({{"instruments", {{{"id", "right"}, {"hand", "right"}}}}, {"steps", steps}},
+                 "Repeat");
+  PlayerOptions options;
+  options.record_metrics = true;
+  LessonPlayer player(lesson, kFrame, options);
+  auto scene = [](int64_t t, double x) {
+    SceneState s = sceneAt(t);
+    s.tools.push_back(tool("right", {x, 200}));
+    return s;
+  };
+  int64_t t = 0;
+  for (; t < 1'000'000; t += kFrameUs) player.update(scene(t, 100 + 100.0 * t / 1e6));
+  // A paused video: the last frame shown again while the trainee moves to the next step. Were
+  // these counted, the tip would jump 300 px.
+  PlayerFrame f = player.update(scene(t, 500), PlayerInput{{"p", "right"}, true});
+  for (int i = 0; i < 15; ++i, t += kFrameUs) f = player.update(scene(t, 500), {{}, true});
+  EXPECT_TRUE(f.step.paused);
+  EXPECT_EQ(f.step.index, 1);
+  ASSERT_NE(findText(f, "second"), nullptr);
+  EXPECT_FLOAT_EQ(findText(f, "second")->color.a, 1.0f) << "the fade ran on the held frame";
+  const RunMetrics run = player.metricsAnalyzer().finish();
+  const ToolMetrics* right = run.task.tool("right");
+  ASSERT_NE(right, nullptr);
+  ASSERT_TRUE((*right)[Metric::kPathLength]);
+  EXPECT_LT(*(*right)[Metric::kPathLength], 110);
+}
+
 }  // namespace
 }  // namespace lapar

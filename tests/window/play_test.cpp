@@ -1,8 +1,9 @@
-// `lapar play` under an X server (Xvfb in CI): the lesson plays in a window over a video in
+// `lapar play` (and `render --window`) under an X server (Xvfb in CI): the lesson plays in a window over a video in
 // real time, synthetic key presses (XTest) step through it, Esc ends it, and the composed view
 // is recorded to a playable fragmented MP4. Skips when $DISPLAY is not set.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -76,6 +77,91 @@ TEST(PlayCommand, KeysStepThroughTheLessonAndTheViewIsRecorded) {
   while (reader->read()) ++frames;
   EXPECT_GT(frames, 10);
   EXPECT_LT(frames, 12 * 15);
+}
+
+// The largest step between consecutive frames' timestamps in a recording, in seconds.
+double largestGapS(const fs::path& video) {
+  auto reader = VideoReader::open(video);
+  int64_t last = -1, gap = 0;
+  while (auto frame = reader->read()) {
+    if (last >= 0) gap = std::max(gap, frame->pts_us - last);
+    last = frame->pts_us;
+  }
+  return gap / 1e6;
+}
+
+TEST(PlayCommand, PausingTheLessonPausesTheVideoAndTheViewStaysLive) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("PlayCommand.Pause");
+  fs::create_directories(dir / "lesson");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 12.0, 0));
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
+  test::writeText(dir / "lesson" / "lesson.json", R"({
+    "lapar_lesson": 1, "title": "Pause test", "reference_image": "reference.png",
+    "steps": [{"id": "s0", "title": "First"}, {"id": "s1", "title": "Second"}]})");
+  test::DisplayLock lock;
+  test::CommandResult result;
+  std::atomic<bool> done{false};
+  std::thread play([&] {
+    result = test::runLapar({"play", "--lesson", (dir / "lesson").string(), "--input",
+                             (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string(),
+                             "--record-raw", (dir / "raw.mp4").string()});
+    done = true;
+  });
+  while (!fs::exists(dir / "rec_tips.csv") && !done)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  test::XInput x;
+  x.moveTo(40, 40);
+  pressKey(x, "p");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  pressKey(x, "Right");  // keys still work while paused
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  pressKey(x, "p");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  pressKey(x, "Escape");
+  play.join();
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("step 2/2 \"s1\""), std::string::npos) << result.output;
+  // The camera's view has a hole where the video waited; the composed view went on showing the
+  // held frame.
+  EXPECT_GT(largestGapS(dir / "raw.mp4"), 2.5);
+  EXPECT_LT(largestGapS(dir / "rec.mp4"), 1.0);
+}
+
+TEST(RenderWindow, KeysPressedInTheWindowDriveTheLesson) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("RenderWindow.Keys");
+  fs::create_directories(dir / "lesson");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 60.0, 0));  // long enough to press keys
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
+  test::writeText(dir / "lesson" / "lesson.json", R"({
+    "lapar_lesson": 1, "title": "Render keys", "reference_image": "reference.png",
+    "steps": [{"id": "s0", "title": "First", "advance": {"type": "key", "key": "n"}},
+              {"id": "s1", "title": "Second"}]})");
+  test::DisplayLock lock;
+  test::CommandResult result;
+  std::atomic<bool> done{false};
+  std::thread render([&] {
+    result = test::runLapar({"render", "--lesson", (dir / "lesson").string(), "--input",
+                             (dir / "input.mp4").string(), "--output",
+                             (dir / "out.mp4").string(), "--window", "--preset", "ultrafast"});
+    done = true;
+  });
+  while (!fs::exists(dir / "out_tips.csv") && !done)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  test::XInput x;
+  x.moveTo(40, 40);
+  pressKey(x, "n");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  pressKey(x, "Escape");
+  render.join();
+  ASSERT_FALSE(result.output.find("wrote 900 frames") != std::string::npos)
+      << "the render ended before the keys came: " << result.output;
+  EXPECT_EQ(result.exit_code, 130) << result.output;  // Esc stops it like Ctrl-C
+  EXPECT_NE(result.output.find("step 2/2 \"s1\""), std::string::npos) << result.output;
+  EXPECT_NE(result.output.find("(key n)"), std::string::npos) << result.output;
 }
 
 }  // namespace
