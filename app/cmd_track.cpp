@@ -25,6 +25,8 @@ namespace {
 struct TrackArgs {
   std::string input, anchors, output, method = "lapar", reference;
   std::string tips, detector = "shaft";
+  std::string calibration, stereo, right;
+  double marker_width_mm = 0;
   int64_t frames = -1;
 };
 
@@ -126,7 +128,20 @@ int runTrackCommand(const TrackArgs& args) {
     const int code = runTrack(args);
     if (code != 0) return code;
   }
-  return args.tips.empty() ? 0 : trackTips(args.input, args.detector, args.tips, args.frames);
+  if (args.tips.empty()) {
+    if (!args.calibration.empty() || !args.stereo.empty() || !args.right.empty() ||
+        args.marker_width_mm != 0)
+      throw UsageError("--calibration, --stereo, --right and --marker-width-mm are for --tips");
+    return 0;
+  }
+  return trackTips({.input = args.input,
+                    .detector = args.detector,
+                    .tips_csv = args.tips,
+                    .max_frames = args.frames,
+                    .calibration = args.calibration,
+                    .stereo = args.stereo,
+                    .right = args.right,
+                    .marker_width_mm = args.marker_width_mm});
 }
 
 }  // namespace
@@ -150,6 +165,18 @@ CommandRunner addTrackCommand(CLI::App& app) {
                   "Tip detector: shaft (marker-free, default), marker (green band left, blue "
                   "right), or a file: marker colours .yml, `lapar train-detector` model .yml, "
                   "OpenCV cascade .xml");
+  cmd->add_option("--calibration", args->calibration,
+                  "Camera or stereo calibration (OpenCV YAML/XML: `lapar calibrate`, OpenCV's "
+                  "samples, SurgT's M1 D1 M2 D2 R T): fills the tips' x_mm,y_mm,z_mm (left "
+                  "camera frame)");
+  cmd->add_option("--stereo", args->stereo,
+                  "side-by-side: each frame of --input holds the left view in its left half and "
+                  "the right view in its right half");
+  cmd->add_option("--right", args->right,
+                  "The right view's video (two-stream stereo; --input is the left view)");
+  cmd->add_option("--marker-width-mm", args->marker_width_mm,
+                  "Monocular depth with a one-camera calibration: the true width of what the "
+                  "detector measures (marker band, or the shaft's diameter)");
   cmd->add_option("--method", args->method,
                   "lapar (default), thesis (the 2014 thesis's point LK), csrt or kcf");
   cmd->add_option("--reference", args->reference,

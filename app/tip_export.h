@@ -29,9 +29,23 @@ class TipCsvWriter {
 
 std::string tipCsvRow(int64_t frame, double t_s, const ToolState& tool);
 
-// Runs the tip tracker with `detector` (shaft, marker or a file) over `input`, writing
-// tips_csv; prints a summary per instrument. Returns the exit code (130 when interrupted).
-int trackTips(const std::string& input, const std::string& detector, const std::string& tips_csv,
-              int64_t max_frames);
+// What `lapar track --tips` tracks and how it turns tips into millimetres.
+struct TipTrackOptions {
+  std::string input;               // the video (the left view with --right; both halves with
+                                   // stereo == "side-by-side")
+  std::string detector = "shaft";  // shaft, marker or a file (createToolDetector)
+  std::string tips_csv;
+  int64_t max_frames = -1;         // < 0: all
+  std::string calibration;         // empty: no millimetres
+  std::string stereo;              // "" (mono) or "side-by-side"
+  std::string right;               // the right view's video (two-stream stereo)
+  double marker_width_mm = 0;      // monocular depth from the detection's width (0: none)
+};
+
+// Checks the options against each other (UsageError) and the calibration against the input
+// (lapar::Error naming the file and what is missing), runs the tip tracker over the input,
+// writes tips_csv (mm columns filled where a tip was located) and prints a summary per
+// instrument. Returns the exit code (130 when interrupted).
+int trackTips(const TipTrackOptions& options);
 
 }  // namespace lapar

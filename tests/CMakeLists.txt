@@ -36,6 +36,8 @@ lapar_test_suite(lesson unit lapar_lesson)
 lapar_test_suite(render gl lapar_render)
 lapar_test_suite(window window lapar_render)
 lapar_test_suite(app integration lapar_app)
+# The tips integration test draws its stereo instruments with the tracking tests' scenes.
+target_sources(lapar_app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tracking/tool_test_scenes.cpp)
 
 # The window tests drive their window with synthetic X input (XTest) on the Xvfb display.
 if(TARGET lapar_window_tests)

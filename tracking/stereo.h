@@ -101,6 +101,9 @@ class TipLocator {
                          Settings settings);
 
   bool stereo() const { return rect_.has_value(); }
+  // The rectification of a stereo locator; nullptr for a mono one.
+  const Rectification* rectification() const { return rect_ ? &*rect_ : nullptr; }
+  const CameraIntrinsics& leftCamera() const { return left_; }
   // The tip's right-view pixel found along its rectified row (stereo only; else nullopt).
   std::optional<cv::Point2d> matchRight(const cv::Mat& left_raw, const cv::Mat& right_raw,
                                         cv::Point2d left_px,
