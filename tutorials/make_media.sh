@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Makes the bundled tutorials' media with lapar itself (nothing is downloaded or committed):
 # the reference frame (frame 0 of `lapar synth --seed 1`, the box-trainer scene the lessons are
-# authored on, without instruments) and the demonstration clips and images (short synthetic
-# scenes with a caption rendered on by `lapar render`).
+# authored on, without instruments), the demonstration clips and images (short synthetic
+# scenes with a caption rendered on by `lapar render`) and the 3D instrument models (glTF, made
+# by assets/models/make_instruments.py: Python 3's standard library, no download).
 #
 #   tutorials/make_media.sh LAPAR [DEST]   DEST: where the tutorial folders are (default: here)
 #
-# Files that exist are kept (delete them, or pass FORCE=1, to make them again).
+# Files that exist are kept (delete them, or pass FORCE=1, to make them again); models are made
+# again when the script that makes them is newer.
 set -euo pipefail
 LAPAR=${1:?usage: make_media.sh LAPAR [DEST]}
 DEST=${2:-$(cd "$(dirname "$0")" && pwd)}
@@ -59,3 +61,19 @@ synth_clip "$suture/position.mp4" 11 zoom 1 2 "1. Needle position"
 synth_clip "$suture/drive.mp4" 12 pan 2 2 "2. Driving the needle"
 synth_clip "$suture/pull.mp4" 13 tilt 2 2 "3. Pulling through"
 synth_clip "$suture/knot.mp4" 14 shake 2 2 "4. Knots"
+
+# models LESSON NAME...: the lesson's glTF instrument models, in LESSON/models/.
+MODELS_SCRIPT=$(cd "$(dirname "$0")/.." && pwd)/assets/models/make_instruments.py
+models() {
+  local dir=$DEST/$1/models; shift
+  local want=()
+  for name in "$@"; do
+    if missing "$dir/$name.glb" || [ "$MODELS_SCRIPT" -nt "$dir/$name.glb" ]; then want+=("$name"); fi
+  done
+  [ ${#want[@]} -eq 0 ] && return 0
+  quiet python3 "$MODELS_SCRIPT" --output "$dir" --only "${want[@]}"
+  for name in "${want[@]}"; do echo "made $dir/$name.glb" >&2; done
+}
+models intracorporeal-suturing needle_driving needle needle_holder grasper
+models pattern-cutting scissors grasper
+models peg-transfer grasper
