@@ -38,6 +38,7 @@ pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET
   libavformat libavcodec libavutil libswscale libavdevice)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # glTF images, through tinygltf
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # lapar author's UI (GLFW + OpenGL3 back ends)
 
 # Sources are globbed per module so each module folder is self-describing.
 function(lapar_module_sources out dir)
@@ -79,7 +80,7 @@ target_link_libraries(lapar_render PUBLIC lapar_lesson PkgConfig::EPOXY glm::glm
 file(GLOB APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 list(FILTER APP_SRCS EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(lapar_app STATIC ${APP_SRCS})
-target_link_libraries(lapar_app PUBLIC lapar_render CLI11::CLI11)
+target_link_libraries(lapar_app PUBLIC lapar_render CLI11::CLI11 PRIVATE PkgConfig::IMGUI glfw)
 add_executable(lapar app/main.cpp)
 target_link_libraries(lapar PRIVATE lapar_app)
 

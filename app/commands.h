@@ -12,6 +12,7 @@ namespace lapar {
 
 using CommandRunner = std::function<int()>;
 
+CommandRunner addAuthorCommand(CLI::App& app);
 CommandRunner addCalibrateCommand(CLI::App& app);
 CommandRunner addInfoCommand(CLI::App& app);
 CommandRunner addLessonCommand(CLI::App& app);

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   bool verbose = false;
   app.add_flag("--verbose", verbose, "Show FFmpeg's and the encoders' own messages");
   std::map<std::string, lapar::CommandRunner> runners;
+  runners["author"] = lapar::addAuthorCommand(app);
   runners["calibrate"] = lapar::addCalibrateCommand(app);
   runners["info"] = lapar::addInfoCommand(app);
   runners["lesson"] = lapar::addLessonCommand(app);
