@@ -74,6 +74,5 @@ models() {
   quiet python3 "$MODELS_SCRIPT" --output "$dir" --only "${want[@]}"
   for name in "${want[@]}"; do echo "made $dir/$name.glb" >&2; done
 }
-models intracorporeal-suturing needle_driving needle needle_holder grasper
-models pattern-cutting scissors grasper
-models peg-transfer grasper
+models intracorporeal-suturing needle_driving
+models pattern-cutting scissors
