@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -29,6 +30,7 @@
 
 #include "media/error.h"
 #include "media/frame_source.h"
+#include "media/image_io.h"
 #include "tracking/tip_labels.h"
 #include "tracking/tool_detector.h"
 #include "tracking/tool_tracker.h"
@@ -37,7 +39,8 @@ namespace lapar {
 namespace {
 
 struct Args {
-  std::string video, truth, labels, detector = "shaft", frames, name, csv, dump;
+  std::string video, truth, labels, detector = "shaft", frames, name, csv, dump, show;
+  double show_min_px = 3;
   int tools = 2;
   double min_score = -1;  // < 0: the tracker's default
   int max_occluded = -1;  // < 0: the tracker's default
@@ -213,6 +216,44 @@ void report(const Args& args, const std::string& mode, const Score& s) {
       << "," << r30.tpr << "," << r30.ppv << "," << s.id_switches << "," << ms << "\n";
 }
 
+// --show DIR: the frame with the truths (green rings), the detector's candidates (red: tip,
+// shaft direction, box; weak ones dark red) and the tracker's tips (blue: visible, cyan:
+// occluded), written when a detection misses its truth by more than --show-min-px or the
+// counts differ. Drawn at 2x so that pixels can be seen.
+void showFrame(const Args& args, const Frame& frame, const std::vector<Truth>& truth,
+               const std::vector<ToolCandidate>& candidates, double min_score,
+               const std::vector<ToolState>& states, const Score& det) {
+  const std::vector<Pair>& pairs = det.pairs_per_frame.back();
+  bool bad = pairs.size() != truth.size() ||
+             std::count_if(candidates.begin(), candidates.end(), [&](const ToolCandidate& c) {
+               return c.score >= min_score;
+             }) != static_cast<long>(truth.size());
+  for (const Pair& p : pairs) bad |= p.d > args.show_min_px;
+  if (!bad) return;
+  constexpr int kScale = 2;
+  cv::Mat big;
+  cv::resize(frame.image, big, {}, kScale, kScale, cv::INTER_NEAREST);
+  const auto at = [](cv::Point2d p) {
+    return cv::Point(cvRound((p.x + 0.5) * kScale - 0.5), cvRound((p.y + 0.5) * kScale - 0.5));
+  };
+  for (const Truth& t : truth) cv::circle(big, at(t.p), 7, {0, 255, 0}, 1, cv::LINE_AA);
+  for (const ToolCandidate& c : candidates) {
+    const cv::Scalar colour = c.score >= min_score ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 0, 120);
+    cv::drawMarker(big, at(c.tip_px), colour, cv::MARKER_CROSS, 12, 1);
+    cv::line(big, at(c.tip_px), at(c.tip_px + cv::Point2d(c.shaft_dir) * 40), colour, 1);
+    cv::rectangle(big, cv::Rect(at(c.box_px.tl()), at(c.box_px.br())), colour, 1);
+  }
+  for (const ToolState& s : states)
+    if (s.visibility != ToolVisibility::kOutOfView)
+      cv::drawMarker(big, at(s.tip_px),
+                     s.visibility == ToolVisibility::kVisible ? cv::Scalar(255, 0, 0)
+                                                              : cv::Scalar(255, 255, 0),
+                     cv::MARKER_TILTED_CROSS, 10, 1);
+  char name[64];
+  std::snprintf(name, sizeof(name), "frame_%04lld.png", static_cast<long long>(frame.index));
+  writePng(std::filesystem::path(args.show) / name, big);
+}
+
 int runAccuracy(const Args& args) {
   const FrameTruths truths = !args.truth.empty() ? readSynthTruth(args.truth)
                                                  : fromLabels(readTipLabels(args.labels));
@@ -230,6 +271,7 @@ int runAccuracy(const Args& args) {
     dump << "frame,mode,truth_tool,truth_x,truth_y,pred_tool,pred_x,pred_y,d\n";
   }
   Score det, trk;
+  if (!args.show.empty()) std::filesystem::create_directories(args.show);
   auto source = openFrameSource(args.video);
   while (auto frame = source->read()) {
     if (frame->index >= range.end) break;
@@ -257,6 +299,7 @@ int runAccuracy(const Args& args) {
       if (s.visibility != ToolVisibility::kOutOfView) from_tracker.push_back({s.id, s.tip_px});
     addFrame(det, truth, from_detector);
     addFrame(trk, truth, from_tracker);
+    if (!args.show.empty()) showFrame(args, *frame, truth, candidates, tp.min_score, states, det);
     if (dump.is_open()) {
       for (const auto& [mode, preds, score] :
            {std::tuple{"detector", &from_detector, &det}, std::tuple{"tracker", &from_tracker, &trk}}) {
@@ -333,6 +376,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-occluded", args.max_occluded, "Frames a tip is carried unseen");
   app.add_option("--csv", args.csv, "Append the numbers to this CSV");
   app.add_option("--dump", args.dump, "Write every matched pair to this CSV");
+  app.add_option("--show", args.show,
+                 "Write the frames where the detector misses (PNG, truths and predictions drawn) "
+                 "into this folder");
+  app.add_option("--show-min-px", args.show_min_px, "--show: a miss is farther than this (3)");
   app.add_flag("--timing", args.timing, "Time the tracker at 384x288, 720p and 1080p");
   app.add_option("--timing-frames", args.timing_frames, "Frames timed (default 60)");
   CLI11_PARSE(app, argc, argv);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -26,13 +27,31 @@ struct PixelClass {
   bool dark = false, grey = false;
 };
 
-inline PixelClass classify(const uchar* bgr, int dark_max, double sat_max) {
+inline PixelClass classify(const uchar* bgr, const ShaftDetectorParams& p) {
   const int mx = std::max({bgr[0], bgr[1], bgr[2]});
   const int mn = std::min({bgr[0], bgr[1], bgr[2]});
   PixelClass c;
-  c.grey = mx < kVeryDark || (mx - mn) < sat_max * mx;
-  c.dark = c.grey && mx < dark_max;
+  c.grey = mx < kVeryDark || ((mx - mn) < p.sat_max * mx && mx - mn <= p.grey_chroma_max);
+  c.dark = mx < p.dark_max && (mx < kVeryDark || mx - mn <= p.dark_chroma_max);
   return c;
+}
+
+// The component's pixels that lie in `frame` (the image border band and the outside of the
+// picture), split by the side of the blob's centre they lie on.
+BorderContact frameContact(const cv::Mat& labels, int label, const cv::Rect& box,
+                           const BlobAxis& axis, const cv::Mat& frame) {
+  BorderContact contact;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const int* row = labels.ptr<int>(y);
+    const uchar* f = frame.ptr<uchar>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (row[x] != label || !f[x]) continue;
+      ++contact.total;
+      const double t = (x - axis.centre.x) * axis.dir[0] + (y - axis.centre.y) * axis.dir[1];
+      (t < 0 ? contact.at_a : contact.at_b)++;
+    }
+  }
+  return contact;
 }
 
 cv::Point2d toFull(const cv::Point2d& p, double scale) {
@@ -73,6 +92,9 @@ double findNeck(const std::vector<int>& dark, const std::vector<int>& total, dou
   return a0 + static_cast<double>(dark.size());
 }
 
+// A tip the detector sees lies in the picture.
+bool inView(const cv::Point2d& p, cv::Size size) { return distanceToBorder(p, size) > -1.0; }
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -83,6 +105,56 @@ double median(std::vector<double> v) {
 
 ShaftDetector::ShaftDetector(ShaftDetectorParams params) : params_(params) {}
 
+void ShaftDetector::markOutside(const cv::Mat& work, int margin) {
+  // The darkest level on the image border, if enough of the border is that dark.
+  std::vector<uchar> ring;
+  const auto add = [&](int x, int y) {
+    const uchar* p = work.ptr<uchar>(y) + 3 * x;
+    ring.push_back(std::max({p[0], p[1], p[2]}));
+  };
+  for (int x = 0; x < work.cols; ++x) add(x, 0), add(x, work.rows - 1);
+  for (int y = 1; y + 1 < work.rows; ++y) add(0, y), add(work.cols - 1, y);
+  const size_t nth = static_cast<size_t>(params_.outside_ring_frac * ring.size());
+  std::nth_element(ring.begin(), ring.begin() + nth, ring.end());
+  const int level = ring[nth];
+  outside_ = cv::Mat::zeros(work.size(), CV_8UC1);
+  if (level <= params_.outside_max) {
+    const int limit = level + params_.outside_margin;
+    for (int y = 0; y < work.rows; ++y) {
+      const uchar* in = work.ptr<uchar>(y);
+      uchar* out = outside_.ptr<uchar>(y);
+      for (int x = 0; x < work.cols; ++x)
+        out[x] = std::max({in[3 * x], in[3 * x + 1], in[3 * x + 2]}) <= limit ? 255 : 0;
+    }
+    // Only regions wider than a shaft, reaching the border.
+    const int k = std::max(5, cvRound(2.5 * params_.min_width_frac * work.cols) | 1);
+    cv::morphologyEx(outside_, outside_, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+    cv::Mat labels;
+    const int n = cv::connectedComponents(outside_, labels, 4, CV_32S);
+    std::vector<uchar> at_border(n, 0);
+    for (int x = 0; x < work.cols; ++x)
+      at_border[labels.at<int>(0, x)] = at_border[labels.at<int>(work.rows - 1, x)] = 1;
+    for (int y = 0; y < work.rows; ++y)
+      at_border[labels.at<int>(y, 0)] = at_border[labels.at<int>(y, work.cols - 1)] = 1;
+    at_border[0] = 0;
+    for (int y = 0; y < work.rows; ++y) {
+      const int* l = labels.ptr<int>(y);
+      uchar* out = outside_.ptr<uchar>(y);
+      for (int x = 0; x < work.cols; ++x) out[x] = at_border[l[x]] ? 255 : 0;
+    }
+    // A shaft's edge pixels next to the outside blend with it: keep a gap.
+    cv::dilate(outside_, outside_, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  }
+  // What a shaft enters the view through: the border band and the outside next to it.
+  cv::dilate(outside_, frame_,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin + 1, 2 * margin + 1)));
+  frame_.rowRange(0, margin).setTo(255);
+  frame_.rowRange(work.rows - margin, work.rows).setTo(255);
+  frame_.colRange(0, margin).setTo(255);
+  frame_.colRange(work.cols - margin, work.cols).setTo(255);
+}
+
 std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) {
   const double scale = std::min(1.0, static_cast<double>(params_.work_width_px) / bgr.cols);
   if (scale < 1) cv::resize(bgr, small_, cv::Size(), scale, scale, cv::INTER_AREA);
@@ -92,8 +164,11 @@ std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) 
     const uchar* in = work.ptr<uchar>(y);
     uchar* out = mask_.ptr<uchar>(y);
     for (int x = 0; x < work.cols; ++x)
-      out[x] = classify(in + 3 * x, params_.dark_max, params_.sat_max).dark ? 255 : 0;
+      out[x] = classify(in + 3 * x, params_).dark ? 255 : 0;
   }
+  const int margin = 2;
+  markOutside(work, margin);
+  mask_.setTo(0, outside_);
   // Close first: a shaft's specular stripe would otherwise split it lengthwise.
   const int k = std::max(3, cvRound(params_.morph_px * work.cols / 320.0) | 1);
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
@@ -102,7 +177,6 @@ std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) 
   const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
 
   const double diagonal = std::hypot(work.cols, work.rows);
-  const int margin = 2;
   std::vector<Shaft> shafts;
   for (int i = 1; i < n; ++i) {
     const int area = stats_.at<int>(i, cv::CC_STAT_AREA);
@@ -114,13 +188,13 @@ std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) 
     if (axis.elongation < params_.min_elongation || axis.width < min_width ||
         axis.length < params_.min_length_frac * diagonal)
       continue;
-    // A shaft is cut by the border across its width at one end; a strip of dark floor or
-    // letterbox lies along the border.
-    const BorderContact contact = borderContact(labels_, i, box, axis, margin);
-    const double cut = margin * axis.width * 3.0;
-    if (contact.total > cut && contact.total > margin * 0.3 * axis.length) continue;
-    const bool at_a = contact.at_a > 0, at_b = contact.at_b > 0;
-    if (at_a == at_b) continue;  // inside the view (not an instrument) or through it (no tip)
+    // A shaft is cut by the border (or the outside of the picture) at one end, across its
+    // width or, entering at a shallow angle, along a stretch of it near that end; a strip of
+    // dark floor or letterbox lies along the border on both sides of its middle.
+    const BorderContact contact = frameContact(labels_, i, box, axis, frame_);
+    const bool at_a = contact.at_a > 0.1 * contact.total;
+    const bool at_b = contact.at_b > 0.1 * contact.total;
+    if (contact.total == 0 || at_a == at_b) continue;  // inside the view, or along / through it
     Shaft s;
     const cv::Point2d distal = at_a ? axis.end_b : axis.end_a;
     s.out = at_a ? axis.dir : -axis.dir;
@@ -136,7 +210,7 @@ std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) 
   return shafts;
 }
 
-ToolCandidate ShaftDetector::refineTip(const cv::Mat& bgr, const Shaft& shaft) const {
+std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const Shaft& shaft) const {
   AxisFrame f{shaft.distal_px, shaft.out, cv::Vec2d(-shaft.out[1], shaft.out[0])};
   const double w = shaft.width_px;
   const double jaw = params_.jaw_length_diameters * w;
@@ -156,30 +230,43 @@ ToolCandidate ShaftDetector::refineTip(const cv::Mat& bgr, const Shaft& shaft) c
   const int bins = static_cast<int>(std::ceil(a_hi - a_lo));
   std::vector<int> dark(bins, 0), total(bins, 0);
   std::vector<int> width_count(bins, 0);
+  std::vector<int> centre_count(bins, 0);
+  std::vector<double> centre_sum(bins, 0.0);
   cv::Mat grey_mask = cv::Mat::zeros(roi.size(), CV_8UC1);
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const uchar* row = bgr.ptr<uchar>(y);
     for (int x = roi.x; x < roi.x + roi.width; ++x) {
       const double a = f.along(x, y), c = f.across(x, y);
       if (a < a_lo || a >= a_hi) continue;
-      const PixelClass pc = classify(row + 3 * x, params_.dark_max, params_.sat_max);
+      const PixelClass pc = classify(row + 3 * x, params_);
       const int bin = static_cast<int>(a - a_lo);
       if (std::abs(c) <= 0.4 * w) {
         ++total[bin];
         dark[bin] += pc.dark;
       }
       if (pc.dark && std::abs(c) <= 1.3 * w) ++width_count[bin];
+      if (pc.dark && std::abs(c) <= 1.0 * w) ++centre_count[bin], centre_sum[bin] += c;
       if (pc.grey && !pc.dark) grey_mask.at<uchar>(y - roi.y, x - roi.x) = 255;
     }
   }
   const double neck = findNeck(dark, total, a_lo);
+  // Dark to the end of the window (it ran off the image, or along a dark edge): no tip seen.
+  if (neck >= a_hi - 0.5) return std::nullopt;
   // The shaft's width just behind the neck sets the scale of the jaw model.
+  // Its centre line there is where the blades pivot.
   std::vector<double> behind;
+  double c_sum = 0;
+  int c_count = 0;
   for (int i = 0; i < bins; ++i) {
     const double a = a_lo + i + 0.5;
-    if (a > neck - 2.0 * w && a < neck - 0.5 * w) behind.push_back(width_count[i]);
+    if (a > neck - 2.0 * w && a < neck - 0.5 * w) {
+      behind.push_back(width_count[i]);
+      c_sum += centre_sum[i];
+      c_count += centre_count[i];
+    }
   }
   const double width = behind.size() >= 3 ? median(behind) : w;
+  const double c0 = c_count > 0 ? std::clamp(c_sum / c_count, -0.5 * w, 0.5 * w) : 0.0;
   const double jaw_px = params_.jaw_length_diameters * width;
 
   // Jaw pixels: grey but not dark, past the neck, inside the opening cone, connected to it.
@@ -204,8 +291,8 @@ ToolCandidate ShaftDetector::refineTip(const cv::Mat& bgr, const Shaft& shaft) c
       if (l == 0 || !touches_neck[l]) continue;
       const double px = x + roi.x, py = y + roi.y;
       const double a = f.along(px, py) - neck, c = f.across(px, py);
-      if (a < -0.5 || a > 1.3 * jaw_px || std::abs(c) > 0.6 * width + a * tan_open) continue;
-      Extreme& e = side[c >= 0 ? 1 : 0];
+      if (a < -0.5 || a > 1.3 * jaw_px || std::abs(c - c0) > 0.6 * width + a * tan_open) continue;
+      Extreme& e = side[c >= c0 ? 1 : 0];
       if (a > e.a) e = {a, c, true};
       jaw_box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
     }
@@ -218,25 +305,24 @@ ToolCandidate ShaftDetector::refineTip(const cv::Mat& bgr, const Shaft& shaft) c
     cand.tip_px = f.at(neck, 0);
     cand.box_px = cv::Rect2d(cand.tip_px - cv::Point2d(width, width), cv::Size2d(2 * width, 2 * width));
     cand.score *= 0.6;
-    return cand;
+    return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
   }
-  const Extreme& p = side[1].found ? side[1] : side[0];
-  const Extreme& m = side[0].found ? side[0] : side[1];
-  // Pixel centres sit half a pixel inside the jaw's true extent.
-  const double mid_a = (p.a + m.a) / 2 + 0.5, mid_c = (p.c + m.c) / 2;
-  const double sin_open = std::min(std::abs(p.c - m.c) / 2 / std::max(jaw_px, 1.0),
-                                   std::sin(params_.max_opening_deg * kPi / 180));
-  const double tip_a = mid_a / std::sqrt(1 - sin_open * sin_open);
-  cand.tip_px = f.at(neck + tip_a, mid_c);
+  // Each blade's far end lies one blade length from the pivot (pixel centres sit half a pixel
+  // inside the blade's true extent); the closed-jaw tip is that far along the centre line.
+  double length = 0;
+  int blades = 0;
+  for (const Extreme& e : side)
+    if (e.found) length += std::hypot(e.a + 0.5, e.c - c0), ++blades;
+  cand.tip_px = f.at(neck + length / blades, c0);
   cand.box_px = jaw_box;
-  return cand;
+  return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
 }
 
 std::vector<ToolCandidate> ShaftDetector::detect(const cv::Mat& bgr, const cv::Rect&) {
   CV_Assert(bgr.type() == CV_8UC3);
   std::vector<ToolCandidate> out;
   for (const Shaft& s : findShafts(bgr)) {
-    out.push_back(refineTip(bgr, s));
+    if (auto c = refineTip(bgr, s)) out.push_back(*c);
     if (static_cast<int>(out.size()) >= params_.max_tools) break;
   }
   return out;

@@ -3,11 +3,11 @@
 // dark, low-saturation bars that enter the view through the image border, over tissue that is
 // saturated red, pink or yellow. On a downscaled frame it segments dark grey pixels, closes and
 // opens the mask, keeps elongated components that touch the border at one end only (a strip of
-// dark floor along an edge touches it along its length), and fits their principal axis. At
-// full resolution, around the distal end, it then finds the neck (where the dark shaft ends)
-// and the metallic jaws beyond it; with open jaws the closed-jaw tip lies on the axis past the
-// blades' midpoint, at neck + (midpoint - neck) / cos(opening), where the opening follows from
-// the blades' separation and the jaw length (a multiple of the measured shaft width).
+// dark floor along an edge touches it along its length; the black outside of the picture
+// counts as border), and fits their principal axis. At full resolution, around the distal end,
+// it then finds the neck (where the dark shaft ends) and the metallic jaws beyond it. The
+// closed-jaw tip lies on the shaft's centre line one blade length past the neck: each blade
+// pivots at the neck, so its far end lies one blade length from it, open or closed.
 //
 // Expected usage:
 //   ShaftDetector detector;                       // ShaftDetectorParams{} suits 5 mm graspers
@@ -16,6 +16,8 @@
 // It does NOT tell left from right (ToolTracker does, from shaft_dir), separate two shafts that
 // cross (one merged blob is dropped; the tracker carries both tips), or use colour markers.
 
+#include <optional>
+
 #include "tracking/tool_detector.h"
 
 namespace lapar {
@@ -23,9 +25,19 @@ namespace lapar {
 struct ShaftDetectorParams {
   int work_width_px = 320;        // segmentation width (frames are downscaled to it)
   int dark_max = 110;             // max(B,G,R) of a shaft pixel
-  double sat_max = 0.40;          // (max - min) / max of a shaft or jaw pixel
+  int dark_chroma_max = 24;       // max - min of a shaft pixel (black plastic is neutral; dark
+                                  // or vignetted tissue keeps its colour)
+  double sat_max = 0.40;          // (max - min) / max of a jaw pixel
+  int grey_chroma_max = 28;       // max - min of a jaw pixel (metal; pale tissue is pinker)
+  // The outside of the picture (endoscope ring, letterbox, a black corner past the plate): the
+  // darkest values on the image border, when at least outside_ring_frac of the border is that
+  // dark, up to outside_margin levels above them, in regions wider than a shaft. It is not
+  // shaft, and a shaft cut by it enters the view there as through the border.
+  double outside_ring_frac = 0.05;
+  int outside_max = 45;           // darkest border level that still counts as "no picture"
+  int outside_margin = 10;
   int morph_px = 5;               // closing then opening kernel at the working width
-  double min_length_frac = 0.07;  // shortest visible shaft, as a fraction of the frame diagonal
+  double min_length_frac = 0.045;  // shortest visible shaft, as a fraction of the frame diagonal
   double min_elongation = 2.5;    // length / width of the shaft blob
   double min_width_frac = 0.012;  // thinnest shaft, as a fraction of the frame width
   double jaw_length_diameters = 14.0 / 5.5;  // jaw length over shaft diameter (closed jaws)
@@ -41,11 +53,13 @@ class ShaftDetector : public ToolDetector {
 
  private:
   struct Shaft;
+  void markOutside(const cv::Mat& work, int margin);  // fills outside_ and frame_
   std::vector<Shaft> findShafts(const cv::Mat& bgr);
-  ToolCandidate refineTip(const cv::Mat& bgr, const Shaft& shaft) const;
+  // nullopt when no tip is seen (the shaft stays dark to the image's edge).
+  std::optional<ToolCandidate> refineTip(const cv::Mat& bgr, const Shaft& shaft) const;
 
   ShaftDetectorParams params_;
-  cv::Mat small_, mask_, labels_, stats_, centroids_;
+  cv::Mat small_, mask_, outside_, frame_, labels_, stats_, centroids_;
 };
 
 }  // namespace lapar
