@@ -215,7 +215,9 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   const double w = shaft.width_px;
   const double jaw = params_.jaw_length_diameters * w;
   const double tan_open = std::tan(params_.max_opening_deg * kPi / 180);
-  const double a_lo = -2.5 * w, a_hi = 1.5 * jaw + w;
+  // Far enough back to fit the shaft's centre line (the coarse axis can be tilted by whatever
+  // dark crossed the blob at the working resolution).
+  const double a_lo = -std::clamp(0.8 * shaft.length_px, 2.5 * w, 6.0 * w), a_hi = 1.5 * jaw + w;
   const double c_max = 0.6 * w + a_hi * tan_open;
   cv::Rect2d bounds;
   {
@@ -249,7 +251,12 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
       if (pc.grey && !pc.dark) grey_mask.at<uchar>(y - roi.y, x - roi.x) = 255;
     }
   }
-  const double neck = findNeck(dark, total, a_lo);
+  // The neck is looked for near the coarse end only (a specular stripe along the shaft, far
+  // back, would end the dark run early).
+  const int first_bin = std::max(0, static_cast<int>(std::floor(-2.5 * w - a_lo)));
+  double neck = findNeck(std::vector<int>(dark.begin() + first_bin, dark.end()),
+                         std::vector<int>(total.begin() + first_bin, total.end()),
+                         a_lo + first_bin);
   // Dark to the end of the window (it ran off the image, or along a dark edge): no tip seen.
   if (neck >= a_hi - 0.5) return std::nullopt;
   // The shaft's width just behind the neck sets the scale of the jaw model.
@@ -266,7 +273,40 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     }
   }
   const double width = behind.size() >= 3 ? median(behind) : w;
-  const double c0 = c_count > 0 ? std::clamp(c_sum / c_count, -0.5 * w, 0.5 * w) : 0.0;
+  double c0 = c_count > 0 ? std::clamp(c_sum / c_count, -0.5 * w, 0.5 * w) : 0.0;
+  // The centre line behind the neck, c = p + q (a - neck), fitted to each bin's mean across
+  // position (twice, the second time without bins off by more than 1.5 px): the frame is then
+  // re-centred on it, with the neck at its origin.
+  {
+    std::vector<cv::Point2d> centres;
+    for (int i = 0; i < bins; ++i) {
+      const double a = a_lo + i + 0.5;
+      if (a > neck - 6.0 * w && a < neck - 0.5 * w && centre_count[i] >= 0.5 * w)
+        centres.emplace_back(a - neck, centre_sum[i] / centre_count[i]);
+    }
+    double p = 0, q = 0;
+    bool fitted = false;
+    for (int pass = 0; pass < 2; ++pass) {
+      double sa = 0, sc = 0, saa = 0, sac = 0;
+      int n = 0;
+      for (const cv::Point2d& m : centres) {
+        if (fitted && std::abs(m.y - (p + q * m.x)) > 1.5) continue;
+        sa += m.x, sc += m.y, saa += m.x * m.x, sac += m.x * m.y, ++n;
+      }
+      const double det = n * saa - sa * sa;
+      if (n < 5 || det <= 1e-9) break;
+      q = (n * sac - sa * sc) / det;
+      p = (sc - q * sa) / n;
+      fitted = true;
+    }
+    if (fitted && std::abs(q) < 0.2 && std::abs(p) < 0.5 * w) {
+      cv::Vec2d out = f.out + q * f.perp;
+      out /= cv::norm(out);
+      f = AxisFrame{f.at(neck, p), out, cv::Vec2d(-out[1], out[0])};
+      neck = 0;
+      c0 = 0;
+    }
+  }
   const double jaw_px = params_.jaw_length_diameters * width;
 
   // Jaw pixels: grey but not dark, past the neck, inside the opening cone, connected to it.
@@ -298,7 +338,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     }
 
   ToolCandidate cand;
-  cand.shaft_dir = -shaft.out;
+  cand.shaft_dir = -f.out;
   cand.width_px = width;
   cand.score = shaft.score;
   if (!side[0].found && !side[1].found) {  // no jaws: the tip is where the dark shaft ends
