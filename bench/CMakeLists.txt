@@ -31,3 +31,9 @@ target_link_libraries(stereo_check PRIVATE lapar_tracking)
 add_executable(gltf_conformance gltf_conformance.cpp)
 target_include_directories(gltf_conformance PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gltf_conformance PRIVATE lapar_render)
+
+# ---- glTF contact sheet (issue 7): renders the conformance set's models beside their reference
+# pictures into docs/ (a bench tool: reads ../shared/data; may use OpenCV's image codecs) ----
+add_executable(gltf_contact_sheet gltf_contact_sheet.cpp)
+target_include_directories(gltf_contact_sheet PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(gltf_contact_sheet PRIVATE lapar_render opencv_imgcodecs opencv_imgproc)
