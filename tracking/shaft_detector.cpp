@@ -172,6 +172,9 @@ std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) 
   // Close first: a shaft's specular stripe would otherwise split it lengthwise.
   const int k = std::max(3, cvRound(params_.morph_px * work.cols / 320.0) | 1);
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
+  // Thin dark lines (printed rings, vessels, creases) go before they can join a shaft.
+  cv::morphologyEx(mask_, mask_, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   cv::morphologyEx(mask_, mask_, cv::MORPH_CLOSE, kernel);
   cv::morphologyEx(mask_, mask_, cv::MORPH_OPEN, kernel);
   const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
@@ -361,10 +364,13 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
 std::vector<ToolCandidate> ShaftDetector::detect(const cv::Mat& bgr, const cv::Rect&) {
   CV_Assert(bgr.type() == CV_8UC3);
   std::vector<ToolCandidate> out;
-  for (const Shaft& s : findShafts(bgr)) {
+  // Every shaft is refined before the best are kept: one whose jaws are seen ranks above a
+  // longer dark bar with nothing beyond its end.
+  for (const Shaft& s : findShafts(bgr))
     if (auto c = refineTip(bgr, s)) out.push_back(*c);
-    if (static_cast<int>(out.size()) >= params_.max_tools) break;
-  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const ToolCandidate& a, const ToolCandidate& b) { return a.score > b.score; });
+  if (static_cast<int>(out.size()) > params_.max_tools) out.resize(params_.max_tools);
   return out;
 }
 
