@@ -59,6 +59,16 @@ double distanceToSegment(const cv::Point2d& p, const cv::Point2d& a, const cv::P
   return cv::norm(p - (a + t * ab));
 }
 
+// The box the scale and rotate handles sit on: the points' bounds, a circle's whole disc.
+cv::Rect2d handleBox(const Overlay& o, const std::vector<cv::Point2d>& screen) {
+  const auto* c = std::get_if<OutlineOverlay>(&o.content);
+  if (c && c->shape == OutlineShape::kCircle && screen.size() == 2) {
+    const double r = cv::norm(screen[1] - screen[0]);
+    return {screen[0].x - r, screen[0].y - r, 2 * r, 2 * r};
+  }
+  return boundingBox(screen);
+}
+
 }  // namespace
 
 // ---- composing the frame ----
@@ -414,7 +424,7 @@ void AuthorView::selectAt(const cv::Point2d& screen) {
     for (const auto& p : points)
       if (auto f = overlayToFrame(*o, p)) on_screen.push_back(toScreen(*f));
     if (centre && on_screen.size() == points.size() && !on_screen.empty()) {
-      const cv::Rect2d box = boundingBox(on_screen);
+      const cv::Rect2d box = handleBox(*o, on_screen);
       const cv::Point2d scale_handle(box.x + box.width + 10, box.y + box.height + 10);
       const cv::Point2d rotate_handle(box.x + box.width / 2, box.y - kRotateOffsetPx);
       const auto start = [&](Drag d) {
@@ -512,7 +522,7 @@ void AuthorView::drawHandles() {
   if (s.empty()) return;
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImU32 handle = IM_COL32(255, 200, 40, 255), edge = IM_COL32(20, 20, 20, 255);
-  const cv::Rect2d box = boundingBox(s);
+  const cv::Rect2d box = handleBox(*o, s);
   dl->AddRect(im({box.x - 4, box.y - 4}), im({box.x + box.width + 4, box.y + box.height + 4}),
               IM_COL32(255, 200, 40, 140), 0, 0, 1.0f);
   for (const auto& p : s) {

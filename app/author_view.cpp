@@ -12,6 +12,7 @@
 #include <backends/imgui_impl_opengl3.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -194,16 +195,17 @@ void AuthorView::frame() {
 void AuthorView::shortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
   const bool typing = io.WantTextInput;
+  if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) screenshot_pending_ = true;
   if (preview_) {
     if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) return stopPreview();
     for (const std::string& k : pressedLessonKeys()) preview_keys_.push_back(k);
     return;
   }
-  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) io.KeyShift ? doc_.redo() : doc_.undo();
-  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) doc_.redo();
+  // While a field is being typed in, Ctrl+Z is the field's own undo.
+  if (!typing && io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) io.KeyShift ? doc_.redo() : doc_.undo();
+  if (!typing && io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) doc_.redo();
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) requestSave();
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) requestQuit();
-  if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) screenshot_pending_ = true;
   if (typing || io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) video_.play(!video_.playing());
   if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) video_.step(1);
@@ -381,6 +383,13 @@ void AuthorView::stepsPanel() {
     track("overlay." + std::to_string(i));
   }
   if (list.empty()) ImGui::TextDisabled("None yet: draw one with the tools above.");
+  if (ImGui::Button("+ HUD")) {
+    Overlay hud;
+    hud.content = HudOverlay{{HudWidget::kClock, HudWidget::kPath, HudWidget::kSpeed, HudWidget::kIdle},
+                             {}, HudCorner::kTopLeft, std::nullopt, 1.0, 0.3};
+    addOverlay(std::move(hud), "Add HUD");
+  }
+  track("overlay.add_hud");
   anchorsPanel();
   ImGui::End();
 }
@@ -634,7 +643,10 @@ void AuthorView::overlayInspector(Overlay& shown) {
     overlay_ = -1;
   }
   track("overlay.delete");
-  ImGui::TextDisabled("Drag it on the view; handles: corners/points, scale (square), rotate (circle).");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("Drag it on the view to move it; drag a yellow point to reshape it, the blue "
+                     "square to scale it and the blue circle to turn it. Delete removes it.");
+  ImGui::PopStyleColor();
 }
 
 void AuthorView::problemsPanel() {
@@ -753,9 +765,30 @@ void AuthorView::requestSave() {
   save();
 }
 
+namespace {
+
+// LAPAR_AUTHOR_CRASH_IN_SAVE=half|synced|backup|replaced ends the process at that point of a
+// save (fault injection for the tests that a crash never leaves a broken lesson).
+SaveHook crashHook() {
+  const char* at = std::getenv("LAPAR_AUTHOR_CRASH_IN_SAVE");
+  if (!at) return {};
+  const std::map<std::string, SaveStage> stages = {{"half", SaveStage::kTempHalfWritten},
+                                                   {"synced", SaveStage::kTempSynced},
+                                                   {"backup", SaveStage::kBackupKept},
+                                                   {"replaced", SaveStage::kReplaced}};
+  const auto it = stages.find(at);
+  if (it == stages.end()) return {};
+  const SaveStage stage = it->second;
+  return [stage](SaveStage s) {
+    if (s == stage) std::_Exit(86);
+  };
+}
+
+}  // namespace
+
 void AuthorView::save() {
   try {
-    doc_.save();
+    doc_.save(crashHook());
     status("Saved " + (doc_.dir() / kLessonFileName).string());
   } catch (const Error& e) {
     status(e.what(), true);
@@ -857,6 +890,8 @@ void AuthorView::writeUiMap() {
                 {"playing", video_.playing()}, {"pts_us", video_.frame().pts_us},
                 {"preview", preview_ != nullptr}, {"screenshots", screenshots_},
                 {"anchors", doc_.lesson().anchors.size()}};
+  j["state"]["anchor_status"] = nlohmann::json::array();
+  for (const AnchorState& a : tracking_.scene().anchors) j["state"]["anchor_status"].push_back(toString(a.status));
   const std::string text = j.dump();
   if (text == last_map_) return;
   last_map_ = text;

@@ -1,0 +1,380 @@
+// `lapar author` under an X server (Xvfb in CI), driven by synthetic input (XTest): a lesson is
+// made with the mouse and keys (an anchor tracked while the video plays, outlines, text, a
+// second step typed in, undo / redo), saved, checked, reopened and saved again unchanged; the
+// unsaved-changes question; and a crash at each point of a save leaves a whole lesson.
+// The editor's --ui-map says where its widgets are and what state it is in, so the clicks aim
+// at real widgets and the test waits for the editor instead of sleeping blindly.
+// Screenshots go to the build tree, and to docs/editor/ with LAPAR_UPDATE_DOCS=1.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "lesson/lesson_loader.h"
+#include "lesson/lesson_writer.h"
+#include "tests/support/test_support.h"
+#include "tests/window/x_input.h"
+
+namespace lapar {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using namespace std::chrono_literals;
+
+void synth(const fs::path& out, double seconds) {
+  const auto r = test::runLapar({"synth", "--output", out.string(), "--truth", out.string() + ".csv",
+                                 "--size", "640x360", "--fps", "15", "--seed", "1", "--motion",
+                                 "pan", "--tools", "2", "--seconds", std::to_string(seconds),
+                                 "--preset", "ultrafast"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}
+
+std::string problemsOf(const fs::path& dir) {
+  const LessonLoadResult r = loadLesson(dir);
+  std::string text;
+  for (const auto& p : r.problems) text += p.toString() + "\n";
+  return r.ok() ? "" : text.empty() ? "not ok" : text;
+}
+
+// One `lapar author` process and the synthetic input aimed at it.
+class Editor {
+ public:
+  Editor(const fs::path& dir, const fs::path& video, const std::string& env = "")
+      : map_(dir / "ui_map.json"), shots_(dir / "shots") {
+    fs::remove(map_);
+    std::vector<std::string> argv = {"env"};
+    if (!env.empty()) argv.push_back(env);
+    for (const std::string& a :
+         {test::laparBinary().string(), std::string("author"), std::string("--lesson"),
+          (dir / "lesson").string(), std::string("--input"), video.string(),
+          std::string("--ui-map"), map_.string(), std::string("--screenshot-dir"), shots_.string()})
+      argv.push_back(a);
+    thread_ = std::thread([this, argv] {
+      result_ = test::runCommand(argv, 240);
+      done_ = true;
+    });
+    waitFor([](const Json&) { return true; }, "the editor's first frame");
+    x_.moveTo(5, 5);  // no window manager: focus follows the pointer, the window is at 0,0
+    std::this_thread::sleep_for(300ms);
+  }
+  ~Editor() {
+    if (thread_.joinable()) thread_.join();
+  }
+
+  // The editor's current map (widgets, view, state); {} while it has none.
+  Json map() const {
+    try {
+      return Json::parse(test::readText(map_));
+    } catch (const std::exception&) {
+      return Json();
+    }
+  }
+  Json state() const { return map().value("state", Json()); }
+  bool done() const { return done_; }
+
+  void waitFor(const std::function<bool(const Json&)>& ready, const std::string& what) {
+    const auto until = std::chrono::steady_clock::now() + 30s;
+    while (std::chrono::steady_clock::now() < until && !done_) {
+      const Json m = map();
+      if (m.contains("state") && ready(m)) return;
+      std::this_thread::sleep_for(50ms);
+    }
+    ADD_FAILURE() << "timed out waiting for " << what << "\n" << map().dump() << "\n" << result_.output;
+  }
+  void waitForState(const std::string& key, const Json& value) {
+    waitFor([&](const Json& m) { return m["state"].value(key, Json()) == value; },
+            key + " = " + value.dump());
+  }
+  // Waits until the document has changed since `revision`.
+  void waitForEdit(int64_t revision) {
+    waitFor([&](const Json& m) { return m["state"]["revision"].get<int64_t>() > revision; },
+            "an edit after revision " + std::to_string(revision));
+  }
+  int64_t revision() const { return state().value("revision", int64_t{-1}); }
+
+  cv::Point2d centre(const std::string& widget) {
+    Json w;
+    waitFor([&](const Json& m) { return m["widgets"].contains(widget); }, "widget " + widget);
+    w = map()["widgets"][widget];
+    return {w[0].get<double>() + w[2].get<double>() / 2, w[1].get<double>() + w[3].get<double>() / 2};
+  }
+  // Screen position of a point of the video frame (pixel centres at integers).
+  cv::Point2d onView(double x, double y) {
+    const Json v = map()["view"];
+    const double s = v["scale"];
+    return {v["x"].get<double>() + (x + 0.5) * s, v["y"].get<double>() + (y + 0.5) * s};
+  }
+
+  void move(const cv::Point2d& p) {
+    x_.moveTo(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    x_.flush();
+    std::this_thread::sleep_for(120ms);
+  }
+  void click(const cv::Point2d& p) {
+    move(p);
+    x_.button(1, true);
+    x_.flush();
+    std::this_thread::sleep_for(100ms);
+    x_.button(1, false);
+    x_.flush();
+    std::this_thread::sleep_for(200ms);
+  }
+  void click(const std::string& widget) { click(centre(widget)); }
+  void drag(const cv::Point2d& from, const cv::Point2d& to) {
+    move(from);
+    x_.button(1, true);
+    x_.flush();
+    std::this_thread::sleep_for(150ms);
+    for (int i = 1; i <= 6; ++i) move(from + (to - from) * (i / 6.0));
+    x_.button(1, false);
+    x_.flush();
+    std::this_thread::sleep_for(250ms);
+  }
+  // Holds each key a moment: the editor samples keys once a frame.
+  void key(const std::string& keysym, const std::vector<std::string>& mods = {}) {
+    for (const auto& m : mods) x_.key(x_.keycode(m), true);
+    x_.flush();
+    std::this_thread::sleep_for(60ms);
+    x_.key(x_.keycode(keysym), true);
+    x_.flush();
+    std::this_thread::sleep_for(110ms);
+    x_.key(x_.keycode(keysym), false);
+    for (const auto& m : mods) x_.key(x_.keycode(m), false);
+    x_.flush();
+    std::this_thread::sleep_for(150ms);
+  }
+  void type(const std::string& text) {
+    for (const char c : text) key(c == ' ' ? "space" : std::string(1, c));
+  }
+  // F12, and the file it wrote.
+  fs::path screenshot() {
+    const int before = state().value("screenshots", 0);
+    key("F12");
+    waitForState("screenshots", before + 1);
+    return shots_ / ("editor-" + std::to_string(before + 1) + ".png");
+  }
+  test::CommandResult finish() {
+    if (thread_.joinable()) thread_.join();
+    return result_;
+  }
+
+ private:
+  fs::path map_, shots_;
+  test::XInput x_;
+  std::thread thread_;
+  std::atomic<bool> done_{false};
+  test::CommandResult result_;
+};
+
+// Keeps a screenshot in the build tree, and in docs/editor/ (under 300 KB) when asked.
+void keepScreenshot(const fs::path& shot, const std::string& name) {
+  ASSERT_TRUE(fs::exists(shot)) << shot;
+  const cv::Mat image = cv::imread(shot.string());
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 1600);
+  fs::create_directories(test::binaryDir() / "editor");
+  fs::copy_file(shot, test::binaryDir() / "editor" / (name + ".png"),
+                fs::copy_options::overwrite_existing);
+  const char* update = std::getenv("LAPAR_UPDATE_DOCS");
+  if (!update || std::string(update) != "1") return;
+  const fs::path doc = test::sourceDir() / "docs" / "editor" / (name + ".png");
+  fs::create_directories(doc.parent_path());
+  cv::Mat out = image;
+  for (double scale = 0.8; scale > 0.3; scale -= 0.1) {
+    cv::imwrite(doc.string(), out, {cv::IMWRITE_PNG_COMPRESSION, 9});
+    if (fs::file_size(doc) <= 300 * 1024) break;
+    cv::resize(image, out, {}, scale, scale, cv::INTER_AREA);
+  }
+}
+
+TEST(AuthorCommand, MakeALessonSaveItAndReopenIt) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("AuthorCommand.RoundTrip");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 4.0));
+  test::DisplayLock lock;
+  {
+    Editor e(dir, dir / "input.mp4");
+    EXPECT_EQ(e.state()["steps"], 1);
+    // An anchor on the plate, then tracked while the video plays.
+    e.click("tool.Anchor rect");
+    int64_t r = e.revision();
+    e.drag(e.onView(150, 80), e.onView(490, 290));
+    e.waitForEdit(r);
+    EXPECT_EQ(e.state()["anchors"], 1);
+    e.click("play");
+    std::this_thread::sleep_for(1500ms);
+    e.click("play");  // pause
+    e.waitForState("playing", false);
+    EXPECT_GT(e.state()["pts_us"].get<int64_t>(), 500'000);
+    EXPECT_EQ(e.state()["anchor_status"], Json::array({"tracking"})) << e.map().dump();
+    // Outlines on the anchor: a circle, a polyline, an arrow; a caption.
+    e.click("tool.Circle");
+    r = e.revision();
+    e.drag(e.onView(320, 185), e.onView(380, 185));
+    e.waitForEdit(r);
+    e.click("tool.Polyline");
+    r = e.revision();
+    e.click(e.onView(200, 300));
+    e.click(e.onView(320, 320));
+    e.click(e.onView(440, 300));
+    e.key("Return");
+    e.waitForEdit(r);
+    e.click("tool.Arrow");
+    r = e.revision();
+    e.drag(e.onView(520, 60), e.onView(430, 140));
+    e.waitForEdit(r);
+    e.click("tool.Text");
+    r = e.revision();
+    e.click(e.onView(30, 20));
+    e.waitForEdit(r);
+    // A HUD throughout the lesson, with one more widget ticked.
+    e.click("step.all");
+    r = e.revision();
+    e.click("overlay.add_hud");
+    e.waitForEdit(r);
+    r = e.revision();
+    e.click("hud.smoothness");
+    e.waitForEdit(r);
+    e.click("step.0");
+    e.click("overlay.0");  // the circle: the inspector and its handles
+    keepScreenshot(e.screenshot(), "overlays");
+    // A second step with a typed title; undo and redo the typing.
+    r = e.revision();
+    e.click("step.add");
+    e.waitForEdit(r);
+    e.click("step.title");
+    e.key("a", {"Control_L"});
+    e.type("cut here");
+    e.key("Return");
+    e.click(e.onView(630, 350));  // leave the field: its edit is one undo step
+    r = e.revision();
+    e.key("z", {"Control_L"});
+    e.waitForEdit(r);
+    r = e.revision();
+    e.key("y", {"Control_L"});
+    e.waitForEdit(r);
+    keepScreenshot(e.screenshot(), "steps");
+    e.key("s", {"Control_L"});
+    e.waitForState("dirty", false);
+    // The saved lesson previewed from its first step, tracked and played by the player.
+    e.click("step.0");
+    e.click("preview");
+    e.waitForState("preview", true);
+    std::this_thread::sleep_for(1500ms);
+    keepScreenshot(e.screenshot(), "preview");
+    e.key("Escape");
+    e.waitForState("preview", false);
+    e.key("q", {"Control_L"});
+    const auto result = e.finish();
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+  }
+  const fs::path lesson = dir / "lesson";
+  ASSERT_EQ(problemsOf(lesson), "");
+  const Lesson l = readLesson(lesson);
+  ASSERT_EQ(l.anchors.size(), 1u);
+  EXPECT_EQ(l.anchors[0].region.shape, RegionShape::kRect);
+  const cv::Rect2d box = boundingBox(l.anchors[0].region.outline);
+  EXPECT_NEAR(box.x, 149.5, 2);
+  EXPECT_NEAR(box.y, 79.5, 2);
+  EXPECT_NEAR(box.width, 340, 3);
+  EXPECT_NEAR(box.height, 210, 3);
+  ASSERT_EQ(l.steps.size(), 2u);
+  EXPECT_EQ(l.steps[1].title, "cut here");
+  ASSERT_EQ(l.steps[0].overlays.size(), 4u);
+  const auto& circle = std::get<OutlineOverlay>(l.steps[0].overlays[0].content);
+  EXPECT_EQ(circle.shape, OutlineShape::kCircle);
+  EXPECT_EQ(l.steps[0].overlays[0].anchor, "anchor1");
+  EXPECT_NEAR(circle.radius_px, 60, 6);  // drawn after the camera moved: the anchor's frame
+  EXPECT_EQ(std::get<OutlineOverlay>(l.steps[0].overlays[1].content).points.size(), 3u);
+  EXPECT_EQ(std::get<OutlineOverlay>(l.steps[0].overlays[2].content).shape, OutlineShape::kArrow);
+  EXPECT_EQ(std::get<TextOverlay>(l.steps[0].overlays[3].content).text, "Text");
+  ASSERT_EQ(l.overlays.size(), 1u);
+  EXPECT_EQ(std::get<HudOverlay>(l.overlays[0].content).widgets.size(), 5u);
+  const std::string saved = test::readText(lesson / kLessonFileName);
+  EXPECT_EQ(saved, writeLessonJson(l));
+  // Reopened and saved again without a change, the file is the same.
+  {
+    Editor e(dir, dir / "input.mp4");
+    EXPECT_EQ(e.state()["dirty"], false);
+    EXPECT_EQ(e.state()["anchors"], 1);
+    keepScreenshot(e.screenshot(), "reopened");
+    e.key("s", {"Control_L"});
+    e.waitFor([&](const Json&) { return fs::exists(lesson / kLessonBackupName); }, "the backup");
+    e.key("q", {"Control_L"});
+    ASSERT_EQ(e.finish().exit_code, 0);
+  }
+  EXPECT_EQ(Json::parse(test::readText(lesson / kLessonFileName)), Json::parse(saved));
+  EXPECT_EQ(test::readText(lesson / kLessonBackupName), saved);
+}
+
+// A small valid lesson in dir/lesson, made on the input's first frame.
+void writeLesson(const fs::path& dir) {
+  fs::create_directories(dir / "lesson");
+  const auto r = test::runLapar({"synth", "--output", (dir / "lesson" / "reference.png").string(),
+                                 "--truth", (dir / "ref.csv").string(), "--size", "640x360",
+                                 "--seconds", "0.04", "--seed", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  test::writeText(dir / "lesson" / kLessonFileName, R"({
+    "lapar_lesson": 1, "title": "Before", "reference_image": "reference.png",
+    "steps": [{"id": "s0", "title": "First"}]})");
+}
+
+TEST(AuthorCommand, QuittingWithUnsavedChangesAsks) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("AuthorCommand.Unsaved");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 2.0));
+  ASSERT_NO_FATAL_FAILURE(writeLesson(dir));
+  const std::string before = test::readText(dir / "lesson" / kLessonFileName);
+  test::DisplayLock lock;
+  Editor e(dir, dir / "input.mp4");
+  const int64_t r = e.revision();
+  e.click("step.add");
+  e.waitForEdit(r);
+  e.key("q", {"Control_L"});
+  e.click("modal.cancel");  // waits for the question first
+  std::this_thread::sleep_for(500ms);
+  EXPECT_FALSE(e.done());
+  EXPECT_EQ(e.state()["steps"], 2);
+  e.key("q", {"Control_L"});
+  keepScreenshot(e.screenshot(), "unsaved");
+  e.click("modal.discard");
+  const auto result = e.finish();
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_EQ(test::readText(dir / "lesson" / kLessonFileName), before);
+}
+
+TEST(AuthorCommand, ACrashWhileSavingNeverLeavesABrokenLesson) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("AuthorCommand.Crash");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 2.0));
+  test::DisplayLock lock;
+  for (const std::string stage : {"half", "synced", "backup", "replaced"}) {
+    SCOPED_TRACE(stage);
+    ASSERT_NO_FATAL_FAILURE(writeLesson(dir));
+    const std::string before = test::readText(dir / "lesson" / kLessonFileName);
+    Editor e(dir, dir / "input.mp4", "LAPAR_AUTHOR_CRASH_IN_SAVE=" + stage);
+    const int64_t r = e.revision();
+    e.click("step.add");
+    e.waitForEdit(r);
+    e.key("s", {"Control_L"});
+    const auto result = e.finish();
+    EXPECT_EQ(result.exit_code, 86) << result.output;  // the hook ended it mid-save
+    EXPECT_EQ(problemsOf(dir / "lesson"), "");
+    const Lesson l = readLesson(dir / "lesson");
+    EXPECT_EQ(l.steps.size(), stage == "replaced" ? 2u : 1u);
+    if (stage == "backup" || stage == "replaced")
+      EXPECT_EQ(test::readText(dir / "lesson" / kLessonBackupName), before);
+    fs::remove(dir / "lesson" / kLessonBackupName);
+  }
+}
+
+}  // namespace
+}  // namespace lapar
