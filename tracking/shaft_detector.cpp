@@ -361,6 +361,110 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
 }
 
+// Instruments whose shaft has left the view: only the metal jaws show, entering through the
+// border. Bright neutral elongated blobs cut by the frame at one end are blades (or closed
+// jaws); two blades of one instrument meet at the pivot outside the view, and the closed-jaw
+// tip lies one blade length from it along their bisector. One blade alone: its far end.
+std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
+                                                       const std::vector<ToolCandidate>& found) {
+  const double scale = std::min(1.0, static_cast<double>(params_.work_width_px) / bgr.cols);
+  const cv::Mat& work = scale < 1 ? small_ : bgr;
+  cv::Mat shafts;
+  cv::dilate(mask_, shafts, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  cv::Mat metal(work.size(), CV_8UC1);
+  for (int y = 0; y < work.rows; ++y) {
+    const uchar* in = work.ptr<uchar>(y);
+    const uchar* sh = shafts.ptr<uchar>(y);
+    uchar* out = metal.ptr<uchar>(y);
+    for (int x = 0; x < work.cols; ++x) {
+      const uchar* p = in + 3 * x;
+      const int mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
+      out[x] = !sh[x] && mx >= params_.metal_min && mx - mn <= params_.metal_chroma_max
+                   ? 255
+                   : 0;
+    }
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(metal, labels, stats, centroids, 8, CV_32S);
+  const double diagonal = std::hypot(work.cols, work.rows);
+  struct Blade {
+    cv::Point2d proximal, distal;  // full resolution
+    double length = 0, width = 0;
+  };
+  std::vector<Blade> blades;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < 6) continue;
+    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    const BlobAxis axis = blobAxis(labels, i, box);
+    // Blades are a few working pixels wide: thinner neutral lines are vessels, creases, glints.
+    if (axis.elongation < 3.0 || axis.length < params_.min_length_frac * diagonal ||
+        axis.width < 1.8 || axis.width > 6.0 * params_.min_width_frac * work.cols)
+      continue;
+    const BorderContact contact = frameContact(labels, i, box, axis, frame_);
+    const bool at_a = contact.at_a > 0.1 * contact.total, at_b = contact.at_b > 0.1 * contact.total;
+    if (contact.total == 0 || at_a == at_b) continue;
+    Blade b;
+    b.proximal = toFull(at_a ? axis.end_a : axis.end_b, scale);
+    // The far end's pixel centre lies half a (working) pixel inside the blade's extent.
+    const cv::Vec2d out = at_a ? axis.dir : -axis.dir;
+    b.distal = toFull((at_a ? axis.end_b : axis.end_a) + cv::Point2d(out[0], out[1]) * 0.5, scale);
+    b.length = cv::norm(b.distal - b.proximal);
+    b.width = axis.width / scale;
+    // The jaws of an instrument already found are not another one.
+    const bool known = std::any_of(found.begin(), found.end(), [&](const ToolCandidate& c) {
+      return cv::norm(c.tip_px - b.distal) < 2.0 * params_.jaw_length_diameters * c.width_px;
+    });
+    if (!known) blades.push_back(b);
+  }
+  std::sort(blades.begin(), blades.end(),
+            [](const Blade& a, const Blade& b) { return a.length > b.length; });
+  std::vector<ToolCandidate> out;
+  std::vector<char> used(blades.size(), 0);
+  for (size_t i = 0; i < blades.size(); ++i) {
+    if (used[i]) continue;
+    used[i] = 1;
+    const Blade& a = blades[i];
+    ToolCandidate c;
+    c.tip_px = a.distal;
+    cv::Point2d back = a.proximal - a.distal;
+    c.shaft_dir = cv::Vec2d(back.x, back.y) / std::max(cv::norm(back), 1e-9);
+    c.width_px = 0;  // the shaft is not seen
+    c.score = 0.3;
+    // Its partner: another blade entering nearby whose line meets this one's outside the view
+    // at about the same distance from both far ends.
+    for (size_t j = i + 1; j < blades.size(); ++j) {
+      if (used[j]) continue;
+      const Blade& b = blades[j];
+      const cv::Point2d da = a.distal - a.proximal, db = b.distal - b.proximal;
+      const double na = cv::norm(da), nb = cv::norm(db);
+      const double cross = da.x * db.y - da.y * db.x;
+      // At most twice the widest opening between them, and not parallel.
+      if (std::abs(cross) < std::sin(2 * kPi / 180) * na * nb ||
+          da.dot(db) < std::cos(2 * params_.max_opening_deg * kPi / 180) * na * nb)
+        continue;
+      const cv::Point2d w = b.proximal - a.proximal;
+      const double ta = (w.x * db.y - w.y * db.x) / cross;  // pivot = a.proximal + ta da
+      const double tb = (w.x * da.y - w.y * da.x) / cross;  // pivot = b.proximal + tb db
+      if (ta > 0.2 || tb > 0.2) continue;  // the blades meet behind where they enter
+      const cv::Point2d pivot = a.proximal + ta * da;
+      const double la = cv::norm(a.distal - pivot), lb = cv::norm(b.distal - pivot);
+      if (la > 1.5 * lb || lb > 1.5 * la || la > 3 * na + 3 * nb) continue;
+      cv::Point2d bis = (a.distal - pivot) * (1 / la) + (b.distal - pivot) * (1 / lb);
+      bis *= 1 / cv::norm(bis);
+      c.tip_px = pivot + bis * ((la + lb) / 2);
+      c.shaft_dir = cv::Vec2d(-bis.x, -bis.y);
+      used[j] = 1;
+      break;
+    }
+    c.box_px = cv::Rect2d(c.tip_px - cv::Point2d(a.length, a.length) * 0.5,
+                          cv::Size2d(a.length, a.length));
+    if (inView(c.tip_px, bgr.size())) out.push_back(c);
+  }
+  return out;
+}
+
 std::vector<ToolCandidate> ShaftDetector::detect(const cv::Mat& bgr, const cv::Rect&) {
   CV_Assert(bgr.type() == CV_8UC3);
   std::vector<ToolCandidate> out;
@@ -368,6 +472,8 @@ std::vector<ToolCandidate> ShaftDetector::detect(const cv::Mat& bgr, const cv::R
   // longer dark bar with nothing beyond its end.
   for (const Shaft& s : findShafts(bgr))
     if (auto c = refineTip(bgr, s)) out.push_back(*c);
+  if (params_.lone_jaws && static_cast<int>(out.size()) < params_.max_tools)
+    for (ToolCandidate& c : findLoneJaws(bgr, out)) out.push_back(std::move(c));
   std::stable_sort(out.begin(), out.end(),
                    [](const ToolCandidate& a, const ToolCandidate& b) { return a.score > b.score; });
   if (static_cast<int>(out.size()) > params_.max_tools) out.resize(params_.max_tools);

@@ -13,6 +13,10 @@
 //   ShaftDetector detector;                       // ShaftDetectorParams{} suits 5 mm graspers
 //   for (auto& c : detector.detect(bgr)) ...      // c.shaft_dir says which side it came from
 //
+// An instrument whose shaft has left the view is found from its metal jaws alone (bright
+// neutral blades cut by the border; two blades meet at the pivot outside the view), with a
+// lower score.
+//
 // It does NOT tell left from right (ToolTracker does, from shaft_dir), separate two shafts that
 // cross (one merged blob is dropped; the tracker carries both tips), or use colour markers.
 
@@ -43,6 +47,9 @@ struct ShaftDetectorParams {
   double jaw_length_diameters = 14.0 / 5.5;  // jaw length over shaft diameter (closed jaws)
   double max_opening_deg = 40;    // widest jaw opening considered
   int max_tools = 2;
+  bool lone_jaws = true;          // also instruments whose shaft has left the view (jaws only)
+  int metal_min = 60;             // max(B,G,R) of a lone jaw's pixel
+  int metal_chroma_max = 20;      // max - min of a lone jaw's pixel (vignetted tissue: ~30)
 };
 
 class ShaftDetector : public ToolDetector {
@@ -55,6 +62,8 @@ class ShaftDetector : public ToolDetector {
   struct Shaft;
   void markOutside(const cv::Mat& work, int margin);  // fills outside_ and frame_
   std::vector<Shaft> findShafts(const cv::Mat& bgr);
+  std::vector<ToolCandidate> findLoneJaws(const cv::Mat& bgr,
+                                          const std::vector<ToolCandidate>& found);
   // nullopt when no tip is seen (the shaft stays dark to the image's edge).
   std::optional<ToolCandidate> refineTip(const cv::Mat& bgr, const Shaft& shaft) const;
 
