@@ -84,6 +84,75 @@ TEST(ShaftDetector, ScalesWithTheFrame) {
   for (const auto& t : tools) EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0 * s);
 }
 
+// Open jaws: the tip is where the closed jaws would end, on the shaft's centre line, from
+// either blade (regression: the old model took the midpoint of the blades' far ends).
+TEST(ShaftDetector, OpenJawsGiveTheClosedJawTip) {
+  ShaftDetector detector;
+  for (int k = 0; k < 6; ++k) {
+    cv::Mat frame = test::tissue(kFrame, 30 + k);
+    auto tools = posesFor(k);
+    tools[0].opening_deg = 8 + 3 * k;
+    tools[1].opening_deg = 22 - 2 * k;
+    for (const auto& t : tools) test::drawTool(frame, t);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 2u) << "pose " << k;
+    for (const auto& t : tools)
+      EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0)
+          << "pose " << k << " opening " << t.opening_deg << " tip " << t.tip << " found "
+          << nearest(found, t.tip)->tip_px;
+  }
+}
+
+// Only the jaws in the view (the shaft has left it through the border): found from the
+// blades, the tip where they would close.
+TEST(ShaftDetector, JawsWithoutTheirShaftAreFound) {
+  ShaftDetector detector;
+  for (int k = 0; k < 4; ++k) {
+    cv::Mat frame = test::tissue(kFrame, 40 + k);
+    test::DrawnTool t;
+    t.tip = {22.0 + 2 * k, 100.0 + 25 * k};
+    const double a = 0.2 * k - 0.3;
+    t.trocar = t.tip + cv::Point2d(-400 * std::cos(a), -400 * std::sin(a));
+    t.jaw_px = 40;
+    t.opening_deg = 10 + 3 * k;
+    test::drawTool(frame, t);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << "pose " << k;
+    EXPECT_LT(cv::norm(found[0].tip_px - t.tip), 3.0)
+        << "pose " << k << " tip " << t.tip << " found " << found[0].tip_px;
+    EXPECT_LT(found[0].shaft_dir[0], -0.8) << "pose " << k;  // back towards the left border
+  }
+}
+
+// The black outside of the picture (an endoscope's ring, a corner past the plate) is neither a
+// shaft nor something a shaft hides behind: a shaft that enters through it is found; darkened,
+// desaturated tissue in a vignetted corner is not a shaft.
+TEST(ShaftDetector, TheOutsideOfThePictureAndVignettingAreNotTools) {
+  cv::Mat frame = test::tissue(kFrame, 50);
+  // Vignetting: the corners darker and greyer.
+  for (int y = 0; y < frame.rows; ++y)
+    for (int x = 0; x < frame.cols; ++x) {
+      const double r = cv::norm(cv::Point2d(x - 192, y - 144)) / 240.0;
+      const double g = std::clamp(1.25 - 0.9 * r * r, 0.35, 1.0);
+      cv::Vec3b& p = frame.at<cv::Vec3b>(y, x);
+      const double mean = (p[0] + p[1] + p[2]) / 3.0;
+      for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uchar>(g * (0.7 * p[c] + 0.3 * mean));
+    }
+  test::DrawnTool t;
+  t.tip = {200, 110};
+  t.trocar = {-300, -260};
+  test::drawTool(frame, t);
+  // A black corner outside the picture, over which the shaft is seen leaving the view.
+  cv::Mat outside = cv::Mat::zeros(frame.size(), CV_8UC1);
+  std::vector<cv::Point> corner{{0, 0}, {150, 0}, {0, 130}};
+  cv::fillConvexPoly(outside, corner, 255);
+  frame.setTo(cv::Scalar(10, 10, 10), outside);
+  ShaftDetector detector;
+  const auto found = detector.detect(frame);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_LT(cv::norm(found[0].tip_px - t.tip), 2.0) << found[0].tip_px;
+}
+
 test::DrawnTool bandedTool(const cv::Point2d& tip, const cv::Point2d& trocar, cv::Scalar band) {
   test::DrawnTool t;
   t.tip = tip;

@@ -53,10 +53,23 @@ void drawTool(cv::Mat& image, const DrawnTool& t) {
   fillQuad(image, {neck + across * r, t.trocar + across * r, t.trocar - across * r,
                    neck - across * r},
            cv::Scalar(38, 36, 34));
-  // Closed jaws: grey metal tapering from the shaft's width to a third of it.
-  fillQuad(image, {neck + across * (0.8 * r), t.tip + across * (0.3 * r),
-                   t.tip - across * (0.3 * r), neck - across * (0.8 * r)},
-           cv::Scalar(170, 168, 165));
+  if (t.opening_deg <= 0) {
+    // Closed jaws: grey metal tapering from the shaft's width to a third of it.
+    fillQuad(image, {neck + across * (0.8 * r), t.tip + across * (0.3 * r),
+                     t.tip - across * (0.3 * r), neck - across * (0.8 * r)},
+             cv::Scalar(170, 168, 165));
+  } else {
+    // Open jaws: two blades pivoting at the neck, each jaw_px long, tapering to a point.
+    const double a = t.opening_deg * 3.14159265358979323846 / 180;
+    for (double sign : {-1.0, 1.0}) {
+      const cv::Point2d dir = -along * std::cos(a) + across * (sign * std::sin(a));
+      const cv::Point2d side(-dir.y, dir.x);
+      const cv::Point2d end = neck + dir * t.jaw_px;
+      fillQuad(image, {neck + side * (0.4 * r), end + side * (0.15 * r),
+                       end - side * (0.15 * r), neck - side * (0.4 * r)},
+               cv::Scalar(170, 168, 165));
+    }
+  }
   if (t.band) {
     const cv::Point2d end = neck + along * t.band_px;
     fillQuad(image, {neck + across * r, end + across * r, end - across * r, neck - across * r},

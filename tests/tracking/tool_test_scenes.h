@@ -1,7 +1,8 @@
 #pragma once
 // Synthetic frames for the tip tests: seeded tissue-coloured texture with instruments drawn on
 // it (a dark shaft from outside the frame, grey metal jaws, optionally a coloured band), so
-// that every tip is known exactly. The tip is the far end of the closed jaws.
+// that every tip is known exactly. The tip is the far end of the closed jaws (with open jaws:
+// where it would be if they closed, one blade length from the neck along the axis).
 
 #include <optional>
 #include <vector>
@@ -15,7 +16,8 @@ struct DrawnTool {
   cv::Point2d tip;                // closed-jaw tip, frame pixels
   cv::Point2d trocar;             // a point the shaft runs to (outside the frame)
   double width_px = 12;           // shaft diameter
-  double jaw_px = 30;             // jaw length
+  double jaw_px = 30;             // jaw length (each blade's, pivoting at the neck)
+  double opening_deg = 0;         // each blade's angle off the axis (0: closed jaws)
   std::optional<cv::Scalar> band; // BGR colour of a marker band just behind the jaws
   double band_px = 24;            // band length along the shaft
 };
