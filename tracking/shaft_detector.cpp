@@ -16,6 +16,7 @@ struct ShaftDetector::Shaft {
   double width_px = 0;     // full resolution
   double length_px = 0;
   double score = 0;
+  bool stub = false;       // short and wide: a tool only with its jaws seen
 };
 
 namespace {
@@ -204,6 +205,7 @@ std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) 
     s.distal_px = toFull(distal, scale);
     s.width_px = axis.width / scale;
     s.length_px = axis.length / scale;
+    s.stub = axis.elongation < params_.stub_elongation;
     s.score = std::min(1.0, axis.length / (0.3 * diagonal)) *
               std::min(1.0, axis.elongation / (2 * params_.min_elongation));
     shafts.push_back(s);
@@ -345,6 +347,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   cand.width_px = width;
   cand.score = shaft.score;
   if (!side[0].found && !side[1].found) {  // no jaws: the tip is where the dark shaft ends
+    if (shaft.stub) return std::nullopt;   // a dark blob at the border, nothing more
     cand.tip_px = f.at(neck, 0);
     cand.box_px = cv::Rect2d(cand.tip_px - cv::Point2d(width, width), cv::Size2d(2 * width, 2 * width));
     cand.score *= 0.6;

@@ -42,7 +42,8 @@ struct ShaftDetectorParams {
   int outside_margin = 10;
   int morph_px = 5;               // closing then opening kernel at the working width
   double min_length_frac = 0.045;  // shortest visible shaft, as a fraction of the frame diagonal
-  double min_elongation = 2.0;    // length / width of the shaft blob
+  double min_elongation = 1.5;    // length / width of the shaft blob
+  double stub_elongation = 2.2;   // below it, a blob counts only with jaws beyond its end
   double min_width_frac = 0.012;  // thinnest shaft, as a fraction of the frame width
   double jaw_length_diameters = 14.0 / 5.5;  // jaw length over shaft diameter (closed jaws)
   double max_opening_deg = 40;    // widest jaw opening considered
