@@ -387,6 +387,23 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
                    : 0;
     }
   }
+  // Blades enter through the frame, or from a stub of dark shaft that does (too short to be
+  // taken for a shaft itself).
+  std::vector<uchar> at_frame(stats_.rows, 0);
+  for (int y = 0; y < labels_.rows; ++y) {
+    const int* l = labels_.ptr<int>(y);
+    const uchar* f = frame_.ptr<uchar>(y);
+    for (int x = 0; x < labels_.cols; ++x)
+      if (f[x] && l[x] > 0) at_frame[l[x]] = 1;
+  }
+  cv::Mat entry = cv::Mat::zeros(work.size(), CV_8UC1);
+  for (int y = 0; y < labels_.rows; ++y) {
+    const int* l = labels_.ptr<int>(y);
+    uchar* e = entry.ptr<uchar>(y);
+    for (int x = 0; x < labels_.cols; ++x) e[x] = l[x] > 0 && at_frame[l[x]] ? 255 : 0;
+  }
+  cv::dilate(entry, entry, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+  entry |= frame_;
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(metal, labels, stats, centroids, 8, CV_32S);
   const double diagonal = std::hypot(work.cols, work.rows);
@@ -405,7 +422,7 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
     if (axis.elongation < 3.0 || axis.length < params_.min_length_frac * diagonal ||
         axis.width < 1.8 || axis.width > 6.0 * params_.min_width_frac * work.cols)
       continue;
-    const BorderContact contact = frameContact(labels, i, box, axis, frame_);
+    const BorderContact contact = frameContact(labels, i, box, axis, entry);
     const bool at_a = contact.at_a > 0.1 * contact.total, at_b = contact.at_b > 0.1 * contact.total;
     if (contact.total == 0 || at_a == at_b) continue;
     Blade b;
