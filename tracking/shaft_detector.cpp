@@ -480,7 +480,11 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
     }
     c.box_px = cv::Rect2d(c.tip_px - cv::Point2d(a.length, a.length) * 0.5,
                           cv::Size2d(a.length, a.length));
-    if (inView(c.tip_px, bgr.size())) out.push_back(c);
+    // Two blades of one instrument that did not pair up give one candidate, the longer one's.
+    const bool near_better = std::any_of(out.begin(), out.end(), [&](const ToolCandidate& o) {
+      return cv::norm(o.tip_px - c.tip_px) < a.length;
+    });
+    if (inView(c.tip_px, bgr.size()) && !near_better) out.push_back(c);
   }
   return out;
 }
