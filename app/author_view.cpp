@@ -206,6 +206,7 @@ void AuthorView::shortcuts() {
   if (!typing && io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) doc_.redo();
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) requestSave();
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) requestQuit();
+  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) want_open_ = true;
   if (typing || io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) video_.play(!video_.playing());
   if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) video_.step(1);
@@ -230,6 +231,7 @@ void AuthorView::shortcuts() {
 void AuthorView::menuBar() {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open...", "Ctrl+O")) want_open_ = true;
     if (ImGui::MenuItem("Save", "Ctrl+S")) requestSave();
     if (ImGui::MenuItem("Screenshot", "F12")) screenshot_pending_ = true;
     ImGui::Separator();
@@ -670,7 +672,12 @@ void AuthorView::modals() {
   if (want_quit_) ImGui::OpenPopup("Unsaved changes");
   if (confirm_save_) ImGui::OpenPopup("Save with problems?");
   if (add_media_) ImGui::OpenPopup("Add media");
-  want_quit_ = confirm_save_ = add_media_ = false;
+  if (want_open_) {
+    ImGui::OpenPopup("Open lesson");
+    open_path_ = doc_.dir().string();
+    open_problems_.clear();
+  }
+  want_quit_ = confirm_save_ = add_media_ = want_open_ = false;
   const ImVec2 centre = ImGui::GetMainViewport()->GetCenter();
   ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, {0.5f, 0.5f});
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
@@ -707,6 +714,51 @@ void AuthorView::modals() {
     ImGui::EndPopup();
   }
   addMediaPopup();
+  openPopup();
+}
+
+void AuthorView::openPopup() {
+  ImGui::SetNextWindowPos(ImGui::GetMainViewport()->GetCenter(), ImGuiCond_Appearing, {0.5f, 0.5f});
+  if (!ImGui::BeginPopupModal("Open lesson", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  widgets_["modal.open"] = {0, 0, 0, 0};
+  ImGui::SetNextItemWidth(460);
+  if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+  const bool enter = ImGui::InputText("Folder", &open_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+  track("open.path");
+  if (doc_.dirty())
+    ImGui::TextColored({1, 0.75f, 0.4f, 1}, "This lesson has unsaved changes: opening another drops them.");
+  for (const std::string& p : open_problems_) ImGui::TextColored({1, 0.55f, 0.45f, 1}, "%s", p.c_str());
+  if (ImGui::Button(doc_.dirty() ? "Open without saving" : "Open") || enter) openLesson(open_path_);
+  track("open.open");
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+  track("open.cancel");
+  ImGui::EndPopup();
+}
+
+// Replaces the document; on failure the popup lists why (a broken lesson: its problems).
+void AuthorView::openLesson(const fs::path& dir) {
+  open_problems_.clear();
+  try {
+    LessonDocument next = LessonDocument::open(dir, defaultMediaProbe());
+    if (preview_) stopPreview();
+    doc_ = std::move(next);
+  } catch (const LessonError& e) {
+    for (const LessonProblem& p : e.problems()) open_problems_.push_back(p.toString());
+    return;
+  } catch (const Error& e) {
+    open_problems_.push_back(e.what());
+    return;
+  }
+  step_ = doc_.lesson().steps.empty() ? -1 : 0;
+  overlay_ = anchor_ = -1;
+  attach_.clear();
+  draft_.clear();
+  pictures_.clear();
+  tool_ = AuthorTool::kSelect;
+  window_.setTitle("lapar author: " + doc_.dir().string());
+  status("Opened " + (doc_.dir() / kLessonFileName).string());
+  ImGui::CloseCurrentPopup();  // called from inside the popup
 }
 
 void AuthorView::addMediaPopup() {
@@ -889,7 +941,8 @@ void AuthorView::writeUiMap() {
                 {"step", step_}, {"overlay", overlay_}, {"tool", static_cast<int>(tool_)},
                 {"playing", video_.playing()}, {"pts_us", video_.frame().pts_us},
                 {"preview", preview_ != nullptr}, {"screenshots", screenshots_},
-                {"anchors", doc_.lesson().anchors.size()}};
+                {"anchors", doc_.lesson().anchors.size()}, {"title", doc_.lesson().title},
+                {"dir", doc_.dir().string()}};
   j["state"]["anchor_status"] = nlohmann::json::array();
   for (const AnchorState& a : tracking_.scene().anchors) j["state"]["anchor_status"].push_back(toString(a.status));
   const std::string text = j.dump();

@@ -79,6 +79,8 @@ class AuthorView {
   void problemsPanel();
   void modals();
   void addMediaPopup();
+  void openPopup();
+  void openLesson(const std::filesystem::path& dir);
 
   // author_canvas.cpp: the video view and its tools.
   void canvas();
@@ -145,6 +147,9 @@ class AuthorView {
 
   // Dialogs and messages.
   bool want_quit_ = false, quit_ = false, confirm_save_ = false, add_media_ = false;
+  bool want_open_ = false;
+  std::string open_path_;
+  std::vector<std::string> open_problems_;
   std::string status_;
   bool status_error_ = false;
   std::string media_path_;

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -152,7 +153,14 @@ class Editor {
     std::this_thread::sleep_for(150ms);
   }
   void type(const std::string& text) {
-    for (const char c : text) key(c == ' ' ? "space" : std::string(1, c));
+    for (const char c : text) {
+      const std::map<char, std::string> named = {
+          {' ', "space"}, {'/', "slash"}, {'.', "period"}, {'-', "minus"}, {'_', "minus"}};
+      const bool shift = std::isupper(static_cast<unsigned char>(c)) || c == '_';
+      const std::string sym = named.count(c) ? named.at(c)
+                                             : std::string(1, static_cast<char>(std::tolower(c)));
+      key(sym, shift ? std::vector<std::string>{"Shift_L"} : std::vector<std::string>{});
+    }
   }
   // F12, and the file it wrote.
   fs::path screenshot() {
@@ -175,7 +183,7 @@ class Editor {
 };
 
 // Keeps a screenshot in the build tree, and in docs/editor/ (under 300 KB) when asked.
-void keepScreenshot(const fs::path& shot, const std::string& name) {
+void keepScreenshot(const fs::path& shot, const std::string& name, bool for_docs = true) {
   ASSERT_TRUE(fs::exists(shot)) << shot;
   const cv::Mat image = cv::imread(shot.string());
   ASSERT_FALSE(image.empty());
@@ -184,7 +192,7 @@ void keepScreenshot(const fs::path& shot, const std::string& name) {
   fs::copy_file(shot, test::binaryDir() / "editor" / (name + ".png"),
                 fs::copy_options::overwrite_existing);
   const char* update = std::getenv("LAPAR_UPDATE_DOCS");
-  if (!update || std::string(update) != "1") return;
+  if (!for_docs || !update || std::string(update) != "1") return;
   const fs::path doc = test::sourceDir() / "docs" / "editor" / (name + ".png");
   fs::create_directories(doc.parent_path());
   cv::Mat out = image;
@@ -305,7 +313,7 @@ TEST(AuthorCommand, MakeALessonSaveItAndReopenIt) {
     Editor e(dir, dir / "input.mp4");
     EXPECT_EQ(e.state()["dirty"], false);
     EXPECT_EQ(e.state()["anchors"], 1);
-    keepScreenshot(e.screenshot(), "reopened");
+    keepScreenshot(e.screenshot(), "reopened", false);
     e.key("s", {"Control_L"});
     e.waitFor([&](const Json&) { return fs::exists(lesson / kLessonBackupName); }, "the backup");
     e.key("q", {"Control_L"});
@@ -316,15 +324,79 @@ TEST(AuthorCommand, MakeALessonSaveItAndReopenIt) {
 }
 
 // A small valid lesson in dir/lesson, made on the input's first frame.
-void writeLesson(const fs::path& dir) {
-  fs::create_directories(dir / "lesson");
-  const auto r = test::runLapar({"synth", "--output", (dir / "lesson" / "reference.png").string(),
+void writeLesson(const fs::path& dir, const std::string& folder = "lesson",
+                 const std::string& title = "Before") {
+  fs::create_directories(dir / folder);
+  const auto r = test::runLapar({"synth", "--output", (dir / folder / "reference.png").string(),
                                  "--truth", (dir / "ref.csv").string(), "--size", "640x360",
                                  "--seconds", "0.04", "--seed", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  test::writeText(dir / "lesson" / kLessonFileName, R"({
-    "lapar_lesson": 1, "title": "Before", "reference_image": "reference.png",
+  test::writeText(dir / folder / kLessonFileName, R"({
+    "lapar_lesson": 1, "title": ")" + title + R"(", "reference_image": "reference.png",
     "steps": [{"id": "s0", "title": "First"}]})");
+}
+
+TEST(AuthorCommand, OpenAnotherLessonAddAPictureMoveScaleAndTurnIt) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("AuthorCommand.Open");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 2.0));
+  ASSERT_NO_FATAL_FAILURE(writeLesson(dir));
+  ASSERT_NO_FATAL_FAILURE(writeLesson(dir, "other", "Other"));
+  cv::imwrite((dir / "pic.png").string(), cv::Mat(40, 60, CV_8UC3, cv::Scalar(40, 200, 240)));
+  test::DisplayLock lock;
+  Editor e(dir, dir / "input.mp4");
+  EXPECT_EQ(e.state()["title"], "Before");
+  e.key("o", {"Control_L"});
+  e.waitFor([](const Json& m) { return m["widgets"].contains("modal.open"); }, "the open dialog");
+  e.key("a", {"Control_L"});
+  e.type(fs::relative(dir / "other", fs::current_path()).string());
+  e.key("Return");
+  e.waitForState("title", "Other");
+  e.click("add_media");
+  e.waitFor([](const Json& m) { return m["widgets"].contains("modal.media"); }, "the media dialog");
+  int64_t r = e.revision();
+  e.type(fs::relative(dir / "pic.png", fs::current_path()).string());
+  e.key("Return");
+  e.waitForEdit(r);
+  // Placed in the middle, a quarter of the frame wide: 160x90 at (240, 135).
+  r = e.revision();
+  e.drag(e.onView(320, 180), e.onView(370, 180));
+  e.waitForEdit(r);
+  r = e.revision();
+  const cv::Point2d scale = e.centre("handle.scale");
+  e.drag(scale, scale + cv::Point2d(60, 33.75));
+  e.waitForEdit(r);
+  const Lesson scaled = [&] {
+    e.key("s", {"Control_L"});
+    e.waitForState("dirty", false);
+    return readLesson(dir / "other");
+  }();
+  r = e.revision();
+  const cv::Point2d turn = e.centre("handle.rotate");
+  e.drag(turn, turn + cv::Point2d(80, 0));
+  e.waitForEdit(r);
+  keepScreenshot(e.screenshot(), "picture");
+  e.key("s", {"Control_L"});
+  e.waitForState("dirty", false);
+  e.key("q", {"Control_L"});
+  ASSERT_EQ(e.finish().exit_code, 0);
+
+  EXPECT_TRUE(fs::exists(dir / "other" / "images" / "pic.png"));  // copied into the lesson
+  ASSERT_EQ(scaled.steps[0].overlays.size(), 1u);
+  const auto& image = std::get<ImageOverlay>(scaled.steps[0].overlays[0].content);
+  EXPECT_EQ(image.media.src, "images/pic.png");
+  ASSERT_TRUE(image.placement.rect);
+  const cv::Rect2d rect = *image.placement.rect;
+  EXPECT_GT(rect.width, 170);  // scaled up about its centre, which moved right by ~50 px
+  EXPECT_NEAR(rect.width / rect.height, 160.0 / 90.0, 0.02);
+  EXPECT_NEAR(rect.x + rect.width / 2, 370, 4);
+  EXPECT_NEAR(rect.y + rect.height / 2, 180, 4);
+  const Lesson turned = readLesson(dir / "other");
+  const auto& placement = std::get<ImageOverlay>(turned.steps[0].overlays[0].content).placement;
+  EXPECT_FALSE(placement.rect);  // turned: saved as corners
+  const cv::Point2d top = placement.corners[1] - placement.corners[0];
+  EXPECT_GT(std::abs(top.y), 5) << "the top edge should no longer be level";
+  EXPECT_EQ(test::readText(dir / "lesson" / kLessonFileName).find("Other"), std::string::npos);
 }
 
 TEST(AuthorCommand, QuittingWithUnsavedChangesAsks) {
