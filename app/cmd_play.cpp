@@ -146,7 +146,7 @@ std::unique_ptr<FrameSource> openInput(const PlayArgs& args) {
   if (args.input.empty() == args.camera.empty())
     throw UsageError("play: give exactly one of --input VIDEO and --camera /dev/videoN");
   SourceOptions options;
-  options.want_image = true;  // the instruments are tracked on BGR
+  options.want_image = false;  // the lesson tracks on images it makes from the planes
   options.want_yuv = true;
   return openFrameSource(args.input.empty() ? args.camera : args.input, options);
 }

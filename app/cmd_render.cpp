@@ -152,7 +152,7 @@ int runRender(const RenderArgs& args) {
   installInterruptHandler();
   if (args.crf < 0 || args.crf > 51) throw UsageError("--crf must be 0..51");
   SourceOptions source_options;
-  source_options.want_image = !args.lesson.empty();  // a lesson's instruments are tracked on BGR
+  source_options.want_image = false;  // a lesson tracks on images it makes from the planes
   source_options.want_yuv = true;
   auto reader = openFrameSource(args.input, source_options);
   const StreamInfo& in = reader->info();

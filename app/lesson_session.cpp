@@ -31,6 +31,12 @@ std::string withSuffix(const std::filesystem::path& video, const std::string& su
   return (video.parent_path() / (video.stem().string() + suffix)).string();
 }
 
+bool trainedDetector(const Lesson& lesson) {
+  for (const Instrument& i : lesson.instruments)
+    if (i.detector && std::holds_alternative<ModelDetectorSettings>(*i.detector)) return true;
+  return false;
+}
+
 // The detector of the first instrument that names one ("shaft" by default: the box trainer's
 // dark instruments).
 std::string detectorSpec(const Lesson& lesson) {
@@ -112,7 +118,8 @@ LessonSession::LessonSession(const std::filesystem::path& lesson_dir, cv::Size f
       outputs_(outputs),
       method_(anchors),
       reference_(readImage(lesson_.reference_image.path, PixelFormat::kBgr8)),
-      player_(lesson_, frame) {
+      player_(lesson_, frame),
+      views_(frame) {
   if (!outputs_.tips_csv.empty()) {
     tips_.open(outputs_.tips_csv, std::ios::binary | std::ios::trunc);
     if (!tips_) throw Error("cannot write " + outputs_.tips_csv.string());
@@ -137,9 +144,15 @@ SceneState LessonSession::track(const Frame& frame) {
   SceneState scene;
   scene.pts_us = frame.pts_us;
   scene.frame_index = frame.index;
-  if (!lesson_.anchors.empty()) scene.anchors = anchors_->update(frame);
+  // A trained detector looks for tips of the size it was trained on: it sees the frame itself.
+  const bool scaled_tools = tools_ && !trainedDetector(lesson_);
+  const TrackingView& view = views_.of(frame, scaled_tools);
+  if (!lesson_.anchors.empty()) scene.anchors = views_.toFrame(anchors_->update(view.frame));
   if (!tools_) return scene;
-  for (ToolState& tool : tools_->update(frame)) {
+  std::vector<ToolState> tools =
+      scaled_tools ? views_.toFrame(tools_->update(view.bgr, frame.pts_us))
+                   : tools_->update(views_.fullBgr(frame), frame.pts_us);
+  for (ToolState& tool : tools) {
     const auto id = tool_ids_.find(tool.id);
     if (id == tool_ids_.end()) continue;  // a hand the lesson has no instrument for
     tool.id = id->second;

@@ -13,7 +13,8 @@
 //
 // Instruments: a ToolTracker (the detector type of the lesson's first instrument that names
 // one, else shaft geometry; the detectors' own settings) finds the tips; its "left" / "right"
-// hands become the lesson's instrument ids. It needs the frames' BGR image (Frame::image).
+// hands become the lesson's instrument ids. Video wider than 1280 px is tracked at 1280 px
+// (TrackingViews); frames need their I420 planes or their BGR image.
 // Does NOT decode the input video, draw or encode.
 
 #include <filesystem>
@@ -26,6 +27,7 @@
 
 #include <opencv2/core/types.hpp>
 
+#include "app/tracking_view.h"
 #include "lesson/draw_list.h"
 #include "lesson/lesson.h"
 #include "lesson/lesson_player.h"
@@ -89,8 +91,6 @@ class LessonSession {
   DrawList hold(int64_t pts_us, const std::vector<std::string>& keys = {});
   const StepState& step() const { return step_; }
   const Lesson& lesson() const { return lesson_; }
-  // True when the frames must carry their BGR image (instruments are tracked).
-  bool needsImage() const { return tools_ != nullptr; }
   // Writes the metrics JSON and the report (the tips CSV is written as frames go).
   void writeOutputs();
 
@@ -111,6 +111,7 @@ class LessonSession {
   std::unique_ptr<ToolTracker> tools_;
   std::map<std::string, std::string> tool_ids_;  // the tracker's hand -> instrument id
   LessonPlayer player_;
+  TrackingViews views_;
   LessonPictures pictures_;
   std::ofstream tips_;
   TrackSet tracks_;  // the tips as written, for the run's metrics (pixels)
