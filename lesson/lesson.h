@@ -171,9 +171,15 @@ struct TargetOverlay {
 // A glTF model standing on its anchor's plane at `at` (rendered once glTF support lands).
 struct Model3dOverlay {
   MediaFile media;  // .gltf or .glb
-  cv::Point2d at;
+  cv::Point2d at;   // on the anchor's plane (unused on a tool)
   double scale = 1.0;
-  cv::Vec3d rotation_deg{0, 0, 0};  // about x, y, z of the anchor plane
+  cv::Vec3d rotation_deg{0, 0, 0};  // about x, y, z of the anchor plane (on a tool: the model's)
+  // Carried by a tracked tip instead of standing on a plane (lesson/model_placement.h):
+  std::string tool;                       // an instrument id; "" = on the anchor's plane
+  double depth_mm = 100.0;                // the tip's distance when it has no millimetres
+  std::optional<cv::Point2d> shaft_from;  // reference px the shaft comes from; unset: the
+                                          // top corner on the instrument's hand's side
+  double elevation_deg = 45.0;            // the shaft's angle out of the image, towards the camera
 };
 
 using OverlayContent = std::variant<VideoOverlay, ImageOverlay, OutlineOverlay, TextOverlay,

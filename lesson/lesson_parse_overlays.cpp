@@ -32,7 +32,7 @@ const std::vector<std::vector<std::string>> kTypeKeys = {
     {"widgets", "tools", "corner", "at", "scale", "out_of_view_after_s"},
     {"tool", "length_s", "color", "width_px"},
     {"target", "color", "border_color", "width_px", "animation", "period_s"},
-    {"src", "at", "scale", "rotation_deg"},
+    {"src", "at", "scale", "rotation_deg", "tool", "depth_mm", "shaft_from", "elevation_deg"},
 };
 
 // The outline shapes that use each geometry key.
@@ -308,7 +308,28 @@ Model3dOverlay LessonParser::model3dOverlay(const Fields& f) {
     f.problem("src", inQuotes(*src) + " is not a glTF model: expected a .gltf or .glb file");
   else if (src)
     m.media = media(f, "src", MediaKind::kModel3d);
-  m.at = f.point("at", Need::kRequired).value_or(m.at);
+  if (f.has("tool")) {
+    // Carried by a tracked tip: no anchor, no place on a plane.
+    m.tool = reference(f, "tool", instrument_ids_, Need::kRequired);
+    if (f.has("anchor"))
+      f.problem("anchor", "a model on a tool follows its tip, on no anchor: give \"tool\" or "
+                          "\"anchor\", not both");
+    if (f.has("at"))
+      f.problem("at", "a model on a tool is drawn at its tip; \"at\" places a model on an "
+                      "anchor's plane");
+    m.depth_mm = f.number("depth_mm", m.depth_mm, Bound::kPositive);
+    m.shaft_from = f.point("shaft_from", Need::kOptional);
+    m.elevation_deg = f.number("elevation_deg", m.elevation_deg, Bound::kNonNegative);
+    if (m.elevation_deg > 90) {
+      f.problem("elevation_deg", "must be 0..90 (degrees out of the picture towards the camera), not " +
+                                     lesson_json::numberText(m.elevation_deg));
+      m.elevation_deg = 45;
+    }
+  } else {
+    m.at = f.point("at", Need::kRequired).value_or(m.at);
+    for (const char* key : {"depth_mm", "shaft_from", "elevation_deg"})
+      if (f.has(key)) f.problem(key, "is for a model on a tool (\"tool\"), not on an anchor's plane");
+  }
   m.scale = f.number("scale", m.scale, Bound::kPositive);
   if (const Json* r = f.get("rotation_deg")) {
     if (!r->is_array() || r->size() != 3) {

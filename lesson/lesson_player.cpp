@@ -93,6 +93,7 @@ struct OverlayState {
   double shown_at_s = 0;  // lesson clock when it last appeared
   int64_t showing = 0;
   ImageSource target_fill;  // target overlays
+  std::optional<ToolState> tool;  // model_3d overlays on a tool: its last seen tip
 };
 
 }  // namespace
@@ -208,6 +209,15 @@ struct LessonPlayer::Impl {
     }
     s.wanted = now;
     s.step_opacity = fadeStep(s.step_opacity, now, dt_s, kStepFadeS);
+    if (const auto* m = std::get_if<Model3dOverlay>(&s.overlay->content); m && !m->tool.empty()) {
+      // On a tracked tip: shown while the tip is seen (or carried through an occlusion).
+      s.last_good = FrameMapping::screen(lesson.referenceSize(), frame);
+      const auto tools = toolNamed(scene, m->tool);
+      const bool seen = !tools.empty() && tools[0].visibility != ToolVisibility::kOutOfView;
+      if (seen) s.tool = tools[0];
+      s.anchor_opacity = fadeStep(s.anchor_opacity, seen, dt_s, kAnchorFadeS);
+      return;
+    }
     if (s.overlay->anchor.empty()) {
       s.last_good = FrameMapping::screen(lesson.referenceSize(), frame);
       s.anchor_opacity = 1;
@@ -295,16 +305,31 @@ struct LessonPlayer::Impl {
     if (const LessonTarget* target = lesson.findTarget(t.target))
       appendTarget(t, *target, s.target_fill, style, out.draw);
   }
-  // On its anchor's plane (lesson/model_placement.h); its first animation, if any, plays on
-  // the overlay's clock.
-  void drawContent(OverlayState&, const Model3dOverlay& m, const ItemStyle& style,
+  // Where a tool model's shaft comes from (reference px): as given, or the reference frame's
+  // top corner on the side of the instrument's hand.
+  cv::Point2d shaftFrom(const Model3dOverlay& m) const {
+    if (m.shaft_from) return *m.shaft_from;
+    for (const Instrument& i : lesson.instruments)
+      if (i.id == m.tool && i.hand == Hand::kLeft) return {0, 0};
+    return {lesson.referenceSize().width - 1.0, 0};
+  }
+  // On its anchor's plane, or carried by its tool's tip (lesson/model_placement.h); its first
+  // animation, if any, plays on the overlay's clock.
+  void drawContent(OverlayState& s, const Model3dOverlay& m, const ItemStyle& style,
                    PlayerFrame& out) {
-    const auto plane = planeToCamera(style.mapping.reference_to_frame, camera_matrix,
-                                     lesson.referenceSize(), frame);
-    if (!plane) return;
     ModelItem item;
+    if (!m.tool.empty()) {
+      if (!s.tool) return;
+      const cv::Point2f from = style.mapping.map(shaftFrom(m)).value_or(cv::Point2f());
+      item.model_to_camera =
+          modelOnTool(m, s.tool->tip_px, s.tool->tip_mm, cv::Point2d(from), camera_matrix);
+    } else {
+      const auto plane = planeToCamera(style.mapping.reference_to_frame, camera_matrix,
+                                       lesson.referenceSize(), frame);
+      if (!plane) return;
+      item.model_to_camera = modelOnPlane(m, *plane, camera_matrix, lesson.referenceSize(), frame);
+    }
     item.file = m.media.path.string();
-    item.model_to_camera = modelOnPlane(m, *plane, camera_matrix, lesson.referenceSize(), frame);
     item.camera_matrix = camera_matrix;
     item.animation = 0;
     item.time_s = style.time_s;

@@ -81,4 +81,34 @@ cv::Matx44f modelOnPlane(const Model3dOverlay& model, const cv::Matx44d& plane_t
   return cv::Matx44f(plane_to_camera * place * rotationXyz(model.rotation_deg) * axes * scale);
 }
 
+cv::Matx44f modelOnTool(const Model3dOverlay& model, const cv::Point2d& tip_px,
+                        const std::optional<cv::Point3d>& tip_mm, const cv::Point2d& shaft_from_px,
+                        const cv::Matx33d& k) {
+  cv::Vec3d tip;
+  if (tip_mm) {
+    tip = cv::Vec3d(tip_mm->x, tip_mm->y, tip_mm->z);
+  } else {
+    const cv::Vec3d ray = k.inv() * cv::Vec3d(tip_px.x, tip_px.y, 1.0);
+    tip = ray * (model.depth_mm / ray[2]);
+  }
+  cv::Point2d d = shaft_from_px - tip_px;
+  const double n = std::hypot(d.x, d.y);
+  d = n > 1e-9 ? d / n : cv::Point2d(0.7071, -0.7071);  // degenerate: from the top right
+  const double e = model.elevation_deg * CV_PI / 180;
+  const cv::Vec3d z = cv::normalize(cv::Vec3d(d.x * std::cos(e), d.y * std::cos(e), -std::sin(e)));
+  const cv::Vec3d towards_camera(0, 0, -1);
+  cv::Vec3d y = towards_camera - z * z.dot(towards_camera);
+  if (cv::norm(y) < 1e-9) y = cv::Vec3d(0, -1, 0);  // the shaft points at the camera
+  y = cv::normalize(y);
+  const cv::Vec3d x = y.cross(z);
+  cv::Matx44d place = cv::Matx44d::eye();
+  for (int i = 0; i < 3; ++i) {
+    place(i, 0) = x[i], place(i, 1) = y[i], place(i, 2) = z[i];
+    place(i, 3) = tip[i];
+  }
+  const double s = 1000.0 * model.scale;  // metres -> mm
+  const cv::Matx44d scale(s, 0, 0, 0, 0, s, 0, 0, 0, 0, s, 0, 0, 0, 0, 1);
+  return cv::Matx44f(place * rotationXyz(model.rotation_deg) * scale);
+}
+
 }  // namespace lapar

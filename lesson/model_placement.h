@@ -37,4 +37,15 @@ cv::Point2d referenceToPlaneMm(const cv::Point2d& reference_px, const cv::Matx33
 cv::Matx44f modelOnPlane(const Model3dOverlay& model, const cv::Matx44d& plane_to_camera,
                          const cv::Matx33d& frame_camera, cv::Size reference, cv::Size frame);
 
+// A model carried by a tracked tip (a model_3d overlay with a `tool`): its origin at the tip,
+// in 3D from the tip's millimetres when calibrated (camera frame) or from its pixel at
+// `model.depth_mm`; its +z (an instrument model's shaft, towards the handle) along the shaft,
+// which leaves the tip towards `shaft_from_px` in the image and rises `model.elevation_deg`
+// towards the camera; its +y as near the camera as that allows (an instrument's jaws open in
+// the picture's plane); turned by rotation_deg about its own x, y, z first; metres to mm times
+// `scale`.
+cv::Matx44f modelOnTool(const Model3dOverlay& model, const cv::Point2d& tip_px,
+                        const std::optional<cv::Point3d>& tip_mm, const cv::Point2d& shaft_from_px,
+                        const cv::Matx33d& frame_camera);
+
 }  // namespace lapar

@@ -464,6 +464,44 @@ TEST(LessonPlayer, TargetsImagesAndModels) {
   EXPECT_EQ(f.pictures[0].media->src, "images/a.png");
 }
 
+TEST(LessonPlayer, ModelsOnAToolFollowItsTipAndFadeWhenItLeaves) {
+  json steps = keySteps(1);
+  steps[0]["overlays"] = {{{"type", "model_3d"}, {"src", "models/m.glb"}, {"tool", "right"}}};
+  const Lesson lesson = lessonFrom(
+      {{"instruments", {{{"id", "right"}, {"hand", "right"}}}}, {"steps", steps}}, "ToolModel");
+  PlayerOptions options;
+  options.show_instructions = false;
+  LessonPlayer player(lesson, kFrame, options);
+  bool visible = true;
+  auto scene = [&](int64_t t) {
+    SceneState s = sceneAt(t);
+    s.tools.push_back(tool("right", {200 + 100.0 * t / 1e6, 150}, visible));
+    return s;
+  };
+  int64_t t = 0;
+  PlayerFrame f = playUntil(player, t, 1'000'000, scene);
+  ASSERT_EQ(f.draw.items.size(), 1u);
+  const auto& model = std::get<ModelItem>(f.draw.items[0]);
+  const cv::Vec4f origin = model.model_to_camera * cv::Vec4f(0, 0, 0, 1);
+  const cv::Vec3d px = model.camera_matrix * cv::Vec3d(origin[0], origin[1], origin[2]);
+  const double tip_x = 200 + 100.0 * (t - kFrameUs) / 1e6;  // the last frame's tip
+  EXPECT_NEAR(px[0] / px[2], tip_x, 1e-2);
+  EXPECT_NEAR(px[1] / px[2], 150, 1e-2);
+  EXPECT_NEAR(origin[2], 100, 1e-3) << "the default assumed depth";
+  // The right hand's shaft comes from the top-right corner: up the shaft is up and right.
+  const cv::Vec4f shaft = model.model_to_camera * cv::Vec4f(0, 0, 0.01f, 0);
+  EXPECT_GT(shaft[0], 0);
+  EXPECT_LT(shaft[1], 0);
+  EXPECT_LT(shaft[2], 0) << "rising towards the camera";
+  // Out of view: it fades out where it was, then is not drawn.
+  visible = false;
+  f = playUntil(player, t, t + 2 * kFrameUs, scene);
+  ASSERT_EQ(f.draw.items.size(), 1u);
+  EXPECT_LT(std::get<ModelItem>(f.draw.items[0]).opacity, 1.0f);
+  f = playUntil(player, t, t + 1'000'000, scene);
+  EXPECT_TRUE(f.draw.items.empty());
+}
+
 TEST(LessonPlayer, TipTrailFollowsTheToolAndPlayedStepsAreRecorded) {
   const Lesson lesson = lessonFrom(
       {{"instruments", {{{"id", "right"}, {"hand", "right"}}}},

@@ -397,6 +397,39 @@ TEST_F(LessonProblems, Models3d) {
                   "does not exist"));
 }
 
+TEST_F(LessonProblems, Models3dOnATool) {
+  // The fixture's lesson has instruments "left" and "right".
+  EXPECT_THAT(problems(withOverlay({{"type", "model_3d"},
+                                    {"src", "models/scissors.glb"},
+                                    {"tool", "rihgt"},
+                                    {"anchor", "plate"},
+                                    {"at", {1, 2}},
+                                    {"elevation_deg", 95},
+                                    {"depth_mm", 0}})),
+              ElementsAre("lesson.json:/steps/0/overlays/0/tool: instrument \"rihgt\" is not "
+                          "defined; did you mean \"right\"?",
+                          "lesson.json:/steps/0/overlays/0/anchor: a model on a tool follows its "
+                          "tip, on no anchor: give \"tool\" or \"anchor\", not both",
+                          "lesson.json:/steps/0/overlays/0/at: a model on a tool is drawn at its "
+                          "tip; \"at\" places a model on an anchor's plane",
+                          "lesson.json:/steps/0/overlays/0/depth_mm: must be a number > 0, not 0",
+                          "lesson.json:/steps/0/overlays/0/elevation_deg: must be 0..90 (degrees "
+                          "out of the picture towards the camera), not 95"));
+  EXPECT_THAT(problems(withOverlay({{"type", "model_3d"},
+                                    {"src", "models/scissors.glb"},
+                                    {"at", {1, 2}},
+                                    {"shaft_from", {0, 0}}})),
+              ElementsAre("lesson.json:/steps/0/overlays/0/shaft_from: is for a model on a tool "
+                          "(\"tool\"), not on an anchor's plane"));
+  EXPECT_THAT(problems(withOverlay({{"type", "model_3d"},
+                                    {"src", "models/scissors.glb"},
+                                    {"tool", "right"},
+                                    {"shaft_from", {1279, 0}},
+                                    {"depth_mm", 90},
+                                    {"elevation_deg", 40}})),
+              IsEmpty());
+}
+
 TEST_F(LessonProblems, Instruments) {
   l_["instruments"][0]["id"] = "average";
   l_["instruments"][1]["hand"] = "left";

@@ -73,6 +73,9 @@ std::vector<std::pair<std::string, Edit>> validLessons() {
          o[0]["rate"] = 2;
          o[0]["start_s"] = 0.5;
          o[1]["align"] = "right";
+         l["steps"][2]["overlays"].push_back({{"type", "model_3d"}, {"src", "models/scissors.glb"},
+                                              {"tool", "right"}, {"depth_mm", 90},
+                                              {"shaft_from", {639, 0}}, {"elevation_deg", 40}});
          l["steps"][0].erase("advance");
          l["steps"][1]["advance"] = Json::array(
              {{{"type", "tip_in_target"}, {"target", "tri"}, {"tool", "any"}},
@@ -126,6 +129,13 @@ std::vector<std::pair<std::string, Edit>> invalidLessons() {
       {"marching target", overlay(1, 0, "animation", "marching_dashes")},
       {"model not glTF", overlay(2, 2, "src", "models/scissors.obj")},
       {"rotation of 2", overlay(2, 2, "rotation_deg", Json{0, 0})},
+      {"model on a tool and an anchor", overlay(2, 2, "tool", "right")},
+      {"depth on a plane's model", overlay(2, 2, "depth_mm", 90)},
+      {"tool model at 95 degrees",
+       [](Json& l) {
+         l["steps"][2]["overlays"][2] = {{"type", "model_3d"}, {"src", "models/scissors.glb"},
+                                         {"tool", "right"}, {"elevation_deg", 95}};
+       }},
       {"unknown key name", [](Json& l) { l["steps"][0]["advance"][0]["key"] = "spcae"; }},
       {"time 0", [](Json& l) { l["steps"][0]["advance"][1]["after_s"] = 0; }},
       {"empty advance", [](Json& l) { l["steps"][0]["advance"] = Json::array(); }},

@@ -48,5 +48,45 @@ TEST(ModelPlacement, ModelsStandOnThePlaneInMillimetres) {
   EXPECT_NEAR(top[2], kReferenceDepthMm - 10, 1e-3) << "0.02 m x 1000 x 0.5 towards the camera";
 }
 
+cv::Point2d project(const cv::Matx33d& k, const cv::Vec4f& p) {
+  const cv::Vec3d q = k * cv::Vec3d(p[0], p[1], p[2]);
+  return {q[0] / q[2], q[1] / q[2]};
+}
+
+TEST(ModelPlacement, ModelsOnAToolStandAtItsTipAlongItsShaft) {
+  const cv::Size size(1280, 720);
+  const cv::Matx33d k = intrinsicsFromFov(size);
+  Model3dOverlay m;
+  m.tool = "right";
+  m.depth_mm = 80;
+  m.elevation_deg = 30;
+  const cv::Point2d tip(500, 400), from(1279, 0);
+  const cv::Matx44f pose = modelOnTool(m, tip, std::nullopt, from, k);
+  const cv::Vec4f origin = pose * cv::Vec4f(0, 0, 0, 1);
+  EXPECT_NEAR(origin[2], 80, 1e-3) << "at the assumed depth";
+  const cv::Point2d at = project(k, origin);
+  EXPECT_NEAR(at.x, tip.x, 1e-3);
+  EXPECT_NEAR(at.y, tip.y, 1e-3);
+  // 1 cm up the shaft (+z, metres): towards the camera by sin 30 degrees, and on the screen
+  // towards where the shaft comes from.
+  const cv::Vec4f up_shaft = pose * cv::Vec4f(0, 0, 0.01f, 1);
+  EXPECT_NEAR(origin[2] - up_shaft[2], 10 * std::sin(CV_PI / 6), 1e-3);
+  const cv::Point2d along = project(k, up_shaft) - tip, wanted = from - tip;
+  EXPECT_GT(along.dot(wanted) / cv::norm(along) / cv::norm(wanted), 0.99);
+  // Its +y (an instrument's hinge axis) leans towards the camera; the axes stay orthonormal.
+  const cv::Vec4f y = pose * cv::Vec4f(0, 1, 0, 0), x = pose * cv::Vec4f(1, 0, 0, 0);
+  EXPECT_LT(y[2], 0);
+  EXPECT_NEAR(cv::norm(cv::Vec3f(x[0], x[1], x[2])), 1000, 1e-2);
+  EXPECT_NEAR(x[0] * y[0] + x[1] * y[1] + x[2] * y[2], 0, 1e-2);
+  // A calibrated tip is used as it is, in the camera frame.
+  const cv::Vec4f measured = modelOnTool(m, tip, cv::Point3d(5, -3, 120), from, k) * cv::Vec4f(0, 0, 0, 1);
+  EXPECT_NEAR(measured[0], 5, 1e-4);
+  EXPECT_NEAR(measured[1], -3, 1e-4);
+  EXPECT_NEAR(measured[2], 120, 1e-4);
+  // A degenerate direction (shaft_from on the tip) still gives a pose.
+  const cv::Matx44f same = modelOnTool(m, tip, std::nullopt, tip, k);
+  EXPECT_TRUE(cv::checkRange(cv::Mat(same)));
+}
+
 }  // namespace
 }  // namespace lapar
