@@ -195,11 +195,17 @@ void keepScreenshot(const fs::path& shot, const std::string& name, bool for_docs
   if (!for_docs || !update || std::string(update) != "1") return;
   const fs::path doc = test::sourceDir() / "docs" / "editor" / (name + ".png");
   fs::create_directories(doc.parent_path());
-  cv::Mat out = image;
-  for (double scale = 0.8; scale > 0.3; scale -= 0.1) {
+  // Fewer colour levels first (the UI's flat colours do not mind), smaller only if need be: the
+  // text stays readable.
+  const std::pair<double, int> tries[] = {{1.0, 8}, {1.0, 16}, {1.0, 24}, {0.9, 24}, {0.8, 32}};
+  for (const auto& [scale, step] : tries) {
+    cv::Mat out;
+    cv::resize(image, out, {}, scale, scale, cv::INTER_AREA);
+    out.forEach<cv::Vec3b>([step = step](cv::Vec3b& p, const int*) {
+      for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uchar>(p[c] / step * step + step / 2);
+    });
     cv::imwrite(doc.string(), out, {cv::IMWRITE_PNG_COMPRESSION, 9});
     if (fs::file_size(doc) <= 300 * 1024) break;
-    cv::resize(image, out, {}, scale, scale, cv::INTER_AREA);
   }
 }
 
