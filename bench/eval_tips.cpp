@@ -44,6 +44,7 @@ struct Args {
   int tools = 2;
   double min_score = -1;  // < 0: the tracker's default
   int max_occluded = -1;  // < 0: the tracker's default
+  int reacquire = -1;     // < 0: the tracker's default
   double kalman_r = -1, kalman_q = -1;  // mm²; < 0: the tracker's default
   bool timing = false;
   int timing_frames = 60;
@@ -263,6 +264,7 @@ int runAccuracy(const Args& args) {
   ToolTrackerParams tp;
   if (args.min_score >= 0) tp.min_score = args.min_score;
   if (args.max_occluded >= 0) tp.max_occluded_frames = args.max_occluded;
+  if (args.reacquire >= 0) tp.reacquire_after_frames = args.reacquire;
   if (args.kalman_r >= 0) tp.kalman.r = args.kalman_r;
   if (args.kalman_q >= 0) tp.kalman.q = args.kalman_q;
   tp.tools = args.tools == 1 ? std::vector<std::string>{"left"}
@@ -377,6 +379,8 @@ int main(int argc, char** argv) {
   app.add_option("--name", args.name, "Row name in the table");
   app.add_option("--min-score", args.min_score, "Candidates below this score are ignored");
   app.add_option("--max-occluded", args.max_occluded, "Frames a tip is carried unseen");
+  app.add_option("--reacquire-after", args.reacquire,
+                 "Frames unseen after which a track jumps to a new detection of its hand (0: never)");
   app.add_option("--kalman-r", args.kalman_r, "Tracker measurement noise (mm², default 0.49)");
   app.add_option("--kalman-q", args.kalman_q, "Tracker process noise (mm², default 0.1)");
   app.add_option("--csv", args.csv, "Append the numbers to this CSV");

@@ -39,6 +39,7 @@ struct ToolTracker::Track {
   cv::Vec2d shaft_dir;
   double width_px = 0;
   double confidence = 0;
+  double seen_score = 0;  // the score of its last detection
   int candidate = -1;     // assigned this frame
   cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
   bool active() const { return status != TrackStatus::kLost; }
@@ -147,6 +148,7 @@ void ToolTracker::associate(cv::Size) {
     if (cv::norm(c.shaft_dir) > 0) t.shaft_dir = c.shaft_dir;
     if (c.width_px > 0) t.width_px = c.width_px;
     t.confidence = c.score;
+    t.seen_score = c.score;
     if (t.status == TrackStatus::kOccluded ||
         (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_frames))
       t.status = TrackStatus::kVisible;
@@ -229,12 +231,19 @@ void ToolTracker::startTracks(cv::Size size) {
     if (wanted.empty()) wanted = c.tip_px.x < size.width / 2.0 ? "left" : "right";
     Track* free = nullptr;
     for (Track& t : tracks_) {
-      if (t.active()) continue;
+      // An instrument unseen for a while may have moved past its gate (a fast move, motion
+      // blur): a new detection from its side, as sure as its last one, takes its track over
+      // (a weaker one, such as its shaft with the jaws hidden, does not).
+      const bool stale = params_.reacquire_after_frames > 0 && t.status == TrackStatus::kOccluded &&
+                         t.candidate < 0 && t.misses >= params_.reacquire_after_frames &&
+                         c.score >= 0.9 * t.seen_score;
+      if (t.active() && !stale) continue;
       if (t.id == wanted) free = &t;
       // One-tool setups (or unknown names) take any free track, unless the label says who.
       if (!free && c.label.empty() && tracks_.size() == 1) free = &t;
     }
     if (!free) continue;
+    const bool taken_over = free->active();
     free->kalman = TipKalman(params_.kalman, px_per_mm_);
     free->kalman.init(c.tip_px);
     free->hits = 1;
@@ -242,8 +251,10 @@ void ToolTracker::startTracks(cv::Size size) {
     free->shaft_dir = c.shaft_dir;
     free->width_px = c.width_px;
     free->confidence = c.score;
+    free->seen_score = c.score;
     free->candidate = static_cast<int>(ci);
-    free->status = params_.confirm_frames <= 1 ? TrackStatus::kVisible : TrackStatus::kTentative;
+    free->status = params_.confirm_frames <= 1 || taken_over ? TrackStatus::kVisible
+                                                             : TrackStatus::kTentative;
     assigned_[ci] = static_cast<int>(free - tracks_.data());
   }
 }

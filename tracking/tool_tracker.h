@@ -42,6 +42,8 @@ struct ToolTrackerParams {
   double direction_weight = 8.0;    // chi-square units per radian² of shaft-direction change
   int confirm_frames = 2;           // consecutive detections before a new track is shown
   int max_occluded_frames = 12;     // frames an undetected tip is carried before it is lost
+  int reacquire_after_frames = 2;   // an occluded track unseen this long is taken over by a new
+                                    // detection of its hand outside its gate (0: never)
   double flow_r_scale = 0.25;       // optical-flow measurement noise, relative to R (it is
                                     // sub-pixel on the shaft's edges)
   bool optical_flow = true;
