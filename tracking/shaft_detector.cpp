@@ -220,9 +220,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   const double w = shaft.width_px;
   const double jaw = params_.jaw_length_diameters * w;
   const double tan_open = std::tan(params_.max_opening_deg * kPi / 180);
-  // Far enough back to fit the shaft's centre line (the coarse axis can be tilted by whatever
-  // dark crossed the blob at the working resolution).
-  const double a_lo = -std::clamp(0.8 * shaft.length_px, 2.5 * w, 6.0 * w), a_hi = 1.5 * jaw + w;
+  const double a_lo = -2.5 * w, a_hi = 1.5 * jaw + w;
   const double c_max = 0.6 * w + a_hi * tan_open;
   cv::Rect2d bounds;
   {
@@ -242,7 +240,20 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   cv::Mat grey_mask = cv::Mat::zeros(roi.size(), CV_8UC1);
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const uchar* row = bgr.ptr<uchar>(y);
-    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+    // Only the row's span inside the window (a in [a_lo, a_hi), |c| <= c_max).
+    double x0 = roi.x, x1 = roi.x + roi.width - 1;
+    const auto clip = [&](double k, double v0, double lo, double hi) {  // lo <= v0 + k (x - ox) <= hi
+      if (std::abs(k) < 1e-12) {
+        if (v0 < lo || v0 > hi) x1 = x0 - 1;
+        return;
+      }
+      double xa = f.origin.x + (lo - v0) / k, xb = f.origin.x + (hi - v0) / k;
+      if (xa > xb) std::swap(xa, xb);
+      x0 = std::max(x0, std::floor(xa)), x1 = std::min(x1, std::ceil(xb));
+    };
+    clip(f.out[0], (y - f.origin.y) * f.out[1], a_lo, a_hi);
+    clip(f.perp[0], (y - f.origin.y) * f.perp[1], -c_max, c_max);
+    for (int x = static_cast<int>(x0); x <= static_cast<int>(x1); ++x) {
       const double a = f.along(x, y), c = f.across(x, y);
       if (a < a_lo || a >= a_hi) continue;
       const PixelClass pc = classify(row + 3 * x, params_);
@@ -256,12 +267,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
       if (pc.grey && !pc.dark) grey_mask.at<uchar>(y - roi.y, x - roi.x) = 255;
     }
   }
-  // The neck is looked for near the coarse end only (a specular stripe along the shaft, far
-  // back, would end the dark run early).
-  const int first_bin = std::max(0, static_cast<int>(std::floor(-2.5 * w - a_lo)));
-  double neck = findNeck(std::vector<int>(dark.begin() + first_bin, dark.end()),
-                         std::vector<int>(total.begin() + first_bin, total.end()),
-                         a_lo + first_bin);
+  double neck = findNeck(dark, total, a_lo);
   // Dark to the end of the window (it ran off the image, or along a dark edge): no tip seen.
   if (neck >= a_hi - 0.5) return std::nullopt;
   // The shaft's width just behind the neck sets the scale of the jaw model.
@@ -286,8 +292,23 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     std::vector<cv::Point2d> centres;
     for (int i = 0; i < bins; ++i) {
       const double a = a_lo + i + 0.5;
-      if (a > neck - 6.0 * w && a < neck - 0.5 * w && centre_count[i] >= 0.5 * w)
+      if (a < neck - 0.5 * w && centre_count[i] >= 0.5 * w)
         centres.emplace_back(a - neck, centre_sum[i] / centre_count[i]);
+    }
+    // Further back (far enough to see the tilt the coarse axis may have where something dark
+    // crossed the blob at the working resolution), on a sparser grid: it is only a line.
+    const double back = std::clamp(0.8 * shaft.length_px, 2.5 * w, 6.0 * w);
+    const double step = std::max(1.0, w / 10);
+    for (double a = a_lo - step / 2; a > -back; a -= step) {
+      double sum = 0;
+      int count = 0;
+      for (double c = -w; c <= w; c += step) {
+        const cv::Point2d p = f.at(a, c);
+        const int x = cvRound(p.x), y = cvRound(p.y);
+        if (x < 0 || y < 0 || x >= bgr.cols || y >= bgr.rows) continue;
+        if (classify(bgr.ptr<uchar>(y) + 3 * x, params_).dark) sum += c, ++count;
+      }
+      if (count * step >= 0.5 * w) centres.emplace_back(a - neck, sum / count);
     }
     double p = 0, q = 0;
     bool fitted = false;
