@@ -10,6 +10,8 @@ writes into DIR (binary glTF, one file each; nothing is downloaded or committed)
   needle_holder.glb   straight needle holder, one moving jaw with a fine hatch; animation "jaws"
   needle.glb          a 3/8-circle curved needle (radius 10 mm, 23.6 mm of wire) with its thread,
                       lying on the plate
+  loaded_needle.glb   the needle as the needle holder's jaws should hold it, in an instrument's
+                      frame (for a model carried by a tracked tip)
   needle_driving.glb  the demonstration: a needle holder drives the needle along its curvature
                       through a tissue pad (entry, under, out), the thread following it (a skin);
                       animation "drive"
@@ -703,6 +705,29 @@ def needle():
     return g
 
 
+def loaded_needle():
+    """The needle as a needle holder should hold it, in an instrument's frame (origin at the
+    jaws' tip, shaft along +z, hinge axis +y): across the jaws 2.5 mm from their end, two thirds
+    from its point, its plane square to the shaft, the point turned away from +y; the thread
+    hanging from the swage. For a model_3d overlay carried by a tracked tip."""
+    g = Gltf("loaded_needle")
+    r = NEEDLE_RADIUS
+    grip = (0.0, 0.0, 2.5)
+    centre = add(grip, (r, 0.0, 0.0))
+    e1, e2 = (-1.0, 0.0, 0.0), (0.0, 1.0, 0.0)
+    tip_angle = -NEEDLE_ARC_DEG * 2.0 / 3.0
+    pts = arc_points(centre, e1, e2, r, tip_angle, tip_angle + NEEDLE_ARC_DEG, 72)
+    swage = pts[-1]
+    leave = normalize(sub(pts[-1], pts[-2]))
+    hang = [add(swage, (5.0, -6.0, 10.0)), add(swage, (7.0, -14.0, 22.0)),
+            add(swage, (8.0, -22.0, 34.0))]
+    thread = smoothed(thread_path(swage, leave, hang, 50), 10)
+    mesh = g.mesh("loaded_needle", [(needle_part(pts), NEEDLE),
+                                    (sweep(thread, lambda i: THREAD_RADIUS, segments=10), SUTURE)])
+    g.node("loaded_needle", mesh=mesh, root=True)
+    return g
+
+
 # ---------------------------------------------------------------------------------------------
 # The needle-driving demonstration
 
@@ -863,6 +888,7 @@ MODELS = {
     "scissors": scissors,
     "needle_holder": needle_holder,
     "needle": needle,
+    "loaded_needle": loaded_needle,
     "needle_driving": driving,
 }
 

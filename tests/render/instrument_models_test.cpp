@@ -23,7 +23,8 @@
 namespace lapar {
 namespace {
 
-const char* const kModels[] = {"grasper", "scissors", "needle_holder", "needle", "needle_driving"};
+const char* const kModels[] = {"grasper",       "scissors",      "needle_holder",
+                               "needle",        "loaded_needle", "needle_driving"};
 
 // The models, generated once per test process into its own folder.
 const std::filesystem::path& modelDir() {
@@ -83,6 +84,7 @@ TEST(InstrumentModels, EveryGeneratedFileLoadsWithNormalsAndMaterials) {
     }
   }
   EXPECT_EQ(model("needle").animations.size(), 0u);
+  EXPECT_EQ(model("loaded_needle").animations.size(), 0u);
   EXPECT_EQ(model("needle_driving").skins.size(), 1u);
 }
 
@@ -176,6 +178,15 @@ TEST(InstrumentModels, NeedleDrivingGoesInAtTheEntryAndOutBeyondTheWound) {
   EXPECT_GT(out[2], 0.004) << "beyond the wound (the far side of z = 0)";
   const cv::Vec3f in = apply(poseModel(m, 0, 1.3, false).world[needle], tip);
   EXPECT_LT(in[2], -0.004) << "entered on the near side";
+}
+
+TEST(InstrumentModels, TheLoadedNeedleSitsAcrossTheJawsTwoThirdsFromItsPoint) {
+  const ModelAsset& m = model("loaded_needle");
+  const ModelPrimitive& wire = m.meshes.at(0).primitives.at(0);
+  const cv::Vec3f grip = ringCentre(wire, 48);  // 2/3 of the 72 rings from the point
+  EXPECT_LT(cv::norm(grip - cv::Vec3f(0, 0, 0.0025f)), 0.0001) << grip;
+  EXPECT_LT(ringCentre(wire, 0)[1], -0.005f) << "the point turned away from +y";
+  for (int ring : {0, 24, 72}) EXPECT_NEAR(ringCentre(wire, ring)[2], 0.0025, 1e-5) << "square to the shaft";
 }
 
 // Fixed camera and light: the plate 110 mm away, tilted 30 degrees (its top farther), a model
