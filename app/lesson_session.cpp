@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "app/lesson_detectors.h"
 #include "app/metrics_output.h"
 #include "app/metrics_report.h"
 #include "app/overlay_clip.h"
@@ -35,19 +36,6 @@ bool trainedDetector(const Lesson& lesson) {
   for (const Instrument& i : lesson.instruments)
     if (i.detector && std::holds_alternative<ModelDetectorSettings>(*i.detector)) return true;
   return false;
-}
-
-// The detector of the first instrument that names one ("shaft" by default: the box trainer's
-// dark instruments).
-std::string detectorSpec(const Lesson& lesson) {
-  for (const Instrument& i : lesson.instruments) {
-    if (!i.detector) continue;
-    if (std::holds_alternative<MarkerDetectorSettings>(*i.detector)) return "marker";
-    if (const auto* m = std::get_if<ModelDetectorSettings>(&*i.detector))
-      return m->model.path.string();
-    return "shaft";
-  }
-  return "shaft";
 }
 
 }  // namespace
@@ -126,7 +114,7 @@ LessonSession::LessonSession(const std::filesystem::path& lesson_dir, cv::Size f
     tips_ << kTipsHeader;
   }
   if (!lesson_.instruments.empty()) {
-    tools_ = std::make_unique<ToolTracker>(createToolDetector(detectorSpec(lesson_)));
+    tools_ = std::make_unique<ToolTracker>(lessonToolDetector(lesson_, reference_.size()));
     for (const Instrument& i : lesson_.instruments)
       tool_ids_[i.hand == Hand::kLeft ? "left" : "right"] = i.id;
   }

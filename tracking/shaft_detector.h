@@ -58,6 +58,7 @@ class ShaftDetector : public ToolDetector {
   explicit ShaftDetector(ShaftDetectorParams params = {});
   std::vector<ToolCandidate> detect(const cv::Mat& bgr, const cv::Rect& search_px = {}) override;
   std::string name() const override { return "shaft"; }
+  const ShaftDetectorParams& params() const { return params_; }
 
  private:
   struct Shaft;

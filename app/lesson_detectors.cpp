@@ -1,0 +1,55 @@
+#include "app/lesson_detectors.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lapar {
+
+MarkerDetectorParams markerParamsOf(const Lesson& lesson) {
+  MarkerDetectorParams p = defaultMarkerParams();
+  std::vector<MarkerColour> colours;
+  for (const Instrument& i : lesson.instruments) {
+    const auto* m = i.detector ? std::get_if<MarkerDetectorSettings>(&*i.detector) : nullptr;
+    if (!m) continue;
+    MarkerColour c;
+    c.tool = i.hand == Hand::kLeft ? "left" : "right";
+    // Degrees 0..360 to OpenCV's hue 0..179; low > high still wraps through red.
+    const auto hue = [](double deg) { return std::clamp(static_cast<int>(std::lround(deg / 2)), 0, 179); };
+    c.hue_lo = hue(m->hue_deg[0]);
+    c.hue_hi = hue(m->hue_deg[1]);
+    if (m->saturation) {
+      c.sat_lo = static_cast<int>(std::lround((*m->saturation)[0] * 255));
+      c.sat_hi = static_cast<int>(std::lround((*m->saturation)[1] * 255));
+    } else {
+      c.sat_lo = p.markers.front().sat_lo;
+    }
+    if (m->min_value) c.val_lo = static_cast<int>(std::lround(*m->min_value * 255));
+    if (m->min_area_px) p.min_area_px = *m->min_area_px;
+    colours.push_back(c);
+  }
+  if (!colours.empty()) p.markers = colours;
+  return p;
+}
+
+ShaftDetectorParams shaftParamsOf(const ShaftDetectorSettings& s, cv::Size reference) {
+  ShaftDetectorParams p;
+  if (s.max_saturation) p.sat_max = *s.max_saturation;
+  const double diagonal = std::hypot(reference.width, reference.height);
+  if (s.min_length_px && diagonal > 0) p.min_length_frac = *s.min_length_px / diagonal;
+  return p;
+}
+
+std::unique_ptr<ToolDetector> lessonToolDetector(const Lesson& lesson, cv::Size reference) {
+  for (const Instrument& i : lesson.instruments) {
+    if (!i.detector) continue;
+    if (std::holds_alternative<MarkerDetectorSettings>(*i.detector))
+      return std::make_unique<ColourMarkerDetector>(markerParamsOf(lesson));
+    if (const auto* m = std::get_if<ModelDetectorSettings>(&*i.detector))
+      return createToolDetector(m->model.path.string());
+    return std::make_unique<ShaftDetector>(
+        shaftParamsOf(std::get<ShaftDetectorSettings>(*i.detector), reference));
+  }
+  return std::make_unique<ShaftDetector>();
+}
+
+}  // namespace lapar

@@ -1,0 +1,28 @@
+#pragma once
+// The tip detector a lesson's instruments ask for, with their settings applied (lesson.h's
+// MarkerDetectorSettings, ShaftDetectorSettings, ModelDetectorSettings), for the LessonSession.
+//
+// Expected usage:
+//   ToolTracker tools(lessonToolDetector(lesson, reference.size()));
+//
+// The first instrument that names a detector picks its type (shaft geometry when none does);
+// with markers, every marker instrument adds its colour, named by its hand ("left" / "right").
+// Lengths in the lesson are reference-frame pixels and become fractions of its diagonal. It
+// does NOT check the settings (the lesson parser does).
+
+#include <memory>
+
+#include <opencv2/core/types.hpp>
+
+#include "lesson/lesson.h"
+#include "tracking/marker_detector.h"
+#include "tracking/shaft_detector.h"
+#include "tracking/tool_detector.h"
+
+namespace lapar {
+
+MarkerDetectorParams markerParamsOf(const Lesson& lesson);
+ShaftDetectorParams shaftParamsOf(const ShaftDetectorSettings& settings, cv::Size reference);
+std::unique_ptr<ToolDetector> lessonToolDetector(const Lesson& lesson, cv::Size reference);
+
+}  // namespace lapar
