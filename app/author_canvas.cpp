@@ -76,8 +76,11 @@ cv::Rect2d handleBox(const Overlay& o, const std::vector<cv::Point2d>& screen) {
 void AuthorView::composeVideo() {
   const Lesson& l = doc_.lesson();
   DrawList list;
-  if (preview_) {
+  if (preview_ && video_.frame().pts_us == preview_pts_) {
+    list = preview_list_;  // the video is paused or over: the player has seen this frame
+  } else if (preview_) {
     Frame f = video_.frame();
+    preview_pts_ = f.pts_us;
     f.pts_us -= preview_start_us_;
     std::vector<std::string> keys;
     if (preview_step_ > 0) {  // one "next step" a frame until the chosen step is reached
@@ -87,7 +90,7 @@ void AuthorView::composeVideo() {
     keys.insert(keys.end(), preview_keys_.begin(), preview_keys_.end());
     preview_keys_.clear();
     try {
-      list = preview_->frame(f, keys);
+      list = preview_list_ = preview_->frame(f, keys);
     } catch (const Error& e) {
       stopPreview();
       status(e.what(), true);

@@ -68,8 +68,11 @@ void AuthorVideo::seek(int64_t t_us) {
   reader_->seek(t_us);
   const Frame before = frame_;
   if (!readNext()) {  // past the last frame: the last one
-    reader_->seek(std::max<int64_t>(before.pts_us, 0));
-    if (!readNext()) frame_ = before;
+    reader_->seek(std::max<int64_t>(duration_us_ - interval_us_, 0));
+    if (!readNext()) {
+      reader_->seek(before.pts_us);
+      if (!readNext()) frame_ = before;
+    }
   }
   ++seeks_;
   started_ = std::chrono::steady_clock::now();

@@ -864,6 +864,7 @@ void AuthorView::startPreview() {
     return status(e.what(), true);
   }
   preview_start_us_ = video_.frame().pts_us;
+  preview_pts_ = -1;
   preview_step_ = std::max(step_, 0);
   preview_keys_.clear();
   video_.play(true);
@@ -942,7 +943,7 @@ void AuthorView::writeUiMap() {
                 {"playing", video_.playing()}, {"pts_us", video_.frame().pts_us},
                 {"preview", preview_ != nullptr}, {"screenshots", screenshots_},
                 {"anchors", doc_.lesson().anchors.size()}, {"title", doc_.lesson().title},
-                {"dir", doc_.dir().string()}};
+                {"dir", doc_.dir().string()}, {"frame", ++frames_}};
   j["state"]["anchor_status"] = nlohmann::json::array();
   for (const AnchorState& a : tracking_.scene().anchors) j["state"]["anchor_status"].push_back(toString(a.status));
   const std::string text = j.dump();

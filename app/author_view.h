@@ -140,7 +140,8 @@ class AuthorView {
 
   // Preview.
   std::unique_ptr<LessonSession> preview_;
-  int64_t preview_start_us_ = 0;
+  int64_t preview_start_us_ = 0, preview_pts_ = -1;
+  DrawList preview_list_;  // of the last frame the player saw
   int preview_step_ = 0;
   std::vector<std::string> preview_keys_;
   std::string preview_title_;
@@ -160,6 +161,7 @@ class AuthorView {
   // Test probe.
   std::map<std::string, std::array<float, 4>> widgets_;
   std::string last_map_;
+  int64_t frames_ = 0;  // frames drawn: tests hold a key until the editor has seen it
 };
 
 }  // namespace lapar

@@ -158,6 +158,14 @@ void LessonDocument::redo() {
   ++revision_;
 }
 
+const std::string& LessonDocument::text() const {
+  if (text_revision_ != revision_) {
+    text_ = writeLessonJson(lesson_);
+    text_revision_ = revision_;
+  }
+  return text_;
+}
+
 bool LessonDocument::dirty() const { return !saved_ || *saved_ != text(); }
 
 const std::vector<LessonProblem>& LessonDocument::problems() const {

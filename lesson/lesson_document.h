@@ -76,7 +76,8 @@ class LessonDocument {
 
   // Bumped by every change (edits, undo, redo).
   int64_t revision() const { return revision_; }
-  std::string text() const { return writeLessonJson(lesson_); }
+  // The lesson.json text of the current state (cached per revision: the UI asks every frame).
+  const std::string& text() const;
   // True when the text differs from what was opened or last saved (or nothing was saved yet).
   bool dirty() const;
   // The problems of the current text, as `lapar lesson check` words them (cached per revision).
@@ -99,7 +100,8 @@ class LessonDocument {
   std::optional<Snapshot> gesture_;  // the state before the open gesture
   bool gesture_changed_ = false;
   int64_t revision_ = 0;
-  mutable int64_t checked_revision_ = -1;
+  mutable int64_t checked_revision_ = -1, text_revision_ = -1;
+  mutable std::string text_;
   mutable std::vector<LessonProblem> problems_;
 };
 

@@ -114,43 +114,52 @@ class Editor {
     return {v["x"].get<double>() + (x + 0.5) * s, v["y"].get<double>() + (y + 0.5) * s};
   }
 
+  // Until the editor has drawn `n` more frames (it samples keys and buttons once a frame, and a
+  // loaded machine may take a while to draw one).
+  void waitFrames(int n) {
+    const int64_t start = state().value("frame", int64_t{0});
+    const auto until = std::chrono::steady_clock::now() + 10s;
+    while (std::chrono::steady_clock::now() < until && !done_ &&
+           state().value("frame", int64_t{0}) < start + n)
+      std::this_thread::sleep_for(10ms);
+  }
   void move(const cv::Point2d& p) {
     x_.moveTo(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     x_.flush();
-    std::this_thread::sleep_for(120ms);
+    waitFrames(2);
   }
   void click(const cv::Point2d& p) {
     move(p);
     x_.button(1, true);
     x_.flush();
-    std::this_thread::sleep_for(100ms);
+    waitFrames(2);
     x_.button(1, false);
     x_.flush();
-    std::this_thread::sleep_for(200ms);
+    waitFrames(2);
   }
   void click(const std::string& widget) { click(centre(widget)); }
   void drag(const cv::Point2d& from, const cv::Point2d& to) {
     move(from);
     x_.button(1, true);
     x_.flush();
-    std::this_thread::sleep_for(150ms);
+    waitFrames(2);
     for (int i = 1; i <= 6; ++i) move(from + (to - from) * (i / 6.0));
     x_.button(1, false);
     x_.flush();
-    std::this_thread::sleep_for(250ms);
+    waitFrames(2);
   }
   // Holds each key a moment: the editor samples keys once a frame.
   void key(const std::string& keysym, const std::vector<std::string>& mods = {}) {
     for (const auto& m : mods) x_.key(x_.keycode(m), true);
     x_.flush();
-    std::this_thread::sleep_for(60ms);
+    if (!mods.empty()) waitFrames(1);
     x_.key(x_.keycode(keysym), true);
     x_.flush();
-    std::this_thread::sleep_for(110ms);
+    waitFrames(2);
     x_.key(x_.keycode(keysym), false);
     for (const auto& m : mods) x_.key(x_.keycode(m), false);
     x_.flush();
-    std::this_thread::sleep_for(150ms);
+    waitFrames(2);
   }
   void type(const std::string& text) {
     for (const char c : text) {
