@@ -23,6 +23,7 @@
 #include "media/image_io.h"
 #include "render/compositor.h"
 #include "render/glfw_window.h"
+#include "tracking/motion_types.h"
 
 namespace lapar {
 namespace {
@@ -380,7 +381,11 @@ void AuthorView::stepsPanel() {
   section(step_ < 0 ? "Overlays throughout" : "Overlays of the step");
   const auto& list = overlaysOf(doc_.lesson(), step_);
   for (size_t i = 0; i < list.size(); ++i) {
-    if (ImGui::Selectable(overlayLabel(list[i], i).c_str(), overlay_ == static_cast<int>(i)))
+    // Anchored content is drawn only where its anchor is found: say so rather than show nothing.
+    std::string label = overlayLabel(list[i], i);
+    if (!list[i].anchor.empty() && !mappingOf(list[i].anchor))
+      label.insert(label.find("##"), "  (anchor not found here)");
+    if (ImGui::Selectable(label.c_str(), overlay_ == static_cast<int>(i)))
       overlay_ = static_cast<int>(i);
     track("overlay." + std::to_string(i));
   }
@@ -477,7 +482,9 @@ void AuthorView::triggerEditor(int s, size_t i) {
   size_t type = doc_.lesson().steps[s].advance[i].index();
   ImGui::SetNextItemWidth(130);
   if (combo("##type", &type, names::kTriggerTypes)) {
-    const Trigger made[] = {KeyTrigger{"space"}, TimeTrigger{10}, TipInTargetTrigger{},
+    const auto& targets = doc_.lesson().targets;
+    const Trigger made[] = {KeyTrigger{"space"}, TimeTrigger{10},
+                            TipInTargetTrigger{targets.empty() ? "" : targets[0].id, "", 0},
                             MetricTrigger{"path_length", "dominant", MetricScope::kStep, 1000.0, {}},
                             AllOutOfViewTrigger{1}};
     doc_.edit("Change trigger", [&](Lesson& l) { trig(l) = made[type]; });
@@ -496,11 +503,33 @@ void AuthorView::triggerEditor(int s, size_t i) {
     field<double>(doc_, "Change time", [&](Lesson& l) -> double& { return std::get<TimeTrigger>(trig(l)).after_s; },
                   [](double& v) { return ImGui::InputDouble("after s", &v, 0, 0, "%.2f"); });
   } else if (std::holds_alternative<TipInTargetTrigger>(t)) {
-    field<std::string>(doc_, "Change target", [&](Lesson& l) -> std::string& { return std::get<TipInTargetTrigger>(trig(l)).target; },
-                       [](std::string& v) { return ImGui::InputText("target", &v); });
+    std::vector<std::string> targets;
+    for (const LessonTarget& target : doc_.lesson().targets) targets.push_back(target.id);
+    if (targets.empty()) {
+      ImGui::TextDisabled("no targets (lesson.json)");
+    } else {
+      const std::string& now = std::get<TipInTargetTrigger>(t).target;
+      size_t k = std::find(targets.begin(), targets.end(), now) - targets.begin();
+      if (k >= targets.size()) k = 0;
+      if (combo("target", &k, targets))
+        doc_.edit("Change target", [&](Lesson& l) { std::get<TipInTargetTrigger>(trig(l)).target = targets[k]; });
+    }
   } else if (std::holds_alternative<MetricTrigger>(t)) {
-    field<std::string>(doc_, "Change metric", [&](Lesson& l) -> std::string& { return std::get<MetricTrigger>(trig(l)).metric; },
-                       [](std::string& v) { return ImGui::InputText("metric", &v); });
+    std::vector<std::string> metrics;
+    for (const Metric m : allMetrics()) metrics.push_back(metricKey(m));
+    metrics.push_back("bimanual_dexterity");
+    const MetricTrigger& m = std::get<MetricTrigger>(t);
+    size_t k = std::find(metrics.begin(), metrics.end(), m.metric) - metrics.begin();
+    if (k >= metrics.size()) k = 0;
+    if (combo("metric", &k, metrics))
+      doc_.edit("Change metric", [&](Lesson& l) { std::get<MetricTrigger>(trig(l)).metric = metrics[k]; });
+    ImGui::SetNextItemWidth(110);
+    field<double>(doc_, "Change metric value",
+                  [&](Lesson& l) -> double& {
+                    MetricTrigger& mt = std::get<MetricTrigger>(trig(l));
+                    return mt.at_least ? *mt.at_least : *mt.at_most;
+                  },
+                  [&](double& v) { return ImGui::InputDouble(m.at_least ? "at least" : "at most", &v, 0, 0, "%.2f"); });
   } else {
     field<double>(doc_, "Change hold", [&](Lesson& l) -> double& { return std::get<AllOutOfViewTrigger>(trig(l)).hold_s; },
                   [](double& v) { return ImGui::InputDouble("hold s", &v, 0, 0, "%.2f"); });
