@@ -25,15 +25,15 @@ GlContext& context() {
   return *c;
 }
 
-// rings x segments x 2 triangles, radius 40 at 150 (filling about a third of the frame height).
-std::shared_ptr<ModelAsset> sphere(int rings, int segments) {
+// rings x segments x 2 triangles, radius 40 at `distance` (at 150: a third of the frame height).
+std::shared_ptr<ModelAsset> sphere(int rings, int segments, float distance = 150) {
   auto asset = std::make_shared<ModelAsset>();
   ModelPrimitive p;
   for (int r = 0; r <= rings; ++r)
     for (int s = 0; s <= segments; ++s) {
       const float th = static_cast<float>(CV_PI * r / rings), ph = static_cast<float>(2 * CV_PI * s / segments);
       const cv::Vec3f n(std::sin(th) * std::cos(ph), -std::cos(th), std::sin(th) * std::sin(ph));
-      p.positions.push_back(40 * n + cv::Vec3f(0, 0, 150));
+      p.positions.push_back(40 * n + cv::Vec3f(0, 0, distance));
       p.normals.push_back(n);
       p.uv[0].push_back({static_cast<float>(s) / segments, static_cast<float>(r) / rings});
     }
@@ -43,8 +43,8 @@ std::shared_ptr<ModelAsset> sphere(int rings, int segments) {
       p.indices.insert(p.indices.end(), {a, a + 1, b, a + 1, b + 1, b});
     }
   p.material = 0;
-  p.min = {-40, -40, 110};
-  p.max = {40, 40, 190};
+  p.min = {-40, -40, distance - 40};
+  p.max = {40, 40, distance + 40};
   ModelImage image;
   image.rgba.create(1024, 1024, CV_8UC4);
   cv::randu(image.rgba, 0, 255);
@@ -65,7 +65,8 @@ std::shared_ptr<ModelAsset> sphere(int rings, int segments) {
 
 void BM_Model1080p(benchmark::State& state) {
   context().makeCurrent();
-  const auto asset = sphere(static_cast<int>(state.range(0)), 2 * static_cast<int>(state.range(0)));
+  const auto asset = sphere(static_cast<int>(state.range(0)), 2 * static_cast<int>(state.range(0)),
+                            static_cast<float>(state.range(1)));
   GpuModel model(asset);
   ModelRenderer renderer;
   gl::Texture color = gl::Texture::create2D(GL_RGBA8, kSize.width, kSize.height);
@@ -85,8 +86,33 @@ void BM_Model1080p(benchmark::State& state) {
   }
   state.counters["triangles"] = static_cast<double>(asset->triangleCount());
 }
-// 224 rings x 448 segments = 200k triangles would be too many: 158 x 316 x 2 = 99.9k.
-BENCHMARK(BM_Model1080p)->Arg(158)->Arg(50)->Unit(benchmark::kMillisecond);
+// Args: rings (158 x 316 x 2 = 99.9k triangles, 50: 10k), distance in mm (150: radius 365 px,
+// ~420k px covered; 600: 91 px, ~26k px; 2400: 23 px, ~1.6k px). Setup against fill: the cost
+// per triangle is the slope over rings at a far distance, per pixel the slope over distance.
+BENCHMARK(BM_Model1080p)
+    ->Args({158, 150})
+    ->Args({50, 150})
+    ->Args({158, 600})
+    ->Args({50, 600})
+    ->Args({158, 2400})
+    ->Args({50, 2400})
+    ->Unit(benchmark::kMillisecond);
+
+// What every frame pays before any triangle: clearing 1080p colour + depth, and glFinish.
+void BM_Clear1080p(benchmark::State& state) {
+  context().makeCurrent();
+  gl::Texture color = gl::Texture::create2D(GL_RGBA8, kSize.width, kSize.height);
+  gl::Framebuffer fbo = gl::Framebuffer::createWithColor(color);
+  gl::Renderbuffer depth = gl::Renderbuffer::create(GL_DEPTH24_STENCIL8, kSize.width, kSize.height);
+  fbo.attachDepth(depth);
+  fbo.bind();
+  glViewport(0, 0, kSize.width, kSize.height);
+  for (auto _ : state) {
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glFinish();
+  }
+}
+BENCHMARK(BM_Clear1080p)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lapar
