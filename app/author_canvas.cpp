@@ -418,7 +418,7 @@ void AuthorView::finishDraft() {
 // ---- selecting and dragging ----
 
 void AuthorView::selectAt(const cv::Point2d& screen) {
-  const auto& list = *selectedOverlays();
+  const auto& list = selectedOverlays();
   // The selected overlay's handles first.
   if (const Overlay* o = selectedOverlay()) {
     const auto points = overlayPoints(*o);
@@ -476,7 +476,7 @@ void AuthorView::selectAt(const cv::Point2d& screen) {
 }
 
 void AuthorView::dragSelection(const cv::Point2d& screen) {
-  Overlay* o = selectedOverlay();
+  const Overlay* o = selectedOverlay();
   if (!o || !ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
     dragging_ = false;
     drag_ = Drag::kNone;

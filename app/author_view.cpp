@@ -440,7 +440,7 @@ void AuthorView::inspectorPanel() {
   ImGui::Begin("Inspector", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                                          ImGuiWindowFlags_NoCollapse);
   ImGui::PushItemWidth(-120);
-  if (Overlay* o = selectedOverlay()) {
+  if (const Overlay* o = selectedOverlay()) {
     overlayInspector(*o);
   } else if (step_ >= 0 && step_ < static_cast<int>(doc_.lesson().steps.size())) {
     stepInspector(step_);
@@ -541,7 +541,7 @@ void AuthorView::triggerEditor(int s, size_t i) {
   ImGui::PopID();
 }
 
-void AuthorView::overlayInspector(Overlay& shown) {
+void AuthorView::overlayInspector(const Overlay& shown) {
   const int s = step_, index = overlay_;
   const auto ov = [s, index](Lesson& l) -> Overlay& { return overlaysOf(l, s)[index]; };
   section(("Overlay: " + typeName(shown.content)).c_str());
@@ -582,7 +582,7 @@ void AuthorView::overlayInspector(Overlay& shown) {
                 });
   ImGui::Separator();
   std::visit(
-      [&](auto& c) {
+      [&](const auto& c) {
         using T = std::decay_t<decltype(c)>;
         const auto content = [&](Lesson& l) -> T& { return std::get<T>(ov(l).content); };
         if constexpr (std::is_same_v<T, OutlineOverlay>) {
@@ -983,15 +983,15 @@ void AuthorView::writeUiMap() {
   fs::rename(temp, options_.ui_map);
 }
 
-std::vector<Overlay>* AuthorView::selectedOverlays() {
+const std::vector<Overlay>& AuthorView::selectedOverlays() {
   if (step_ >= static_cast<int>(doc_.lesson().steps.size())) step_ = -1;
-  return &const_cast<std::vector<Overlay>&>(overlaysOf(doc_.lesson(), step_));
+  return overlaysOf(doc_.lesson(), step_);
 }
 
-Overlay* AuthorView::selectedOverlay() {
-  std::vector<Overlay>* list = selectedOverlays();
-  if (overlay_ < 0 || overlay_ >= static_cast<int>(list->size())) return nullptr;
-  return &(*list)[overlay_];
+const Overlay* AuthorView::selectedOverlay() {
+  const std::vector<Overlay>& list = selectedOverlays();
+  if (overlay_ < 0 || overlay_ >= static_cast<int>(list.size())) return nullptr;
+  return &list[overlay_];
 }
 
 void AuthorView::addOverlay(Overlay overlay, const std::string& what) {

@@ -75,7 +75,7 @@ class AuthorView {
   void triggerEditor(int step, size_t index);
   void anchorsPanel();
   void inspectorPanel();
-  void overlayInspector(Overlay& overlay);
+  void overlayInspector(const Overlay& overlay);
   void problemsPanel();
   void modals();
   void addMediaPopup();
@@ -109,8 +109,8 @@ class AuthorView {
   void screenshot();
   void writeUiMap();
   void track(const std::string& name);  // the last widget's rectangle, under `name`
-  std::vector<Overlay>* selectedOverlays();
-  Overlay* selectedOverlay();
+  const std::vector<Overlay>& selectedOverlays();
+  const Overlay* selectedOverlay();
   void status(const std::string& text, bool error = false);
 
   GlfwWindow& window_;
