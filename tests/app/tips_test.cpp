@@ -279,7 +279,7 @@ TEST_F(TipsMillimetres, SideBySideStereoTriangulatesTheTrackedTips) {
   const Errors e = compare(path("sbs.csv"));
   EXPECT_GT(e.in_view, 2 * kStereoFrames - 10) << r.output;
   EXPECT_GE(e.located, e.in_view - 2) << r.output;
-  // Measured: xy median 0.20, max 0.33 mm; z median 0.16, max 0.66 mm.
+  // Measured: xy median 0.11, max 0.20 mm; z median 0.10, max 0.38 mm.
   EXPECT_LT(e.median(e.xy_mm), 0.4);
   EXPECT_LT(e.median(e.z_mm), 0.4);
   EXPECT_LT(e.max(e.xy_mm), 1.0);
@@ -297,8 +297,8 @@ TEST_F(TipsMillimetres, TwoStreamsGiveTheSameMillimetres) {
   EXPECT_EQ(test::readText(path("pair.csv")), test::readText(path("sbs.csv")));
 }
 
-// The shaft's apparent width at a known 3 mm diameter (measured: depth off by 4.4 % median,
-// 9.3 % at most; xy median 0.65 mm).
+// The shaft's apparent width at a known 3 mm diameter (measured: depth off by 2.5 % median,
+// 8.9 % at most; xy median 0.37 mm).
 TEST_F(TipsMillimetres, MonoCalibrationUsesTheShaftWidth) {
   const auto r = test::runLapar({"track", "--input", path("left.mkv"), "--calibration",
                                  path("mono.yml"), "--marker-width-mm", "3", "--tips",
