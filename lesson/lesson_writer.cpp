@@ -238,7 +238,14 @@ void content(Json& j, const OverlayContent& c) {
   } else {
     const auto& m = std::get<Model3dOverlay>(c);
     j["src"] = m.media.src;
-    j["at"] = point(m.at);
+    if (m.tool.empty()) {
+      j["at"] = point(m.at);
+    } else {  // carried by a tracked tip
+      j["tool"] = m.tool;
+      put(j, "depth_mm", m.depth_mm, Model3dOverlay{}.depth_mm);
+      if (m.shaft_from) j["shaft_from"] = point(*m.shaft_from);
+      put(j, "elevation_deg", m.elevation_deg, Model3dOverlay{}.elevation_deg);
+    }
     put(j, "scale", m.scale, 1);
     if (m.rotation_deg != cv::Vec3d(0, 0, 0))
       j["rotation_deg"] = Json::array(

@@ -202,6 +202,9 @@ Json everyNonDefault() {
                {"gap_px", 4}});
   o.push_back({{"type", "model_3d"}, {"src", "models/scissors.glb"}, {"at", {1, 2}},
                {"anchor", "plate"}, {"scale", 2.5}, {"rotation_deg", {10, -20, 30.5}}});
+  o.push_back({{"type", "model_3d"}, {"src", "models/scissors.glb"}, {"tool", "right"},
+               {"depth_mm", 80}, {"shaft_from", {1279, 0}}, {"elevation_deg", 30}});
+  o.push_back({{"type", "model_3d"}, {"src", "models/scissors.glb"}, {"tool", "left"}});
   o.push_back({{"type", "target"}, {"target", "free"}, {"animation", "none"}, {"width_px", 0},
                {"color", "#FF000080"}, {"border_color", "#FF0000"}, {"period_s", 3}});
   j["steps"][1]["advance"] = Json::array(
