@@ -39,17 +39,21 @@ ShaftDetectorParams shaftParamsOf(const ShaftDetectorSettings& s, cv::Size refer
   return p;
 }
 
+const DetectorSettings* lessonDetectorSettings(const Lesson& lesson) {
+  for (const Instrument& i : lesson.instruments)
+    if (i.detector) return &*i.detector;
+  return nullptr;
+}
+
 std::unique_ptr<ToolDetector> lessonToolDetector(const Lesson& lesson, cv::Size reference) {
-  for (const Instrument& i : lesson.instruments) {
-    if (!i.detector) continue;
-    if (std::holds_alternative<MarkerDetectorSettings>(*i.detector))
-      return std::make_unique<ColourMarkerDetector>(markerParamsOf(lesson));
-    if (const auto* m = std::get_if<ModelDetectorSettings>(&*i.detector))
-      return createToolDetector(m->model.path.string());
-    return std::make_unique<ShaftDetector>(
-        shaftParamsOf(std::get<ShaftDetectorSettings>(*i.detector), reference));
-  }
-  return std::make_unique<ShaftDetector>();
+  const DetectorSettings* settings = lessonDetectorSettings(lesson);
+  if (!settings) return std::make_unique<ShaftDetector>();
+  if (std::holds_alternative<MarkerDetectorSettings>(*settings))
+    return std::make_unique<ColourMarkerDetector>(markerParamsOf(lesson));
+  if (const auto* m = std::get_if<ModelDetectorSettings>(settings))
+    return createToolDetector(m->model.path.string());
+  return std::make_unique<ShaftDetector>(
+      shaftParamsOf(std::get<ShaftDetectorSettings>(*settings), reference));
 }
 
 }  // namespace lapar

@@ -23,6 +23,9 @@ namespace lapar {
 
 MarkerDetectorParams markerParamsOf(const Lesson& lesson);
 ShaftDetectorParams shaftParamsOf(const ShaftDetectorSettings& settings, cv::Size reference);
+// The settings that pick the detector: the first instrument's that names one (nullptr: none
+// does, shaft geometry with its defaults).
+const DetectorSettings* lessonDetectorSettings(const Lesson& lesson);
 std::unique_ptr<ToolDetector> lessonToolDetector(const Lesson& lesson, cv::Size reference);
 
 }  // namespace lapar

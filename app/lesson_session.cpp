@@ -32,10 +32,10 @@ std::string withSuffix(const std::filesystem::path& video, const std::string& su
   return (video.parent_path() / (video.stem().string() + suffix)).string();
 }
 
-bool trainedDetector(const Lesson& lesson) {
-  for (const Instrument& i : lesson.instruments)
-    if (i.detector && std::holds_alternative<ModelDetectorSettings>(*i.detector)) return true;
-  return false;
+// A trained detector looks for tips of the size it was trained on: it sees the frame itself.
+bool tracksToolsAtFullSize(const Lesson& lesson) {
+  const DetectorSettings* settings = lessonDetectorSettings(lesson);
+  return settings && std::holds_alternative<ModelDetectorSettings>(*settings);
 }
 
 }  // namespace
@@ -115,6 +115,7 @@ LessonSession::LessonSession(const std::filesystem::path& lesson_dir, cv::Size f
   }
   if (!lesson_.instruments.empty()) {
     tools_ = std::make_unique<ToolTracker>(lessonToolDetector(lesson_, reference_.size()));
+    tools_at_full_size_ = tracksToolsAtFullSize(lesson_);
     for (const Instrument& i : lesson_.instruments)
       tool_ids_[i.hand == Hand::kLeft ? "left" : "right"] = i.id;
   }
@@ -132,8 +133,7 @@ SceneState LessonSession::track(const Frame& frame) {
   SceneState scene;
   scene.pts_us = frame.pts_us;
   scene.frame_index = frame.index;
-  // A trained detector looks for tips of the size it was trained on: it sees the frame itself.
-  const bool scaled_tools = tools_ && !trainedDetector(lesson_);
+  const bool scaled_tools = tools_ && !tools_at_full_size_;
   const TrackingView& view = views_.of(frame, scaled_tools);
   if (!lesson_.anchors.empty()) scene.anchors = views_.toFrame(anchors_->update(view.frame));
   if (!tools_) return scene;

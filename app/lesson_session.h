@@ -109,6 +109,7 @@ class LessonSession {
   cv::Mat reference_;
   std::unique_ptr<AnchorTracker> anchors_;
   std::unique_ptr<ToolTracker> tools_;
+  bool tools_at_full_size_ = false;  // a trained detector: not on the 1280-px view
   std::map<std::string, std::string> tool_ids_;  // the tracker's hand -> instrument id
   LessonPlayer player_;
   TrackingViews views_;

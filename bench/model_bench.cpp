@@ -63,18 +63,25 @@ std::shared_ptr<ModelAsset> sphere(int rings, int segments, float distance = 150
   return asset;
 }
 
+// A bound 1080p colour + depth target, as the compositor's overlay layer is with a model.
+struct Target1080p {
+  gl::Texture color = gl::Texture::create2D(GL_RGBA8, kSize.width, kSize.height);
+  gl::Framebuffer fbo = gl::Framebuffer::createWithColor(color);
+  gl::Renderbuffer depth = gl::Renderbuffer::create(GL_DEPTH24_STENCIL8, kSize.width, kSize.height);
+  Target1080p() {
+    fbo.attachDepth(depth);
+    fbo.bind();
+    glViewport(0, 0, kSize.width, kSize.height);
+  }
+};
+
 void BM_Model1080p(benchmark::State& state) {
   context().makeCurrent();
   const auto asset = sphere(static_cast<int>(state.range(0)), 2 * static_cast<int>(state.range(0)),
                             static_cast<float>(state.range(1)));
   GpuModel model(asset);
   ModelRenderer renderer;
-  gl::Texture color = gl::Texture::create2D(GL_RGBA8, kSize.width, kSize.height);
-  gl::Framebuffer fbo = gl::Framebuffer::createWithColor(color);
-  gl::Renderbuffer depth = gl::Renderbuffer::create(GL_DEPTH24_STENCIL8, kSize.width, kSize.height);
-  fbo.attachDepth(depth);
-  fbo.bind();
-  glViewport(0, 0, kSize.width, kSize.height);
+  const Target1080p target;
   ModelCamera camera;
   camera.camera_matrix = intrinsicsFromFov(kSize, 70);
   camera.image_size = kSize;
@@ -101,12 +108,7 @@ BENCHMARK(BM_Model1080p)
 // What every frame pays before any triangle: clearing 1080p colour + depth, and glFinish.
 void BM_Clear1080p(benchmark::State& state) {
   context().makeCurrent();
-  gl::Texture color = gl::Texture::create2D(GL_RGBA8, kSize.width, kSize.height);
-  gl::Framebuffer fbo = gl::Framebuffer::createWithColor(color);
-  gl::Renderbuffer depth = gl::Renderbuffer::create(GL_DEPTH24_STENCIL8, kSize.width, kSize.height);
-  fbo.attachDepth(depth);
-  fbo.bind();
-  glViewport(0, 0, kSize.width, kSize.height);
+  const Target1080p target;
   for (auto _ : state) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glFinish();

@@ -138,22 +138,16 @@ void LessonDocument::endGesture() {
 std::string LessonDocument::undoName() const { return undo_.empty() ? "" : undo_.back().what; }
 std::string LessonDocument::redoName() const { return redo_.empty() ? "" : redo_.back().what; }
 
-void LessonDocument::undo() {
-  endGesture();
-  if (undo_.empty()) return;
-  Snapshot s = std::move(undo_.back());
-  undo_.pop_back();
-  push(redo_, s.what);
-  lesson_ = std::move(s.lesson);
-  ++revision_;
-}
+void LessonDocument::undo() { restore(undo_, redo_); }
+void LessonDocument::redo() { restore(redo_, undo_); }
 
-void LessonDocument::redo() {
+// Goes back to the newest snapshot of `from`, keeping the present in `to`.
+void LessonDocument::restore(std::vector<Snapshot>& from, std::vector<Snapshot>& to) {
   endGesture();
-  if (redo_.empty()) return;
-  Snapshot s = std::move(redo_.back());
-  redo_.pop_back();
-  push(undo_, s.what);
+  if (from.empty()) return;
+  Snapshot s = std::move(from.back());
+  from.pop_back();
+  push(to, s.what);
   lesson_ = std::move(s.lesson);
   ++revision_;
 }

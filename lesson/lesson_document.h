@@ -92,6 +92,7 @@ class LessonDocument {
   };
   LessonDocument(Lesson lesson, std::optional<std::string> saved, const MediaProbe& probe);
   void push(std::vector<Snapshot>& stack, std::string what);
+  void restore(std::vector<Snapshot>& from, std::vector<Snapshot>& to);
 
   Lesson lesson_;
   std::optional<std::string> saved_;  // canonical text on disk; nullopt: never saved

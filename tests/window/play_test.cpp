@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <thread>
+#include <vector>
 
 #include "media/video_reader.h"
 #include "tests/lesson/lesson_fixture.h"
@@ -35,29 +36,53 @@ void pressKey(test::XInput& x, const std::string& keysym) {
   x.flush();
 }
 
+// A lesson folder (reference frame, lesson.json) beside an input video of `seconds`.
+void makeLesson(const fs::path& dir, double seconds, int tools, const std::string& lesson_json) {
+  fs::create_directories(dir / "lesson");
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", seconds, tools));
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
+  test::writeText(dir / "lesson" / "lesson.json", lesson_json);
+}
+
+// `lapar ARGS` on a thread of its own; ready() waits until it has written `ready_file` (the
+// tips CSV, written once the lesson is loaded) and gives its window a moment to map.
+class BackgroundLapar {
+ public:
+  BackgroundLapar(std::vector<std::string> args, fs::path ready_file)
+      : ready_file_(std::move(ready_file)), thread_([this, args] {
+          result_ = test::runLapar(args);
+          done_ = true;
+        }) {}
+  void ready(std::chrono::milliseconds settle) {
+    while (!fs::exists(ready_file_) && !done_)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(settle);
+  }
+  const test::CommandResult& join() {
+    thread_.join();
+    return result_;
+  }
+
+ private:
+  fs::path ready_file_;
+  test::CommandResult result_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
 TEST(PlayCommand, KeysStepThroughTheLessonAndTheViewIsRecorded) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
   const fs::path dir = test::scratchDir("PlayCommand.Keys");
-  fs::create_directories(dir / "lesson");
-  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 12.0, 2));
-  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
-  test::writeText(dir / "lesson" / "lesson.json", R"({
+  ASSERT_NO_FATAL_FAILURE(makeLesson(dir, 12.0, 2, R"({
     "lapar_lesson": 1, "title": "Play test", "reference_image": "reference.png",
     "steps": [{"id": "s0", "title": "First", "advance": {"type": "key", "key": "n"}},
               {"id": "s1", "title": "Second"},
-              {"id": "s2", "title": "Third"}]})");
+              {"id": "s2", "title": "Third"}]})"));
   test::DisplayLock lock;
-  test::CommandResult result;
-  std::atomic<bool> done{false};
-  std::thread play([&] {
-    result = test::runLapar({"play", "--lesson", (dir / "lesson").string(), "--input",
-                    (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string()});
-    done = true;
-  });
-  // The tips file appears once the lesson is loaded; give the window a moment to map.
-  while (!fs::exists(dir / "rec_tips.csv") && !done)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  BackgroundLapar play({"play", "--lesson", (dir / "lesson").string(), "--input",
+                        (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string()},
+                       dir / "rec_tips.csv");
+  play.ready(std::chrono::seconds(2));
   test::XInput x;
   x.moveTo(40, 40);  // no window manager: the window sits at the origin, focus follows the pointer
   pressKey(x, "n");
@@ -65,7 +90,7 @@ TEST(PlayCommand, KeysStepThroughTheLessonAndTheViewIsRecorded) {
   pressKey(x, "space");
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
   pressKey(x, "Escape");
-  play.join();
+  const test::CommandResult& result = play.join();
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("step 2/3 \"s1\""), std::string::npos) << result.output;
   EXPECT_NE(result.output.find("(key n)"), std::string::npos) << result.output;
@@ -93,24 +118,15 @@ double largestGapS(const fs::path& video) {
 TEST(PlayCommand, PausingTheLessonPausesTheVideoAndTheViewStaysLive) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
   const fs::path dir = test::scratchDir("PlayCommand.Pause");
-  fs::create_directories(dir / "lesson");
-  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 12.0, 0));
-  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
-  test::writeText(dir / "lesson" / "lesson.json", R"({
+  ASSERT_NO_FATAL_FAILURE(makeLesson(dir, 12.0, 0, R"({
     "lapar_lesson": 1, "title": "Pause test", "reference_image": "reference.png",
-    "steps": [{"id": "s0", "title": "First"}, {"id": "s1", "title": "Second"}]})");
+    "steps": [{"id": "s0", "title": "First"}, {"id": "s1", "title": "Second"}]})"));
   test::DisplayLock lock;
-  test::CommandResult result;
-  std::atomic<bool> done{false};
-  std::thread play([&] {
-    result = test::runLapar({"play", "--lesson", (dir / "lesson").string(), "--input",
-                             (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string(),
-                             "--record-raw", (dir / "raw.mp4").string()});
-    done = true;
-  });
-  while (!fs::exists(dir / "rec_tips.csv") && !done)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  BackgroundLapar play({"play", "--lesson", (dir / "lesson").string(), "--input",
+                        (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string(),
+                        "--record-raw", (dir / "raw.mp4").string()},
+                       dir / "rec_tips.csv");
+  play.ready(std::chrono::seconds(2));
   test::XInput x;
   x.moveTo(40, 40);
   pressKey(x, "p");
@@ -120,7 +136,7 @@ TEST(PlayCommand, PausingTheLessonPausesTheVideoAndTheViewStaysLive) {
   pressKey(x, "p");
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   pressKey(x, "Escape");
-  play.join();
+  const test::CommandResult& result = play.join();
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("step 2/2 \"s1\""), std::string::npos) << result.output;
   // The camera's view has a hole where the video waited; the composed view went on showing the
@@ -132,31 +148,22 @@ TEST(PlayCommand, PausingTheLessonPausesTheVideoAndTheViewStaysLive) {
 TEST(RenderWindow, KeysPressedInTheWindowDriveTheLesson) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
   const fs::path dir = test::scratchDir("RenderWindow.Keys");
-  fs::create_directories(dir / "lesson");
-  ASSERT_NO_FATAL_FAILURE(synth(dir / "input.mp4", 60.0, 0));  // long enough to press keys
-  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
-  test::writeText(dir / "lesson" / "lesson.json", R"({
+  ASSERT_NO_FATAL_FAILURE(makeLesson(dir, 60.0, 0, R"({
     "lapar_lesson": 1, "title": "Render keys", "reference_image": "reference.png",
     "steps": [{"id": "s0", "title": "First", "advance": {"type": "key", "key": "n"}},
-              {"id": "s1", "title": "Second"}]})");
+              {"id": "s1", "title": "Second"}]})"));  // 60 s: long enough to press keys
   test::DisplayLock lock;
-  test::CommandResult result;
-  std::atomic<bool> done{false};
-  std::thread render([&] {
-    result = test::runLapar({"render", "--lesson", (dir / "lesson").string(), "--input",
-                             (dir / "input.mp4").string(), "--output",
-                             (dir / "out.mp4").string(), "--window", "--preset", "ultrafast"});
-    done = true;
-  });
-  while (!fs::exists(dir / "out_tips.csv") && !done)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  BackgroundLapar render({"render", "--lesson", (dir / "lesson").string(), "--input",
+                          (dir / "input.mp4").string(), "--output", (dir / "out.mp4").string(),
+                          "--window", "--preset", "ultrafast"},
+                         dir / "out_tips.csv");
+  render.ready(std::chrono::seconds(1));
   test::XInput x;
   x.moveTo(40, 40);
   pressKey(x, "n");
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
   pressKey(x, "Escape");
-  render.join();
+  const test::CommandResult& result = render.join();
   ASSERT_FALSE(result.output.find("wrote 900 frames") != std::string::npos)
       << "the render ended before the keys came: " << result.output;
   EXPECT_EQ(result.exit_code, 130) << result.output;  // Esc stops it like Ctrl-C
