@@ -204,13 +204,17 @@ int runRender(const RenderArgs& args) {
     const int64_t t_us = frame->pts_us - first_pts;
     frame->pts_us = t_us;
     frame->index = count;
-    DrawList list = lesson ? lesson->frame(*frame, lessonKeys(keys.due(t_us), window_keys))
-                           : overlays.at(t_us);
-    if (anchors.enabled()) {
-      // Tracking runs on this thread for now: it needs the frame before anything is drawn.
-      DrawList pinned = anchors.items(*frame);
-      list.items.insert(list.items.begin(), std::make_move_iterator(pinned.items.begin()),
-                        std::make_move_iterator(pinned.items.end()));
+    DrawList list;
+    {
+      ScopedStage s(prof, Stage::kTrack);
+      list = lesson ? lesson->frame(*frame, lessonKeys(keys.due(t_us), window_keys))
+                    : overlays.at(t_us);
+      if (anchors.enabled()) {
+        // Tracking runs on this thread: it needs the frame before anything is drawn.
+        DrawList pinned = anchors.items(*frame);
+        list.items.insert(list.items.begin(), std::make_move_iterator(pinned.items.begin()),
+                          std::make_move_iterator(pinned.items.end()));
+      }
     }
     compositor.beginFrame(*frame);
     {
@@ -255,9 +259,16 @@ int runRender(const RenderArgs& args) {
     std::fprintf(stderr, "warning: %s: %lld damaged packets, %lld damaged frames\n",
                  args.input.c_str(), static_cast<long long>(stats.damaged_packets),
                  static_cast<long long>(stats.damaged_frames));
-  if (args.profile)
-    std::fprintf(stderr, "%s(glFinish after each GL stage while profiling)\n",
-                 profiler.report(count, wall_s).c_str());
+  if (args.profile) {
+    const CompositorStats& cs = compositor.stats();
+    std::fprintf(stderr,
+                 "%s(glFinish after each GL stage while profiling)\n"
+                 "compositor: %lld of %lld frames on the I420 fast path, %.0f overlay px blended "
+                 "per frame\n",
+                 profiler.report(count, wall_s).c_str(), static_cast<long long>(cs.fast_path_frames),
+                 static_cast<long long>(cs.frames),
+                 cs.frames > 0 ? static_cast<double>(cs.blended_px) / cs.frames : 0.0);
+  }
   if (g_interrupted.load()) {
     std::fprintf(stderr, "interrupted: %s holds the %lld frames rendered so far\n",
                  args.output.c_str(), static_cast<long long>(encode.framesWritten()));

@@ -7,6 +7,7 @@ namespace lapar {
 const char* stageName(Stage stage) {
   switch (stage) {
     case Stage::kDecode: return "decode";
+    case Stage::kTrack: return "track";
     case Stage::kUpload: return "upload";
     case Stage::kDraw: return "draw";
     case Stage::kConvert: return "convert";

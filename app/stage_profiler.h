@@ -1,6 +1,6 @@
 #pragma once
-// StageProfiler: wall time spent in each pipeline stage (decode, upload, draw, readback,
-// convert, encode), summed across frames; thread-safe so each pipeline thread adds its own.
+// StageProfiler: wall time spent in each pipeline stage (decode, track, upload, draw,
+// convert, readback, encode), summed across frames; thread-safe so each pipeline thread adds its own.
 // `lapar render --profile` prints the table.
 
 #include <array>
@@ -11,7 +11,8 @@
 
 namespace lapar {
 
-enum class Stage { kDecode, kUpload, kDraw, kConvert, kReadback, kEncode, kCount };
+// kTrack: what decides the frame's overlays (a lesson's anchor and tip tracking, its player).
+enum class Stage { kDecode, kTrack, kUpload, kDraw, kConvert, kReadback, kEncode, kCount };
 
 class StageProfiler {
  public:

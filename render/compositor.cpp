@@ -1,6 +1,7 @@
 #include "render/compositor.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <string>
@@ -115,7 +116,7 @@ struct Compositor::Impl {
   std::map<std::string, std::unique_ptr<GpuModel>> models;
   std::unique_ptr<ModelRenderer> model_renderer;
   gl::Renderbuffer overlay_depth;
-  bool depth_cleared = false;  // this frame
+  std::vector<cv::Rect> depth_cleared;  // this frame: models' bounds, whose depth was cleared
   CompositorStats stats;
   cv::Matx44f rgb_to_yuv, yuv_to_rgb_out;
 
@@ -141,7 +142,7 @@ struct Compositor::Impl {
   void drawRectItem(const RectItem& item);
   void drawModel(const ModelItem& item);
   GpuModel& model(const std::string& file);
-  void prepareDepth();
+  void prepareDepth(const cv::Rect2f& bounds);
   // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
   // for the compose variant (0 none, 1 I420, 2 RGB).
   int bindBackgroundTextures(const gl::Texture* replacement, cv::Matx44f* yuv_to_rgb);
@@ -220,7 +221,7 @@ void Compositor::Impl::startFrame(cv::Size frame_size) {
   }
   glDisable(GL_SCISSOR_TEST);
   dirty.clear();
-  depth_cleared = false;
+  depth_cleared.clear();
   fit = fitFrame(frame_size, size);
   cache.endFrame();
   ++stats.frames;
@@ -493,49 +494,89 @@ GpuModel& Compositor::Impl::model(const std::string& file) {
   return *it->second;
 }
 
-// The overlay layer gets a depth buffer with the first model, cleared once per frame.
-void Compositor::Impl::prepareDepth() {
+// The overlay layer gets a depth buffer with the first model; each frame it is cleared where
+// models will draw (where no model this frame has drawn yet, so they depth-test each other).
+void Compositor::Impl::prepareDepth(const cv::Rect2f& bounds) {
   if (!overlay_depth) {
     overlay_depth = gl::Renderbuffer::create(GL_DEPTH24_STENCIL8, size.width, size.height);
     overlay_fbo.attachDepth(overlay_depth);
     overlay_fbo.checkComplete("Compositor model depth");
     model_renderer = std::make_unique<ModelRenderer>();
   }
-  if (!depth_cleared) {
-    glClearDepth(1.0);
+  const cv::Rect target(0, 0, size.width, size.height);
+  const cv::Rect pixels = cv::Rect(cv::Point(static_cast<int>(std::floor(bounds.x + 0.5f)),
+                                             static_cast<int>(std::floor(bounds.y + 0.5f))),
+                                   cv::Point(static_cast<int>(std::ceil(bounds.br().x + 0.5f)),
+                                             static_cast<int>(std::ceil(bounds.br().y + 0.5f)))) &
+                          target;
+  glEnable(GL_SCISSOR_TEST);
+  glClearDepth(1.0);
+  for (const cv::Rect& r : rectMinus(pixels, depth_cleared)) {
+    glScissor(r.x, r.y, r.width, r.height);
     glClear(GL_DEPTH_BUFFER_BIT);
-    depth_cleared = true;
+    depth_cleared.push_back(r);
   }
+  glDisable(GL_SCISSOR_TEST);
 }
 
-// Where a posed model can land in output pixels: its primitives' boxes projected (the whole
-// target when a corner is behind the camera).
+namespace {
+
+// Grows [x0, x1] x [y0, y1] by a camera-frame point's projection.
+void growByProjection(const cv::Vec3f& q, const cv::Matx33d& k, cv::Vec4f& box) {
+  const float u = static_cast<float>(k(0, 0) * q[0] / q[2] + k(0, 2));
+  const float v = static_cast<float>(k(1, 1) * q[1] / q[2] + k(1, 2));
+  box = {std::min(box[0], u), std::min(box[1], v), std::max(box[2], u), std::max(box[3], v)};
+}
+
+// Grows the box by the part of a camera-frame box (8 corners) in front of the near plane: its
+// corners there and where its 12 edges cross the plane (GL clips the rest away, so a shaft
+// reaching past the lens does not mark the whole frame).
+void growByClippedBox(const std::array<cv::Vec3f, 8>& c, float near_z, const cv::Matx33d& k,
+                      cv::Vec4f& box) {
+  for (const cv::Vec3f& q : c)
+    if (q[2] >= near_z) growByProjection(q, k, box);
+  for (int a = 0; a < 8; ++a)
+    for (int bit = 1; bit < 8; bit <<= 1) {
+      if (a & bit) continue;
+      const cv::Vec3f &p = c[a], &q = c[a | bit];
+      if ((p[2] < near_z) == (q[2] < near_z)) continue;
+      const float t = (near_z - p[2]) / (q[2] - p[2]);
+      cv::Vec3f on_plane = p + t * (q - p);
+      on_plane[2] = near_z;
+      growByProjection(on_plane, k, box);
+    }
+}
+
+// Where a posed model can land in output pixels: its primitives' boxes, clipped at the near
+// plane, projected.
 cv::Rect2f modelBounds(const ModelAsset& a, const ModelPose& pose, const cv::Matx44f& to_camera,
-                       const cv::Matx33d& k, cv::Size size) {
-  float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+                       const cv::Matx33d& k, float near_z, cv::Size size) {
+  cv::Vec4f box(1e30f, 1e30f, -1e30f, -1e30f);
   for (size_t n = 0; n < a.nodes.size(); ++n) {
     if (a.nodes[n].mesh < 0) continue;
     // Skinned vertices go where their joints take them, not where the node's box says.
     if (a.nodes[n].skin >= 0) return cv::Rect2f(-1, -1, size.width + 2, size.height + 2);
-    for (const ModelPrimitive& p : a.meshes[a.nodes[n].mesh].primitives)
+    const cv::Matx44f to_frame = to_camera * pose.world[n];
+    for (const ModelPrimitive& p : a.meshes[a.nodes[n].mesh].primitives) {
+      std::array<cv::Vec3f, 8> corners;
       for (int c = 0; c < 8; ++c) {
-        const cv::Vec4f corner((c & 1 ? p.max : p.min)[0], (c & 2 ? p.max : p.min)[1],
-                               (c & 4 ? p.max : p.min)[2], 1);
-        const cv::Vec4f q = to_camera * pose.world[n] * corner;
-        if (q[2] <= 1e-3f) return cv::Rect2f(-1, -1, size.width + 2, size.height + 2);
-        const float u = static_cast<float>(k(0, 0) * q[0] / q[2] + k(0, 2));
-        const float v = static_cast<float>(k(1, 1) * q[1] / q[2] + k(1, 2));
-        x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
+        const cv::Vec4f q = to_frame * cv::Vec4f((c & 1 ? p.max : p.min)[0],
+                                                 (c & 2 ? p.max : p.min)[1],
+                                                 (c & 4 ? p.max : p.min)[2], 1);
+        corners[c] = {q[0], q[1], q[2]};
       }
+      growByClippedBox(corners, near_z, k, box);
+    }
   }
-  if (x1 < x0) return {};
-  return cv::Rect2f(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4);
+  if (box[2] < box[0]) return {};
+  return cv::Rect2f(box[0] - 2, box[1] - 2, box[2] - box[0] + 4, box[3] - box[1] + 4);
 }
+
+}  // namespace
 
 void Compositor::Impl::drawModel(const ModelItem& item) {
   if (item.opacity <= 0.0f || item.file.empty()) return;
   GpuModel& m = model(item.file);
-  prepareDepth();
   // The frame's intrinsics in output pixels: toOutput is u -> s (u + 0.5) + offset - 0.5.
   const double s = fit.scale;
   const cv::Matx33d to_output(s, 0, 0.5 * s + fit.offset.x - 0.5, 0, s, 0.5 * s + fit.offset.y - 0.5,
@@ -546,8 +587,12 @@ void Compositor::Impl::drawModel(const ModelItem& item) {
   const ModelPose pose = poseModel(m.asset(), item.animation, item.time_s);
   ModelLight light;
   light.opacity = std::clamp(item.opacity, 0.0f, 1.0f);
+  const cv::Rect2f bounds = modelBounds(m.asset(), pose, item.model_to_camera,
+                                        camera.camera_matrix, static_cast<float>(camera.near_z),
+                                        size);
+  prepareDepth(bounds);
   model_renderer->draw(m, pose, item.model_to_camera, camera, light);
-  dirty.add(modelBounds(m.asset(), pose, item.model_to_camera, camera.camera_matrix, size));
+  dirty.add(bounds);
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
 }

@@ -101,10 +101,16 @@ cv::Rect DirtyRegion::alignedPixels(const cv::Rect2f& bounds) const {
 }
 
 void DirtyRegion::insertDisjoint(const cv::Rect& rect) {
-  // Keep the set disjoint without growing it: add only the parts not covered yet (a rectangle
-  // minus another is at most four rectangles, all still even-aligned).
-  std::vector<cv::Rect> pieces{rect};
-  for (const cv::Rect& existing : rects_) {
+  // Keep the set disjoint without growing it: add only the parts not covered yet.
+  const std::vector<cv::Rect> pieces = rectMinus(rect, rects_);
+  rects_.insert(rects_.end(), pieces.begin(), pieces.end());
+}
+
+std::vector<cv::Rect> rectMinus(const cv::Rect& rect, const std::vector<cv::Rect>& covered) {
+  // A rectangle minus another is at most four rectangles, all even-aligned if both are.
+  std::vector<cv::Rect> pieces;
+  if (!rect.empty()) pieces.push_back(rect);
+  for (const cv::Rect& existing : covered) {
     std::vector<cv::Rect> next;
     for (const cv::Rect& p : pieces) {
       const cv::Rect overlap = p & existing;
@@ -120,9 +126,9 @@ void DirtyRegion::insertDisjoint(const cv::Rect& rect) {
         next.emplace_back(overlap.br().x, overlap.y, p.br().x - overlap.br().x, overlap.height);
     }
     pieces.swap(next);
-    if (pieces.empty()) return;
+    if (pieces.empty()) break;
   }
-  rects_.insert(rects_.end(), pieces.begin(), pieces.end());
+  return pieces;
 }
 
 }  // namespace lapar

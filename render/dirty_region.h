@@ -35,4 +35,7 @@ class DirtyRegion {
   std::vector<cv::Rect> rects_;
 };
 
+// `rect` minus the union of `covered`, as disjoint rectangles.
+std::vector<cv::Rect> rectMinus(const cv::Rect& rect, const std::vector<cv::Rect>& covered);
+
 }  // namespace lapar

@@ -507,6 +507,44 @@ TEST_F(CompositorTest, ModelsAreDrawnWithTheFramesIntrinsicsAndFade) {
   }
 }
 
+TEST_F(CompositorTest, ModelsReachingPastTheLensMarkOnlyWhereTheyCanDraw) {
+  // A red strip right of and below the axis, from 100 mm in front of the lens to 20 mm behind
+  // it (a shaft coming from the camera): its box has corners behind the camera, but what GL
+  // keeps of it lies right of x = 219.5 and below y = 139.5 frame px. The fast path must blend
+  // all of it and not the whole frame.
+  test::GltfBuilder b;
+  b.triangleMesh({30, 10, 100, 40, 10, 100, 40, 10, -20, 30, 10, -20}, {0, 1, 2, 0, 2, 3});
+  b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {1, 0, 0, 1}}}},
+                          {"extensions", {{"KHR_materials_unlit", nlohmann::json::object()}}}}};
+  b.json["materials"][0]["doubleSided"] = true;
+  b.primitive()["material"] = 0;
+  const std::string file = b.writeGltf(test::scratchDir("Compositor.ModelPastLens")).string();
+  const cv::Size size(320, 240);
+  ModelItem model;
+  model.file = file;
+  model.camera_matrix = cv::Matx33d(200, 0, 159.5, 0, 200, 119.5, 0, 0, 1);
+  Compositor compositor(options601(size));
+  const Frame video = i420Frame(cv::Mat(size, CV_8UC3, cv::Scalar(128, 128, 128)));
+  for (float depth_mm : {0.0f, 30.0f}) {  // the second frame further away: depth was cleared
+    model.model_to_camera = cv::Matx44f::eye();
+    model.model_to_camera(2, 3) = depth_mm;
+    const int64_t blended_before = compositor.stats().blended_px;
+    compositor.beginFrame(video);
+    compositor.draw({0, {model}});
+    compositor.composeI420();
+    const cv::Mat fast = toRgba(i420ToBgr(readPlanes(compositor)));
+    compositor.composeRgba();  // the whole overlay over the video, no dirty region involved
+    const cv::Mat full = compositor.readRgba();
+    EXPECT_LT(compositor.stats().blended_px - blended_before, size.area() / 4)
+        << "only around the part in front of the lens";
+    const test::ImageDiff diff = test::compareImages(fast, full, 12);
+    EXPECT_LE(diff.fraction_over, 0.005) << "the fast path blended all the model drew";
+    int red = 0;  // row 150 meets the strip at z = 65.6 mm: x 251..281 (z 95.6 mm: 222..243)
+    for (int x = 200; x < size.width; ++x) red += fast.at<cv::Vec4b>(150, x)[0] > 200;
+    EXPECT_GT(red, 15) << "the strip is drawn, moved " << depth_mm << " mm away";
+  }
+}
+
 TEST_F(CompositorTest, RoundedRectanglesFillTheirPixels) {
   const cv::Size size(100, 80);
   Compositor compositor(options601(size));
