@@ -267,6 +267,7 @@ int runPlay(const PlayArgs& args) {
   co.output_matrix = in.matrix;
   co.output_range = in.range;
   co.rgba_output = true;
+  co.blend_on_cpu = true;  // the recording's blend: the window shows the GL composite
   Compositor compositor(co);
   I420Readback readback(size, in.matrix, in.range);
   Recording composed(args.record, in, size), raw(args.record_raw, in, size);

@@ -186,6 +186,7 @@ int runRender(const RenderArgs& args) {
   co.output_matrix = in.matrix;
   co.output_range = in.range;
   co.rgba_output = args.window;
+  co.blend_on_cpu = true;  // two copies of the video through GL cost more than the blend
   Compositor compositor(co);
   I420Readback readback(size, in.matrix, in.range);
   auto writer = VideoWriter::open(args.output, writerOptions(args, in, size));

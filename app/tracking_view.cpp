@@ -9,9 +9,10 @@ namespace {
 
 cv::Size trackingSize(cv::Size frame, int max_width) {
   if (frame.width <= max_width) return frame;
-  const double s = static_cast<double>(max_width) / frame.width;
+  const int k = (frame.width + max_width - 1) / max_width;  // the smallest divisor that fits
   // Even sizes, as I420 frames have.
-  return {max_width & ~1, std::max(2, static_cast<int>(std::lround(frame.height * s / 2)) * 2)};
+  const auto even = [k](int v) { return std::max(2, static_cast<int>(std::lround(v / (2.0 * k))) * 2); };
+  return {even(frame.width), even(frame.height)};
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 #pragma once
 // TrackingView: the frame as a lesson's trackers see it. Video wider than kTrackingMaxWidth is
-// tracked at that width (a 1080p frame at 720p: the anchors' and tips' cost falls by 2.25x
-// while their error in frame pixels stays sub-pixel for anchors and within the detectors' own
-// spread for tips), and what they find is mapped back to frame pixels.
+// tracked at the largest integer fraction of its size that fits (1080p at 960x540, 4K at
+// 1280x720): the anchors' and tips' cost falls with the area while their error in frame pixels
+// stays sub-pixel for anchors and within the detectors' own spread for tips (measured on the
+// bench's 1080p lesson run: tip median 5.0 px at 960 px, 4.9 at 1280, 4.9 at full size), and
+// what they find is mapped back to frame pixels.
 //
 //   TrackingViews views(frame_size);
 //   const TrackingView& view = views.of(frame, want_bgr);

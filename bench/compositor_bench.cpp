@@ -7,9 +7,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "render/color.h"
 #include "render/compositor.h"
 #include "render/gl_context.h"
 #include "render/i420_readback.h"
+#include "render/overlay_blend.h"
 
 namespace lapar {
 namespace {
@@ -64,19 +66,22 @@ DrawList pipAndCaption(const Frame& pip, int64_t revision) {
 
 struct Fixture {
   Fixture()
-      : compositor(options(true)),
-        exporter(options(false)),
+      : compositor(options(true, false)),
+        gpu_exporter(options(false, false)),
+        exporter(options(false, true)),
         readback(kSize, YuvMatrix::kBt709, YuvRange::kLimited) {}
-  static CompositorOptions options(bool rgba_output) {
+  static CompositorOptions options(bool rgba_output, bool blend_on_cpu) {
     context().makeCurrent();
     CompositorOptions o;
     o.width = kSize.width;
     o.height = kSize.height;
     o.rgba_output = rgba_output;
+    o.blend_on_cpu = blend_on_cpu;
     return o;
   }
   Compositor compositor;
-  Compositor exporter;  // I420 only, as `lapar render` uses it
+  Compositor gpu_exporter;  // I420 only, blended on the GPU
+  Compositor exporter;      // I420 only, blended on the CPU, as `lapar render` uses it
   I420Readback readback;
   Frame background = makeI420(kSize, 0);
   Frame pip = makeI420({640, 360}, 1);
@@ -175,20 +180,37 @@ void BM_FullFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_FullFrame)->Unit(benchmark::kMillisecond);
 
-// What `lapar render` does per frame (no window): video quads go straight into the planes.
+// What `lapar render` does per frame (no window): arg 1 blends the overlay on the CPU (the
+// video never enters GL), arg 0 on the GPU (video quads go straight into the planes).
 void BM_FullFrameExport(benchmark::State& state) {
   Fixture& f = fixture();
+  Compositor& exporter = state.range(0) ? f.exporter : f.gpu_exporter;
   int64_t revision = 0;
   for (auto _ : state) {
-    f.exporter.beginFrame(f.background);
-    f.exporter.uploadBackground();
-    f.exporter.draw(pipAndCaption(f.pip, ++revision));
-    f.exporter.composeI420();
-    auto frame = f.readback.push(f.exporter, 0, 0);
+    exporter.beginFrame(f.background);
+    exporter.uploadBackground();
+    exporter.draw(pipAndCaption(f.pip, ++revision));
+    exporter.composeI420();
+    auto frame = f.readback.push(exporter, 0, 0);
     benchmark::DoNotOptimize(frame);
   }
 }
-BENCHMARK(BM_FullFrameExport)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullFrameExport)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The CPU blend alone: a 640x360 patch, a quarter of it clear, over 1080p planes.
+void BM_BlendOverlayIntoI420(benchmark::State& state) {
+  Frame planes = makeI420(kSize, 2);
+  cv::Mat rgba(360, 640, CV_8UC4);
+  cv::randu(rgba, cv::Scalar::all(0), cv::Scalar::all(255));
+  rgba(cv::Rect(0, 0, 320, 180)).setTo(cv::Scalar::all(0));
+  const cv::Matx44f m = rgbToYuvMatrix(YuvMatrix::kBt709, YuvRange::kLimited);
+  for (auto _ : state) {
+    blendOverlayIntoI420(rgba, {1240, 40}, m, planes.yuv);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * rgba.total());
+}
+BENCHMARK(BM_BlendOverlayIntoI420)->Unit(benchmark::kMicrosecond);
 
 // The export frame's parts: 0 = nothing drawn, 1 = the video quad alone, 2 = caption alone.
 void BM_ExportParts(benchmark::State& state) {

@@ -110,6 +110,7 @@ struct Compositor::Impl {
   const gl::Texture* picture = nullptr;  // a GPU texture as the background
   bool fast_path = false;         // background planes go straight into the output planes
   bool planes_uploaded = false;   // this frame's background is in the output planes
+  bool cpu_composite = false;     // this frame's composeI420 left the blend to the CPU
   FrameFit fit;
   DirtyRegion dirty;
   // glTF models (ModelItem): loaded on first use and kept by file; one depth buffer for all.
@@ -222,6 +223,7 @@ void Compositor::Impl::startFrame(cv::Size frame_size) {
   glDisable(GL_SCISSOR_TEST);
   dirty.clear();
   depth_cleared.clear();
+  cpu_composite = false;
   fit = fitFrame(frame_size, size);
   cache.endFrame();
   ++stats.frames;
@@ -291,7 +293,8 @@ bool Compositor::Impl::drawQuadIntoPlanes(const QuadItem& item, const GpuImage& 
                                            bool mipmaps) {
   // Only when it is exactly equivalent: an opaque video picture over nothing drawn before it,
   // on the fast path, with no RGBA composite wanted.
-  if (options.rgba_output || !fast_path || image.kind != GpuImage::Kind::kI420 ||
+  if (options.rgba_output || options.blend_on_cpu || !fast_path ||
+      image.kind != GpuImage::Kind::kI420 ||
       item.opacity < 1.0f || !item.antialias || dirty.intersects(bounds))
     return false;
   if (!planes_uploaded) uploadPlanes();
@@ -421,7 +424,8 @@ void Compositor::Impl::drawRoundedRect(const cv::Rect2f& box, float radius, cons
 // 2x2 block's area).
 bool Compositor::Impl::drawRoundedRectIntoPlanes(const cv::Rect2f& box, float radius,
                                                  const cv::Vec4f& color) {
-  if (options.rgba_output || !fast_path || dirty.intersects(box)) return false;
+  if (options.rgba_output || options.blend_on_cpu || !fast_path || dirty.intersects(box))
+    return false;
   if (!planes_uploaded) uploadPlanes();
   const cv::Vec4f yuv = rgb_to_yuv * color;
   glEnable(GL_BLEND);
@@ -721,7 +725,7 @@ void Compositor::beginFrame(const gl::Texture& picture) {
 void Compositor::uploadBackground() {
   Impl& d = *impl_;
   if (d.fast_path) {
-    if (!d.planes_uploaded) d.uploadPlanes();
+    if (!d.planes_uploaded && !d.options.blend_on_cpu) d.uploadPlanes();
   } else if (!d.background.empty()) {
     ImageSource source;
     source.key = kBackgroundKey;
@@ -767,7 +771,11 @@ const gl::Texture& Compositor::composeRgba() {
 
 void Compositor::composeI420() {
   Impl& d = *impl_;
-  if (d.fast_path) {
+  if (d.fast_path && d.options.blend_on_cpu) {
+    d.cpu_composite = true;
+    d.stats.blended_px += d.dirty.area();
+    ++d.stats.fast_path_frames;
+  } else if (d.fast_path) {
     d.blendOverlayIntoPlanes();
     ++d.stats.fast_path_frames;
   } else {
@@ -778,8 +786,17 @@ void Compositor::composeI420() {
 void Compositor::composeI420(const gl::Texture& picture) {
   if (picture.width() != impl_->size.width || picture.height() != impl_->size.height)
     throw Error("Compositor::composeI420: the picture is not output-sized");
+  impl_->cpu_composite = false;
   impl_->composePlanes(&picture);
 }
+
+std::optional<CpuComposite> Compositor::cpuComposite() const {
+  const Impl& d = *impl_;
+  if (!d.cpu_composite) return std::nullopt;
+  return CpuComposite{d.background.yuv, d.dirty.rects(), d.rgb_to_yuv};
+}
+
+const gl::Framebuffer& Compositor::overlayFramebuffer() const { return impl_->overlay_fbo; }
 
 const gl::Texture& Compositor::plane(int index) const { return impl_->planes[index]; }
 const gl::Texture& Compositor::overlay() const { return impl_->overlay; }

@@ -12,10 +12,13 @@
 //
 // The export fast path: when the background is I420 of the output's size and colour tags, its
 // planes go straight into the output planes and the overlay is blended over them in Y'CbCr only
-// where it drew something, so untouched video passes through bit for bit.
+// where it drew something, so untouched video passes through bit for bit; with blend_on_cpu
+// that blend happens on the CPU, in I420Readback.
 // Does NOT decide what to draw (lesson/ does), and owns no context or window.
 
 #include <memory>
+#include <optional>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -35,6 +38,19 @@ struct CompositorOptions {
   // False when only composeI420 is used (export): then opaque video quads that nothing drawn
   // before them overlaps go straight into the output planes, skipping the RGBA overlay.
   bool rgba_output = true;
+  // Export: on the fast path composeI420 leaves the video on the CPU and I420Readback blends
+  // the overlay's dirty rectangles, read back alone, into a copy of the frame's own planes
+  // (render/overlay_blend.h): the video is never uploaded, converted or read back, and GL
+  // shades only the overlay. Video quads then pass through the 8-bit RGB overlay like any item
+  // (out-of-gamut chroma clamps), and plane() is not this frame's. Off: all of it on the GPU.
+  bool blend_on_cpu = false;
+};
+
+// What composeI420 leaves for the CPU when CompositorOptions::blend_on_cpu applies.
+struct CpuComposite {
+  YuvPlanes background;         // the frame's planes, untouched
+  std::vector<cv::Rect> rects;  // where the overlay layer holds something (even-aligned)
+  cv::Matx44f rgb_to_yuv;       // the output's conversion (rgbToYuvMatrix)
 };
 
 struct CompositorStats {
@@ -88,6 +104,10 @@ class Compositor {
   // The premultiplied overlay layer as drawn so far this frame (for post-processing passes).
   const gl::Texture& overlay() const;
   const gl::Framebuffer& planeFramebuffer(int index) const;
+  // After composeI420: set when this frame's overlay is to be blended on the CPU; read its
+  // rectangles from overlayFramebuffer() before the next beginFrame.
+  std::optional<CpuComposite> cpuComposite() const;
+  const gl::Framebuffer& overlayFramebuffer() const;
 
   // Synchronous readback of composeRgba's result (tests, snapshots): CV_8UC4 RGBA, top row first.
   cv::Mat readRgba();

@@ -4,8 +4,27 @@
 
 #include "media/error.h"
 #include "render/gl_check.h"
+#include "render/overlay_blend.h"
 
 namespace lapar {
+namespace {
+
+const void* mapPackBuffer(const gl::Buffer& pbo, size_t bytes, int64_t index) {
+  pbo.bind(GL_PIXEL_PACK_BUFFER);
+  const void* mapped = glMapBufferRange(GL_PIXEL_PACK_BUFFER, 0, bytes, GL_MAP_READ_BIT);
+  if (!mapped) {
+    gl::checkGl("I420Readback: glMapBufferRange");
+    throw Error("I420Readback: glMapBufferRange returned null for frame " + std::to_string(index));
+  }
+  return mapped;
+}
+
+void unmapPackBuffer() {
+  glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+}
+
+}  // namespace
 
 I420Readback::I420Readback(cv::Size size, YuvMatrix matrix, YuvRange range, int ring_size)
     : size_(size),
@@ -32,6 +51,17 @@ std::optional<Frame> I420Readback::push(const Compositor& compositor, int64_t pt
   if (pending_.size() == pbos_.size()) done = drain();
   const int slot = next_slot_;
   next_slot_ = (next_slot_ + 1) % static_cast<int>(pbos_.size());
+  Pending pending{slot, pts_us, index, compositor.cpuComposite()};
+  if (pending.cpu)
+    readOverlayRects(compositor, *pending.cpu, slot);
+  else
+    readPlanes(compositor, slot);
+  pending_.push_back(std::move(pending));
+  if (!done && pending_.size() == pbos_.size() && pbos_.size() == 1) done = drain();
+  return done;
+}
+
+void I420Readback::readPlanes(const Compositor& compositor, int slot) {
   pbos_[slot].bind(GL_PIXEL_PACK_BUFFER);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   for (int i = 0; i < 3; ++i) {
@@ -41,31 +71,72 @@ std::optional<Frame> I420Readback::push(const Compositor& compositor, int64_t pt
                  reinterpret_cast<void*>(plane_offsets_[i]));
   }
   glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-  pending_.push_back({slot, pts_us, index});
-  if (!done && pending_.size() == pbos_.size() && pbos_.size() == 1) done = drain();
-  return done;
+}
+
+// The overlay's rectangles, packed one after another (RGBA8 rows, no padding).
+void I420Readback::readOverlayRects(const Compositor& compositor, const CpuComposite& cpu,
+                                    int slot) {
+  size_t bytes = 0;
+  for (const cv::Rect& r : cpu.rects) bytes += static_cast<size_t>(r.area()) * 4;
+  if (bytes == 0) return;
+  if (overlay_pbos_.size() < pbos_.size()) overlay_pbos_.resize(pbos_.size());
+  gl::Buffer& pbo = overlay_pbos_[slot];
+  if (!pbo) pbo = gl::Buffer::create();
+  if (pbo.size() < bytes)
+    pbo.setData(GL_PIXEL_PACK_BUFFER, bytes, nullptr, GL_STREAM_READ);
+  else
+    pbo.bind(GL_PIXEL_PACK_BUFFER);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  compositor.overlayFramebuffer().bind(GL_READ_FRAMEBUFFER);
+  size_t offset = 0;
+  for (const cv::Rect& r : cpu.rects) {
+    glReadPixels(r.x, r.y, r.width, r.height, GL_RGBA, GL_UNSIGNED_BYTE,
+                 reinterpret_cast<void*>(offset));
+    offset += static_cast<size_t>(r.area()) * 4;
+  }
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
 }
 
 std::optional<Frame> I420Readback::drain() {
   if (pending_.empty()) return std::nullopt;
-  const Pending pending = pending_.front();
+  const Pending pending = std::move(pending_.front());
   pending_.pop_front();
   return mapSlot(pending);
 }
 
 Frame I420Readback::mapSlot(const Pending& pending) {
-  pbos_[pending.slot].bind(GL_PIXEL_PACK_BUFFER);
-  const void* mapped = glMapBufferRange(GL_PIXEL_PACK_BUFFER, 0, bytes_, GL_MAP_READ_BIT);
-  if (!mapped) {
-    gl::checkGl("I420Readback: glMapBufferRange");
-    throw Error("I420Readback: glMapBufferRange returned null for frame " +
-                std::to_string(pending.index));
+  Frame frame = pooledFrame(pending);
+  if (pending.cpu) {
+    const YuvPlanes& from = pending.cpu->background;
+    from.y.copyTo(frame.yuv.y);  // into the pooled buffer: the sizes match
+    from.u.copyTo(frame.yuv.u);
+    from.v.copyTo(frame.yuv.v);
+    blendOverlay(pending, frame);
+    return frame;
   }
-  auto buffer = pool_.acquire();
-  std::memcpy(buffer->data(), mapped, bytes_);
-  glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
-  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  const void* mapped = mapPackBuffer(pbos_[pending.slot], bytes_, pending.index);
+  std::memcpy(frame.yuv.y.data, mapped, bytes_);  // the planes are contiguous in the buffer
+  unmapPackBuffer();
+  return frame;
+}
 
+void I420Readback::blendOverlay(const Pending& pending, Frame& frame) {
+  const CpuComposite& cpu = *pending.cpu;
+  if (cpu.rects.empty()) return;
+  const gl::Buffer& pbo = overlay_pbos_[pending.slot];
+  const auto* mapped = static_cast<const uint8_t*>(mapPackBuffer(pbo, pbo.size(), pending.index));
+  size_t offset = 0;
+  for (const cv::Rect& r : cpu.rects) {
+    const cv::Mat patch(r.height, r.width, CV_8UC4, const_cast<uint8_t*>(mapped + offset));
+    blendOverlayIntoI420(patch, r.tl(), cpu.rgb_to_yuv, frame.yuv);
+    offset += static_cast<size_t>(r.area()) * 4;
+  }
+  unmapPackBuffer();
+}
+
+// A frame whose planes view one pooled buffer (Y, U, V back to back).
+Frame I420Readback::pooledFrame(const Pending& pending) {
+  auto buffer = pool_.acquire();
   Frame frame;
   frame.pts_us = pending.pts_us;
   frame.index = pending.index;

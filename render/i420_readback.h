@@ -2,6 +2,8 @@
 // I420Readback: reads the compositor's Y, U and V planes back to the CPU through a ring of
 // pixel-pack buffers, so frame N renders while frame N-1 is mapped (OBS's staging ring). The
 // result is a Frame whose YuvPlanes view one pooled buffer: the encoder takes it as is.
+// When the compositor leaves the blend to the CPU (CompositorOptions::blend_on_cpu), only the
+// overlay's dirty rectangles are read back, and blended into a copy of the frame's planes.
 //
 // Expected usage (GL thread):
 //   if (auto done = readback.push(compositor, frame.pts_us, frame.index)) encode(*done);
@@ -32,8 +34,13 @@ class I420Readback {
     int slot;
     int64_t pts_us;
     int64_t index;
+    std::optional<CpuComposite> cpu;  // set: the slot's overlay buffer holds cpu->rects
   };
+  void readPlanes(const Compositor& compositor, int slot);
+  void readOverlayRects(const Compositor& compositor, const CpuComposite& cpu, int slot);
   Frame mapSlot(const Pending& pending);
+  Frame pooledFrame(const Pending& pending);
+  void blendOverlay(const Pending& pending, Frame& frame);
 
   cv::Size size_;
   YuvMatrix matrix_;
@@ -41,6 +48,7 @@ class I420Readback {
   size_t plane_offsets_[3];
   size_t bytes_;
   std::vector<gl::Buffer> pbos_;
+  std::vector<gl::Buffer> overlay_pbos_;  // per slot, grown to the largest dirty area read
   std::deque<Pending> pending_;
   int next_slot_ = 0;
   BufferPool pool_;

@@ -1,5 +1,6 @@
-// TrackingViews: video wider than 1280 px is tracked at 1280 px and what the trackers find comes
-// back in frame pixels (pixel centres kept); narrower video is tracked as it is, without copies.
+// TrackingViews: video wider than 1280 px is tracked at the largest integer fraction of its size
+// that fits and what the trackers find comes back in frame pixels (pixel centres kept); narrower
+// video is tracked as it is, without copies.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -30,16 +31,19 @@ Frame yuvFrame(cv::Size size) {
   return f;
 }
 
-TEST(TrackingViews, WideVideoIsTrackedAt1280Pixels) {
+TEST(TrackingViews, WideVideoIsTrackedAtAnIntegerFractionOfItsSize) {
   TrackingViews views({1920, 1080});
   ASSERT_TRUE(views.scaled());
-  EXPECT_EQ(views.size(), cv::Size(1280, 720));
+  EXPECT_EQ(views.size(), cv::Size(960, 540));
   const TrackingView& view = views.of(yuvFrame({1920, 1080}), true);
-  EXPECT_EQ(view.frame.yuv.y.size(), cv::Size(1280, 720));
+  EXPECT_EQ(view.frame.yuv.y.size(), cv::Size(960, 540));
   EXPECT_EQ(view.frame.pts_us, 1000);
   EXPECT_EQ(view.frame.index, 7);
-  ASSERT_EQ(view.bgr.size(), cv::Size(1280, 720));
+  ASSERT_EQ(view.bgr.size(), cv::Size(960, 540));
   EXPECT_EQ(view.bgr.type(), CV_8UC3);
+  EXPECT_EQ(TrackingViews({3840, 2160}).size(), cv::Size(1280, 720));
+  EXPECT_EQ(TrackingViews({2560, 1440}).size(), cv::Size(1280, 720));
+  EXPECT_EQ(TrackingViews({1282, 720}).size(), cv::Size(642, 360));
 }
 
 TEST(TrackingViews, NarrowVideoIsTrackedAsItIs) {
@@ -54,20 +58,20 @@ TEST(TrackingViews, NarrowVideoIsTrackedAsItIs) {
 TEST(TrackingViews, TipsAndAnchorsComeBackInFramePixels) {
   TrackingViews views({1920, 1080});
   ToolState tip;
-  tip.tip_px = {639.5, 359.5};  // the centre of the 1280x720 view
+  tip.tip_px = {479.5, 269.5};  // the centre of the 960x540 view
   tip.velocity_px_s = {100, -10};
   const ToolState back = views.toFrame(std::vector<ToolState>{tip})[0];
   EXPECT_NEAR(back.tip_px.x, 959.5, 1e-9);  // the centre of the frame
   EXPECT_NEAR(back.tip_px.y, 539.5, 1e-9);
-  EXPECT_NEAR(back.velocity_px_s.x, 150, 1e-9);
-  EXPECT_NEAR(back.velocity_px_s.y, -15, 1e-9);
+  EXPECT_NEAR(back.velocity_px_s.x, 200, 1e-9);
+  EXPECT_NEAR(back.velocity_px_s.y, -20, 1e-9);
 
   AnchorState anchor;
   anchor.reference_to_frame = {1, 0, 10, 0, 1, 20, 0, 0, 1};  // reference -> view
   const cv::Matx33d h = views.toFrame(std::vector<AnchorState>{anchor})[0].reference_to_frame;
   const cv::Vec3d p = h * cv::Vec3d(0, 0, 1);
-  EXPECT_NEAR(p[0] / p[2], (10 + 0.5) * 1.5 - 0.5, 1e-9);
-  EXPECT_NEAR(p[1] / p[2], (20 + 0.5) * 1.5 - 0.5, 1e-9);
+  EXPECT_NEAR(p[0] / p[2], (10 + 0.5) * 2 - 0.5, 1e-9);
+  EXPECT_NEAR(p[1] / p[2], (20 + 0.5) * 2 - 0.5, 1e-9);
 }
 
 TEST(TrackingViews, AFrameWithoutPlanesIsScaledFromItsImage) {
@@ -75,8 +79,8 @@ TEST(TrackingViews, AFrameWithoutPlanesIsScaledFromItsImage) {
   Frame f;
   f.image = picture({1920, 1080});
   const TrackingView& view = views.of(f, true);
-  EXPECT_EQ(view.frame.image.size(), cv::Size(1280, 720));
-  EXPECT_EQ(view.bgr.size(), cv::Size(1280, 720));
+  EXPECT_EQ(view.frame.image.size(), cv::Size(960, 540));
+  EXPECT_EQ(view.bgr.size(), cv::Size(960, 540));
   EXPECT_EQ(views.fullBgr(f).data, f.image.data);
 }
 

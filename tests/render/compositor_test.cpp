@@ -96,15 +96,91 @@ class CompositorTest : public GlTest {};
 TEST_F(CompositorTest, UntouchedVideoPassesThroughBitExact) {
   const cv::Size size(320, 240);
   const Frame input = i420Frame(testPicture(size));
-  Compositor compositor(options601(size));
-  compositor.beginFrame(input);
-  compositor.draw({});
-  compositor.composeI420();
-  const Frame out = readPlanes(compositor);
-  EXPECT_EQ(compositor.stats().fast_path_frames, 1);
-  EXPECT_EQ(cv::norm(out.yuv.y, input.yuv.y, cv::NORM_INF), 0.0);
-  EXPECT_EQ(cv::norm(out.yuv.u, input.yuv.u, cv::NORM_INF), 0.0);
-  EXPECT_EQ(cv::norm(out.yuv.v, input.yuv.v, cv::NORM_INF), 0.0);
+  for (bool on_cpu : {false, true}) {
+    CompositorOptions o = options601(size);
+    o.blend_on_cpu = on_cpu;
+    Compositor compositor(o);
+    compositor.beginFrame(input);
+    compositor.draw({});
+    compositor.composeI420();
+    const Frame out = readPlanes(compositor);
+    EXPECT_EQ(compositor.stats().fast_path_frames, 1);
+    EXPECT_EQ(cv::norm(out.yuv.y, input.yuv.y, cv::NORM_INF), 0.0) << "on cpu " << on_cpu;
+    EXPECT_EQ(cv::norm(out.yuv.u, input.yuv.u, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(out.yuv.v, input.yuv.v, cv::NORM_INF), 0.0);
+  }
+}
+
+// Export's CPU blend (CompositorOptions::blend_on_cpu) against the GPU blend, on a scene with
+// every kind of item: the same picture to a level or two, nothing outside the items touched.
+TEST_F(CompositorTest, CpuBlendMatchesGpuBlend) {
+  const cv::Size size(320, 240);
+  const Frame input = i420Frame(testPicture(size, 3));
+  DrawList list;
+  // Opaque video: straight into the planes on the GPU path, through the 8-bit RGB overlay on the
+  // CPU path (where out-of-gamut chroma at sharp colour edges clamps: a smooth clip here).
+  QuadItem clip;
+  clip.image.key = "clip";
+  clip.image.revision = 1;
+  cv::Mat smooth;
+  cv::GaussianBlur(testPicture({64, 48}, 4), smooth, {0, 0}, 3);
+  clip.image.frame = i420Frame(smooth);
+  clip.corners = pixelRectCorners(200, 20, 96, 72);
+  QuadItem faint;
+  faint.image = stillImage("faint", testPicture({32, 32}, 5));
+  faint.corners = {cv::Point2f(20, 30), cv::Point2f(90, 40), cv::Point2f(80, 100), cv::Point2f(25, 95)};
+  faint.opacity = 0.6f;
+  PolylineItem ring;
+  for (int i = 0; i < 40; ++i)
+    ring.points.emplace_back(160 + 60 * std::cos(i * CV_PI / 20), 140 + 45 * std::sin(i * CV_PI / 20));
+  ring.closed = true;
+  ring.width_px = 3;
+  ring.color = {0.1f, 0.9f, 1, 0.9f};
+  RectItem panel;
+  panel.rect = cv::Rect2f(9.5f, 150.5f, 120, 70);
+  panel.fill = {0, 0, 0, 0.55f};
+  panel.corner_radius_px = 8;
+  TextItem label;
+  label.utf8 = "Path 363 px";
+  label.position = {20, 170};
+  label.size_px = 14;
+  TextItem caption;
+  caption.utf8 = "Cut along the circle";
+  caption.position = {160, 225};
+  caption.align = TextAlign::kCenter;
+  caption.size_px = 13;
+  caption.background = {0, 0, 0, 0.6f};
+  caption.padding_px = 4;
+  list.items = {clip, faint, ring, panel, label, caption};
+
+  auto render = [&](bool on_cpu, CompositorStats* stats) {
+    CompositorOptions o = options601(size);
+    o.rgba_output = false;
+    o.blend_on_cpu = on_cpu;
+    Compositor compositor(o);
+    compositor.beginFrame(input);
+    compositor.uploadBackground();
+    compositor.draw(list);
+    compositor.composeI420();
+    Frame out = readPlanes(compositor);
+    *stats = compositor.stats();
+    return out;
+  };
+  CompositorStats gpu_stats, cpu_stats;
+  const Frame gpu = render(false, &gpu_stats), cpu = render(true, &cpu_stats);
+  EXPECT_GT(gpu_stats.direct_quads + gpu_stats.direct_rects, 0) << "the GPU path's shortcuts ran";
+  EXPECT_EQ(cpu_stats.direct_quads + cpu_stats.direct_rects, 0);
+  const cv::Mat* gpu_planes[3] = {&gpu.yuv.y, &gpu.yuv.u, &gpu.yuv.v};
+  const cv::Mat* cpu_planes[3] = {&cpu.yuv.y, &cpu.yuv.u, &cpu.yuv.v};
+  const cv::Mat* in_planes[3] = {&input.yuv.y, &input.yuv.u, &input.yuv.v};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(cv::norm(*gpu_planes[i], *cpu_planes[i], cv::NORM_INF), 2.0) << "plane " << i;
+    EXPECT_LE(cv::norm(*gpu_planes[i], *cpu_planes[i], cv::NORM_L1) / gpu_planes[i]->total(), 0.1);
+    EXPECT_GT(cv::norm(*cpu_planes[i], *in_planes[i], cv::NORM_L1), 1000.0) << "drawn on";
+  }
+  // Far from every item, the video is untouched.
+  const cv::Rect quiet(110, 0, 80, 60);
+  EXPECT_EQ(cv::norm(cpu.yuv.y(quiet), input.yuv.y(quiet), cv::NORM_INF), 0.0);
 }
 
 TEST_F(CompositorTest, OverlayTouchesOnlyItsRectangleOnTheFastPath) {
