@@ -38,6 +38,13 @@ class ToolDetector {
   // outside it may still be returned. Candidates come best first.
   virtual std::vector<ToolCandidate> detect(const cv::Mat& bgr,
                                             const cv::Rect& search_px = {}) = 0;
+  // A second look for one instrument inside search_px at the detector's lower bar, for a
+  // tracker whose track got no candidate this frame (the gate makes a weaker hit credible).
+  // Empty when the detector has no lower bar.
+  virtual std::vector<ToolCandidate> redetect(const cv::Mat& /*bgr*/, const cv::Rect& /*search_px*/,
+                                              const std::string& /*tool*/) {
+    return {};
+  }
   virtual std::string name() const = 0;
   // The instruments its candidates' labels name (marker colours, trained parts); empty when
   // its candidates are unlabelled.

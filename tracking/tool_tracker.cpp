@@ -78,6 +78,7 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
   for (ToolCandidate& c : detector_->detect(bgr))
     if (c.score >= params_.min_score) candidates_.push_back(std::move(c));
   associate(bgr.size());
+  researchGates(bgr);
   const cv::Mat grey = greyImage(bgr);
   carryUnseen(grey, bgr.size());
   startTracks(bgr.size());
@@ -136,22 +137,50 @@ void ToolTracker::associate(cv::Size) {
     search(a + 1, sum + none);
   };
   search(0, 0.0);
-  for (size_t a = 0; a < active.size(); ++a) {
-    if (best.empty() || best[a] < 0) continue;
-    Track& t = tracks_[active[a]];
-    const ToolCandidate& c = candidates_[best[a]];
-    assigned_[best[a]] = active[a];
-    t.candidate = best[a];
-    t.kalman.update(c.tip_px);
-    ++t.hits;
-    t.misses = 0;
-    if (cv::norm(c.shaft_dir) > 0) t.shaft_dir = c.shaft_dir;
-    if (c.width_px > 0) t.width_px = c.width_px;
-    t.confidence = c.score;
-    t.seen_score = c.score;
-    if (t.status == TrackStatus::kOccluded ||
-        (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_frames))
-      t.status = TrackStatus::kVisible;
+  for (size_t a = 0; a < active.size(); ++a)
+    if (!best.empty() && best[a] >= 0) assign(active[a], best[a]);
+}
+
+void ToolTracker::assign(int track, int candidate) {
+  Track& t = tracks_[track];
+  const ToolCandidate& c = candidates_[candidate];
+  assigned_[candidate] = track;
+  t.candidate = candidate;
+  t.kalman.update(c.tip_px);
+  ++t.hits;
+  t.misses = 0;
+  if (cv::norm(c.shaft_dir) > 0) t.shaft_dir = c.shaft_dir;
+  if (c.width_px > 0) t.width_px = c.width_px;
+  t.confidence = c.score;
+  t.seen_score = c.score;
+  if (t.status == TrackStatus::kOccluded ||
+      (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_frames))
+    t.status = TrackStatus::kVisible;
+}
+
+// A shown track that got no candidate asks the detector to look again inside its gate at the
+// detector's lower bar: a still or half-hidden instrument often scores just under the bar that
+// a new track needs, and the prediction makes a weaker hit at the right place credible.
+void ToolTracker::researchGates(const cv::Mat& bgr) {
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    Track& t = tracks_[i];
+    if (t.candidate >= 0 || (t.status != TrackStatus::kVisible && t.status != TrackStatus::kOccluded))
+      continue;
+    const cv::Matx22d s = t.kalman.innovationCovariance();
+    const double reach = std::sqrt(params_.gate_chi2 * std::max(s(0, 0), s(1, 1)));
+    const cv::Point2d p = t.kalman.position();
+    const cv::Rect region(cvFloor(p.x - reach), cvFloor(p.y - reach), cvCeil(2 * reach) + 1,
+                          cvCeil(2 * reach) + 1);
+    if ((region & cv::Rect(0, 0, bgr.cols, bgr.rows)).area() == 0) continue;
+    for (ToolCandidate& c : detector_->redetect(bgr, region, t.id)) {  // best first
+      if (c.score < params_.min_gated_score || (!c.label.empty() && c.label != t.id) ||
+          t.kalman.mahalanobis2(c.tip_px) > params_.gate_chi2)
+        continue;
+      candidates_.push_back(std::move(c));
+      assigned_.push_back(-1);
+      assign(static_cast<int>(i), static_cast<int>(candidates_.size()) - 1);
+      break;
+    }
   }
 }
 

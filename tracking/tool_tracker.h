@@ -6,6 +6,8 @@
 //   - gated association: squared Mahalanobis distance of each candidate from each track's
 //     prediction (chi-square gate), plus a penalty for a different shaft direction, solved
 //     jointly for all tracks, so two tips that cross keep their identities;
+//   - a track left without a candidate asks the detector to look again inside its gate at the
+//     detector's lower bar (ToolDetector::redetect; the trained detector has one);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid) for up to max_occluded_frames (state "occluded"), then
 //     declared out of view; one whose prediction leaves the frame is out of view at once;
@@ -39,6 +41,8 @@ struct ToolTrackerParams {
   double view_width_mm = 120;       // nominal width of the view at working distance
   double gate_chi2 = 13.8;          // 99.9 % of a 2-dof chi-square
   double min_score = 0.15;          // weaker candidates are ignored
+  double min_gated_score = 0.02;    // a re-search inside a track's gate (ToolDetector::redetect)
+                                    // accepts candidates down to this score
   double direction_weight = 8.0;    // chi-square units per radian² of shaft-direction change
   int confirm_frames = 2;           // consecutive detections before a new track is shown
   int max_occluded_frames = 12;     // frames an undetected tip is carried before it is lost
@@ -70,6 +74,8 @@ class ToolTracker {
   struct Track;
   void predictAll(double dt_s);
   void associate(cv::Size frame_size);
+  void assign(int track, int candidate);
+  void researchGates(const cv::Mat& bgr);
   void carryUnseen(const cv::Mat& grey, cv::Size frame_size);
   void startTracks(cv::Size frame_size);
   std::vector<ToolState> states() const;

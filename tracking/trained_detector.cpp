@@ -19,6 +19,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxHitsPerFrame = 400;
+constexpr double kWeakDeviations = 3.0;
 
 cv::HOGDescriptor makeHog(int window) {
   return cv::HOGDescriptor(cv::Size(window, window), cv::Size(16, 16), cv::Size(8, 8),
@@ -180,6 +181,9 @@ void fitPart(TipModelPart& part, const Samples& pos, const Samples& neg, double 
   const double m = std::accumulate(p.begin(), p.end(), 0.0) / p.size();
   for (double v : p) var += (v - m) * (v - m);
   part.score_scale = std::max(1e-3, std::sqrt(var / p.size()));
+  // Inside a track's gate a window down to 3 standard deviations below the training tips'
+  // median still counts (chosen a priori: below that a window is unlike any training tip).
+  part.weak_threshold = std::min(part.threshold, part.typical - kWeakDeviations * part.score_scale);
 }
 
 int addHardNegatives(const TipModel& model, const WorkingSet& w, Samples& negatives) {
@@ -260,7 +264,8 @@ void saveTipModel(const std::filesystem::path& path, const TipModel& model) {
   fs << "provenance" << model.provenance;
   fs << "parts" << "[";
   for (const TipModelPart& part : model.parts) {
-    fs << "{" << "tool" << part.tool << "threshold" << part.threshold << "typical" << part.typical;
+    fs << "{" << "tool" << part.tool << "threshold" << part.threshold;
+    fs << "weak_threshold" << part.weak_threshold << "typical" << part.typical;
     fs << "score_scale" << part.score_scale << "positives" << part.positives;
     fs << "linear" << cv::Mat(part.linear).reshape(1, 1) << "}";
   }
@@ -277,7 +282,10 @@ TipModelPart readPart(const StorageReader& in, const cv::FileNode& n, size_t ind
   TipModelPart part;
   part.tool = in.text(n["tool"], "tool");
   part.threshold = in.number(n["threshold"], "threshold", -1e6, 1e6);
-  part.typical = in.number(n["typical"], "typical", part.threshold, 1e6);
+  part.weak_threshold = n["weak_threshold"].isNone()
+                            ? part.threshold
+                            : in.number(n["weak_threshold"], "weak_threshold", -1e6, part.threshold);
+  part.typical = in.number(n["typical"], "typical", -1e6, 1e6);
   part.score_scale = in.number(n["score_scale"], "score_scale", 1e-6, 1e6);
   if (!n["positives"].isNone())
     part.positives = static_cast<int>(in.number(n["positives"], "positives", 0, 1 << 30));
@@ -348,7 +356,7 @@ std::vector<std::string> TrainedTipDetector::tools() const {
 }
 
 void TrainedTipDetector::collectHits(size_t part, const cv::Mat& grey, const cv::Rect& roi,
-                                     double scale, std::vector<Hit>& hits) {
+                                     double scale, double threshold, std::vector<Hit>& hits) {
   const int window = model_.params.window_px;
   cv::Mat image = grey(roi);
   if (std::abs(scale - 1) > 1e-9) {
@@ -360,8 +368,7 @@ void TrainedTipDetector::collectHits(size_t part, const cv::Mat& grey, const cv:
   const double c = (window - 1) / 2.0;
   std::vector<cv::Point> found;
   std::vector<double> weights;
-  hogs_[part].detect(image, found, weights, model_.parts[part].threshold, cv::Size(4, 4),
-                     padding);
+  hogs_[part].detect(image, found, weights, threshold, cv::Size(4, 4), padding);
   for (size_t i = 0; i < found.size(); ++i)
     hits.push_back({cv::Point2d((found[i].x + c + 0.5) / scale - 0.5 + roi.x,
                                 (found[i].y + c + 0.5) / scale - 0.5 + roi.y),
@@ -369,8 +376,8 @@ void TrainedTipDetector::collectHits(size_t part, const cv::Mat& grey, const cv:
 }
 
 // Groups hits around the strongest ones; each group's tip is its score-weighted centre.
-void TrainedTipDetector::groupHits(size_t part, std::vector<Hit>& hits, double frame_scale,
-                                   std::vector<ToolCandidate>& out) const {
+void TrainedTipDetector::groupHits(size_t part, std::vector<Hit>& hits, double threshold,
+                                   double frame_scale, std::vector<ToolCandidate>& out) const {
   const TipModelPart& m = model_.parts[part];
   std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.raw > b.raw; });
   if (hits.size() > kMaxHitsPerFrame) hits.resize(kMaxHitsPerFrame);
@@ -386,7 +393,7 @@ void TrainedTipDetector::groupHits(size_t part, std::vector<Hit>& hits, double f
       if (d > 0.5 * seed.window) continue;
       used[j] = 1;
       if (d > 0.25 * seed.window) continue;
-      const double weight = hits[j].raw - m.threshold + 1e-3 * m.score_scale;
+      const double weight = hits[j].raw - threshold + 1e-3 * m.score_scale;
       sum += hits[j].centre * weight;
       total += weight;
     }
@@ -403,6 +410,18 @@ void TrainedTipDetector::groupHits(size_t part, std::vector<Hit>& hits, double f
 
 std::vector<ToolCandidate> TrainedTipDetector::detect(const cv::Mat& bgr,
                                                       const cv::Rect& search_px) {
+  return search(bgr, search_px, "", false);
+}
+
+std::vector<ToolCandidate> TrainedTipDetector::redetect(const cv::Mat& bgr,
+                                                        const cv::Rect& search_px,
+                                                        const std::string& tool) {
+  return search(bgr, search_px, tool, true);
+}
+
+// Every part (or only `tool`'s) at its threshold, or at its weak threshold.
+std::vector<ToolCandidate> TrainedTipDetector::search(const cv::Mat& bgr, const cv::Rect& search_px,
+                                                      const std::string& tool, bool weak) {
   cv::Mat grey;
   const double s = workingGrey(bgr, model_.params.work_width_px, grey, grey_);
   cv::Rect roi(0, 0, grey.cols, grey.rows);
@@ -413,9 +432,13 @@ std::vector<ToolCandidate> TrainedTipDetector::detect(const cv::Mat& bgr,
   }
   std::vector<ToolCandidate> out;
   for (size_t part = 0; part < model_.parts.size(); ++part) {
+    const TipModelPart& m = model_.parts[part];
+    if (!tool.empty() && m.tool != tool) continue;
+    if (weak && m.weak_threshold >= m.threshold) continue;  // nothing below detect()'s bar
+    const double threshold = weak ? m.weak_threshold : m.threshold;
     std::vector<Hit> hits;
-    for (double scale : model_.params.scales) collectHits(part, grey, roi, scale, hits);
-    groupHits(part, hits, s, out);
+    for (double scale : model_.params.scales) collectHits(part, grey, roi, scale, threshold, hits);
+    groupHits(part, hits, threshold, s, out);
   }
   std::sort(out.begin(), out.end(),
             [](const ToolCandidate& a, const ToolCandidate& b) { return a.score > b.score; });

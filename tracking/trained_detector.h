@@ -8,7 +8,8 @@
 // negatives the first models still fire on), evaluated densely by cv::HOGDescriptor::detect.
 // Frames are scaled to the width the model was trained at; hits are grouped and each group's
 // tip is the score-weighted mean of its windows' centres; candidates carry the instrument's
-// label from the training labels.
+// label from the training labels. redetect() looks again inside a tracker's gate down to each
+// part's weak threshold (3 standard deviations of the training tips' scores below their median).
 //
 // CascadeTipDetector: an existing OpenCV cascade (Haar or LBP XML from opencv_traincascade);
 // the tip is the centre of each detected box, as in the thesis.
@@ -58,6 +59,7 @@ struct TipModelPart {
   std::string tool;
   std::vector<float> linear;  // weights then bias (HOGDescriptor's layout)
   double threshold = 0;       // raw score above which a window is a hit
+  double weak_threshold = 0;  // the lower bar of a re-search inside a track's gate
   double typical = 0;         // median raw score of the training tips: score 0.5
   double score_scale = 1;     // raw score -> 0..1 via a logistic with this scale
   int positives = 0;
@@ -81,6 +83,8 @@ class TrainedTipDetector : public ToolDetector {
  public:
   explicit TrainedTipDetector(TipModel model);
   std::vector<ToolCandidate> detect(const cv::Mat& bgr, const cv::Rect& search_px = {}) override;
+  std::vector<ToolCandidate> redetect(const cv::Mat& bgr, const cv::Rect& search_px,
+                                      const std::string& tool) override;
   std::string name() const override { return "hog+svm"; }
   std::vector<std::string> tools() const override;
   const TipModel& model() const { return model_; }
@@ -92,9 +96,11 @@ class TrainedTipDetector : public ToolDetector {
     double window;       // working pixels
   };
   void collectHits(size_t part, const cv::Mat& grey, const cv::Rect& roi, double scale,
-                   std::vector<Hit>& hits);
-  void groupHits(size_t part, std::vector<Hit>& hits, double frame_scale,
+                   double threshold, std::vector<Hit>& hits);
+  void groupHits(size_t part, std::vector<Hit>& hits, double threshold, double frame_scale,
                  std::vector<ToolCandidate>& out) const;
+  std::vector<ToolCandidate> search(const cv::Mat& bgr, const cv::Rect& search_px,
+                                    const std::string& tool, bool weak);
   TipModel model_;
   std::vector<cv::HOGDescriptor> hogs_;  // one per part, each with its SVM
   cv::Mat grey_, scaled_;

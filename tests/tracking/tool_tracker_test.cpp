@@ -169,6 +169,67 @@ TEST(ToolTracker, ALeavingToolIsOutOfViewThenComesBackUnderItsName) {
   EXPECT_EQ(seen[45], ToolVisibility::kVisible);
 }
 
+// A detector that finds the tip only in its first frames and then only on a second look
+// (redetect), as a trained detector does with a still instrument just under its bar.
+class FadingDetector : public ToolDetector {
+ public:
+  cv::Point2d tip{150, 140};
+  cv::Point2d weak_offset;  // where the second look finds it, relative to the tip
+  int strong_frames = 5, frame = 0;
+  std::vector<cv::Rect> asked;
+  std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
+    if (frame++ >= strong_frames) return {};
+    return {candidate(tip, 0.9)};
+  }
+  std::vector<ToolCandidate> redetect(const cv::Mat&, const cv::Rect& search_px,
+                                      const std::string& tool) override {
+    asked.push_back(search_px);
+    return {candidate({-500, -500}, 0.3), candidate(tip + weak_offset, 0.05)};  // best first
+  }
+  std::string name() const override { return "fading"; }
+  std::vector<std::string> tools() const override { return {"left"}; }
+
+ private:
+  static ToolCandidate candidate(cv::Point2d p, double score) {
+    ToolCandidate c;
+    c.tip_px = p;
+    c.score = score;
+    c.label = "left";
+    return c;
+  }
+};
+
+TEST(ToolTracker, ASecondLookInsideTheGateKeepsAStillTipVisible) {
+  auto owned = std::make_unique<FadingDetector>();
+  FadingDetector* detector = owned.get();
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 30; ++i) {
+    const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+    if (i < 2) continue;
+    EXPECT_EQ(s.visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(s.tip_px - detector->tip), 0.5) << "frame " << i;
+  }
+  // It asked only once the detector fell silent, and only around the track.
+  ASSERT_EQ(detector->asked.size(), 25u);
+  EXPECT_TRUE(detector->asked.back().contains(cv::Point(150, 140)));
+  EXPECT_LT(detector->asked.back().width, 60);
+}
+
+TEST(ToolTracker, ASecondLookOutsideTheGateIsIgnored) {
+  auto owned = std::make_unique<FadingDetector>();
+  owned->weak_offset = {40, 0};  // far outside a still track's gate
+  ToolTrackerParams params;
+  params.max_occluded_frames = 3;
+  ToolTracker tracker(std::move(owned), params);
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  std::vector<ToolVisibility> seen;
+  for (int i = 0; i < 12; ++i) seen.push_back(stateOf(tracker.update(frame, pts(i)), "left").visibility);
+  EXPECT_EQ(seen[4], ToolVisibility::kVisible);
+  EXPECT_EQ(seen[6], ToolVisibility::kOccluded);
+  EXPECT_EQ(seen[11], ToolVisibility::kOutOfView);
+}
+
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
   ToolTrackerParams params;
   params.tools = {"right", "left", "third"};

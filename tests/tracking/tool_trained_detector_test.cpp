@@ -105,6 +105,33 @@ TEST(TrainedTipDetector, FindsHeldOutTipsOfBothInstrumentsAndRoundTrips) {
   }
 }
 
+TEST(TrainedTipDetector, RedetectLooksForOneToolBelowTheBarInsideTheRegion) {
+  const TipModel model = trainTipModel(trainingSet(), smallParams());
+  for (const TipModelPart& part : model.parts) {
+    EXPECT_LT(part.weak_threshold, part.threshold);
+    EXPECT_NEAR(part.weak_threshold, part.typical - 3 * part.score_scale, 1e-9);
+  }
+  TrainedTipDetector detector(model);
+  // A low-contrast frame (a tip seen through smoke): the tip scores lower.
+  auto [frame, tips] = randomFrame(1003);
+  frame.convertTo(frame, -1, 0.35, 110);
+  const TipLabel& tip = tips.front();
+  const cv::Rect region(cvRound(tip.tip_px.x) - 15, cvRound(tip.tip_px.y) - 15, 30, 30);
+  const auto strong = detector.detect(frame, region);
+  const auto weak = detector.redetect(frame, region, tip.tool);
+  ASSERT_FALSE(weak.empty());
+  EXPECT_GE(weak.size(), std::count_if(strong.begin(), strong.end(), [&](const ToolCandidate& c) {
+              return c.label == tip.tool;
+            }));
+  EXPECT_LT(weak.back().score, 0.5);
+  for (const ToolCandidate& c : weak) EXPECT_EQ(c.label, tip.tool);
+  EXPECT_LT(cv::norm(weak.front().tip_px - tip.tip_px), 5.0);
+  // A model with no lower bar has nothing more to say.
+  TipModel flat = model;
+  for (TipModelPart& part : flat.parts) part.weak_threshold = part.threshold;
+  EXPECT_TRUE(TrainedTipDetector(flat).redetect(frame, region, tip.tool).empty());
+}
+
 TEST(TrainedTipDetector, RefusesToTrainWithoutTips) {
   TipTrainingSet set;
   set.frames.push_back(test::tissue(kFrame, 1));
