@@ -18,6 +18,11 @@ void TipKalman::init(const cv::Point2d& tip_px) {
   p_ = cv::Matx44d::diag({r, r, v * v, v * v});
 }
 
+void TipKalman::setVelocity(const cv::Point2d& v) {
+  x_(2) = v.x;
+  x_(3) = v.y;
+}
+
 void TipKalman::predict(double dt_s) {
   dt_s = std::max(dt_s, 0.0);
   const cv::Matx44d f(1, 0, dt_s, 0, 0, 1, 0, dt_s, 0, 0, 1, 0, 0, 0, 0, 1);
@@ -41,7 +46,13 @@ double TipKalman::mahalanobis2(const cv::Point2d& z, double r_scale) const {
 }
 
 void TipKalman::update(const cv::Point2d& z, double r_scale) {
-  const cv::Matx22d s = innovationCovariance(r_scale);
+  const double r = measurementNoisePx2() * r_scale;
+  update(z, cv::Matx22d(r, 0, 0, r));
+}
+
+void TipKalman::update(const cv::Point2d& z, const cv::Matx22d& r_px) {
+  const cv::Matx22d s(p_(0, 0) + r_px(0, 0), p_(0, 1) + r_px(0, 1), p_(1, 0) + r_px(1, 0),
+                      p_(1, 1) + r_px(1, 1));
   // K = P H^T S^-1, with H selecting the position.
   const cv::Matx<double, 4, 2> pht(p_(0, 0), p_(0, 1), p_(1, 0), p_(1, 1), p_(2, 0), p_(2, 1),
                                    p_(3, 0), p_(3, 1));

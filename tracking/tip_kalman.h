@@ -31,8 +31,12 @@ class TipKalman {
   explicit TipKalman(TipKalmanParams params = {}, double px_per_mm = 1.0);
 
   void init(const cv::Point2d& tip_px);
+  void setVelocity(const cv::Point2d& velocity_px_s);  // keeps its uncertainty
   void predict(double dt_s);
   void update(const cv::Point2d& measured_px, double r_scale = 1.0);
+  // A measurement with its own noise (px²), e.g. one that knows only one direction well.
+  void update(const cv::Point2d& measured_px, const cv::Matx22d& r_px);
+  double measurementNoisePx2() const { return params_.r * px_per_mm_ * px_per_mm_; }
 
   cv::Point2d position() const { return {x_(0), x_(1)}; }
   cv::Vec2d velocityPxS() const { return {x_(2), x_(3)}; }

@@ -17,11 +17,20 @@ enum class TrackStatus { kLost, kTentative, kVisible, kOccluded };
 
 constexpr int kMinFlowPoints = 4;
 constexpr double kFlowBackErrorPx = 1.0;
+constexpr double kAlongAxisFlowScale = 25.0;
+constexpr int kJustLostFrames = 3;
+constexpr double kAxisAngleRad = 25 * 3.14159265358979323846 / 180;
 
 double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
   const double na = cv::norm(a), nb = cv::norm(b);
   if (na < 1e-9 || nb < 1e-9) return 0;
   return std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0));
+}
+
+// Whether a displacement runs along a shaft direction (either way, within kAxisAngleRad).
+bool onShaftAxis(const cv::Vec2d& shaft_dir, const cv::Point2d& d) {
+  const double n = cv::norm(shaft_dir) * cv::norm(d);
+  return n > 0 && std::abs(shaft_dir[0] * d.x + shaft_dir[1] * d.y) >= n * std::cos(kAxisAngleRad);
 }
 
 double median(std::vector<double> v) {
@@ -40,8 +49,10 @@ struct ToolTracker::Track {
   double width_px = 0;
   double confidence = 0;
   double seen_score = 0;  // the score of its last detection
+  cv::Point2d seen_tip;   // where it was last detected
+  double unseen_s = 0;    // time since then
   int candidate = -1;     // assigned this frame
-  cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
+  cv::Point2d last_tip;   // tip reported for the previous frame (optical flow starts here)
   bool active() const { return status != TrackStatus::kLost; }
 };
 
@@ -91,6 +102,7 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
 void ToolTracker::predictAll(double dt_s) {
   for (Track& t : tracks_) {
     t.candidate = -1;
+    t.unseen_s += dt_s;
     if (t.active()) t.kalman.predict(dt_s);
   }
 }
@@ -138,10 +150,10 @@ void ToolTracker::associate(cv::Size) {
   };
   search(0, 0.0);
   for (size_t a = 0; a < active.size(); ++a)
-    if (!best.empty() && best[a] >= 0) assign(active[a], best[a]);
+    if (!best.empty() && best[a] >= 0) assign(active[a], best[a], false);
 }
 
-void ToolTracker::assign(int track, int candidate) {
+void ToolTracker::assign(int track, int candidate, bool second_look) {
   Track& t = tracks_[track];
   const ToolCandidate& c = candidates_[candidate];
   assigned_[candidate] = track;
@@ -152,7 +164,10 @@ void ToolTracker::assign(int track, int candidate) {
   if (cv::norm(c.shaft_dir) > 0) t.shaft_dir = c.shaft_dir;
   if (c.width_px > 0) t.width_px = c.width_px;
   t.confidence = c.score;
-  t.seen_score = c.score;
+  // A second look's weak score does not lower the bar for a takeover (see staleFor).
+  if (!second_look) t.seen_score = c.score;
+  t.seen_tip = c.tip_px;
+  t.unseen_s = 0;
   if (t.status == TrackStatus::kOccluded ||
       (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_frames))
     t.status = TrackStatus::kVisible;
@@ -178,7 +193,7 @@ void ToolTracker::researchGates(const cv::Mat& bgr) {
         continue;
       candidates_.push_back(std::move(c));
       assigned_.push_back(-1);
-      assign(static_cast<int>(i), static_cast<int>(candidates_.size()) - 1);
+      assign(static_cast<int>(i), static_cast<int>(candidates_.size()) - 1, true);
       break;
     }
   }
@@ -206,37 +221,65 @@ void ToolTracker::carryUnseen(const cv::Mat& grey, cv::Size size) {
       pyramid_.build(grey, 0, 1, pp);
       pyramids_built = true;
     }
-    // Points along the shaft behind the last tip, far enough back that whatever covers the
-    // jaws covers only a minority of them (a grid when the axis is unknown).
-    const double w = t.width_px > 0 ? t.width_px : 12.0;
-    std::vector<cv::Point2f> from;
-    const bool axis = cv::norm(t.shaft_dir) > 0;
-    const cv::Vec2d along = axis ? t.shaft_dir : cv::Vec2d(1, 0);
-    const cv::Vec2d across(-along[1], along[0]);
-    for (double k = axis ? 0.5 : -1.0; k <= (axis ? 8.0 : 1.0); k += 0.5)
-      for (double s : {-0.25, 0.0, 0.25}) {
-        const cv::Point2d p = t.last_tip + cv::Point2d(along[0], along[1]) * (k * w) +
-                              cv::Point2d(across[0], across[1]) * (s * w * (axis ? 1 : 4));
-        if (distanceToBorder(p, size) > 2) from.emplace_back(p);
-      }
-    if (from.size() < kMinFlowPoints) continue;
-    std::vector<cv::Point2f> to, back;
-    std::vector<uchar> ok, ok_back;
-    std::vector<float> err;
-    const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03);
-    cv::calcOpticalFlowPyrLK(previous_pyramid_.levels(), pyramid_.levels(), from, to, ok, err,
-                             cv::Size(21, 21), previous_pyramid_.levelCount() - 1, term);
-    cv::calcOpticalFlowPyrLK(pyramid_.levels(), previous_pyramid_.levels(), to, back, ok_back,
-                             err, cv::Size(21, 21), previous_pyramid_.levelCount() - 1, term);
-    std::vector<double> dx, dy;
-    for (size_t i = 0; i < from.size(); ++i)
-      if (ok[i] && ok_back[i] && cv::norm(back[i] - from[i]) < kFlowBackErrorPx) {
-        dx.push_back(to[i].x - from[i].x);
-        dy.push_back(to[i].y - from[i].y);
-      }
-    if (dx.size() < kMinFlowPoints) continue;
-    t.kalman.update(t.last_tip + cv::Point2d(median(dx), median(dy)), params_.flow_r_scale);
+    if (const auto motion = flowMotion(t, size))
+      t.kalman.update(t.last_tip + *motion, flowNoise(t));
   }
+}
+
+// Flow on a uniform shaft sees its motion across the axis only (the aperture problem): along
+// the axis its measurement is trusted kAlongAxisFlowScale times less than R, so the prediction
+// carries a tool that slides along its own axis (withdrawn through a trocar).
+cv::Matx22d ToolTracker::flowNoise(const Track& t) const {
+  const double r = t.kalman.measurementNoisePx2();
+  const double across = params_.flow_r_scale * r;
+  if (cv::norm(t.shaft_dir) <= 0) return {across, 0, 0, across};
+  const cv::Vec2d a = t.shaft_dir / cv::norm(t.shaft_dir);
+  const double along = kAlongAxisFlowScale * r;
+  // R = along a a^T + across n n^T, n perpendicular to a.
+  return {along * a[0] * a[0] + across * a[1] * a[1], (along - across) * a[0] * a[1],
+          (along - across) * a[0] * a[1], along * a[1] * a[1] + across * a[0] * a[0]};
+}
+
+// The tip's motion since the previous frame from pyramidal LK on the instrument: points along
+// the shaft behind the last tip, far enough back that whatever covers the jaws covers only a
+// minority of them (a grid when the axis is unknown).
+std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t, cv::Size size) {
+  const double w = t.width_px > 0 ? t.width_px : 12.0;
+  const bool axis = cv::norm(t.shaft_dir) > 0;
+  const cv::Point2d along = axis ? cv::Point2d(t.shaft_dir[0], t.shaft_dir[1]) : cv::Point2d(1, 0);
+  const cv::Point2d across(-along.y, along.x);
+  std::vector<cv::Point2f> from;
+  for (double k = axis ? 0.5 : -1.0; k <= (axis ? 8.0 : 1.0); k += 0.5)
+    for (double s : {-0.25, 0.0, 0.25}) {
+      const cv::Point2d p = t.last_tip + along * (k * w) + across * (s * w * (axis ? 1 : 4));
+      if (distanceToBorder(p, size) > 2) from.emplace_back(p);
+    }
+  if (from.size() < kMinFlowPoints) return std::nullopt;
+  std::vector<cv::Point2f> to, back;
+  std::vector<uchar> ok, ok_back;
+  std::vector<float> err;
+  const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03);
+  cv::calcOpticalFlowPyrLK(previous_pyramid_.levels(), pyramid_.levels(), from, to, ok, err,
+                           cv::Size(21, 21), previous_pyramid_.levelCount() - 1, term);
+  cv::calcOpticalFlowPyrLK(pyramid_.levels(), previous_pyramid_.levels(), to, back, ok_back,
+                           err, cv::Size(21, 21), previous_pyramid_.levelCount() - 1, term);
+  std::vector<double> dx, dy;
+  for (size_t i = 0; i < from.size(); ++i)
+    if (ok[i] && ok_back[i] && cv::norm(back[i] - from[i]) < kFlowBackErrorPx) {
+      dx.push_back(to[i].x - from[i].x);
+      dy.push_back(to[i].y - from[i].y);
+    }
+  if (dx.size() < kMinFlowPoints) return std::nullopt;
+  return cv::Point2d(median(dx), median(dy));
+}
+
+// An instrument unseen for a while may have moved past its gate (a fast move, motion blur): a
+// new detection from its side, as sure as its last one, takes its track over (a weaker one,
+// such as its shaft with the jaws hidden, does not).
+bool ToolTracker::staleFor(const Track& t, const ToolCandidate& c) const {
+  return params_.reacquire_after_frames > 0 && t.status == TrackStatus::kOccluded &&
+         t.candidate < 0 && t.misses >= params_.reacquire_after_frames &&
+         c.score >= 0.9 * t.seen_score && (c.label.empty() || c.label == t.id);
 }
 
 void ToolTracker::startTracks(cv::Size size) {
@@ -248,10 +291,17 @@ void ToolTracker::startTracks(cv::Size size) {
   for (size_t ci : order) {
     if (assigned_[ci] >= 0) continue;
     const ToolCandidate& c = candidates_[ci];
-    // A second detection of an instrument that already has a track is not a new instrument.
+    // A second detection of an instrument that already has a track is not a new instrument,
+    // unless that track lost its tip a moment ago and this detection, on the track's own shaft
+    // axis, may take it over: an instrument pulled back or pushed in through its trocar slides
+    // along its axis, fast, past the gate. (Without a known axis, or after a longer coast, a
+    // detection near the track is not taken as the instrument.)
     const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
-      return t.active() && cv::norm(t.kalman.position() - c.tip_px) <
-                               std::max(30.0, 2.0 * std::max(t.width_px, c.width_px));
+      const bool slid = staleFor(t, c) && t.misses <= kJustLostFrames &&
+                        onShaftAxis(t.shaft_dir, c.tip_px - t.kalman.position());
+      return t.active() && !slid &&
+             cv::norm(t.kalman.position() - c.tip_px) <
+                 std::max(30.0, 2.0 * std::max(t.width_px, c.width_px));
     });
     if (duplicate) continue;
     std::string wanted = c.label;
@@ -260,13 +310,7 @@ void ToolTracker::startTracks(cv::Size size) {
     if (wanted.empty()) wanted = c.tip_px.x < size.width / 2.0 ? "left" : "right";
     Track* free = nullptr;
     for (Track& t : tracks_) {
-      // An instrument unseen for a while may have moved past its gate (a fast move, motion
-      // blur): a new detection from its side, as sure as its last one, takes its track over
-      // (a weaker one, such as its shaft with the jaws hidden, does not).
-      const bool stale = params_.reacquire_after_frames > 0 && t.status == TrackStatus::kOccluded &&
-                         t.candidate < 0 && t.misses >= params_.reacquire_after_frames &&
-                         c.score >= 0.9 * t.seen_score;
-      if (t.active() && !stale) continue;
+      if (t.active() && !staleFor(t, c)) continue;
       if (t.id == wanted) free = &t;
       // One-tool setups (or unknown names) take any free track, unless the label says who.
       if (!free && c.label.empty() && tracks_.size() == 1) free = &t;
@@ -275,12 +319,17 @@ void ToolTracker::startTracks(cv::Size size) {
     const bool taken_over = free->active();
     free->kalman = TipKalman(params_.kalman, px_per_mm_);
     free->kalman.init(c.tip_px);
+    // A track taken over moved fast: it starts with the speed that took it there.
+    if (taken_over && free->unseen_s > 0)
+      free->kalman.setVelocity((c.tip_px - free->seen_tip) * (1.0 / free->unseen_s));
     free->hits = 1;
     free->misses = 0;
     free->shaft_dir = c.shaft_dir;
     free->width_px = c.width_px;
     free->confidence = c.score;
     free->seen_score = c.score;
+    free->seen_tip = c.tip_px;
+    free->unseen_s = 0;
     free->candidate = static_cast<int>(ci);
     free->status = params_.confirm_frames <= 1 || taken_over ? TrackStatus::kVisible
                                                              : TrackStatus::kTentative;
@@ -288,12 +337,20 @@ void ToolTracker::startTracks(cv::Size size) {
   }
 }
 
+// A detected tip is reported where it was detected: the detectors are sub-pixel on synth and
+// the filter's lag behind a moving tool is worse than their noise (the filter still gates,
+// predicts and carries undetected tips).
+cv::Point2d ToolTracker::reportedTip(const Track& t) const {
+  if (params_.report_detections && t.candidate >= 0) return candidates_[t.candidate].tip_px;
+  return t.kalman.position();
+}
+
 std::vector<ToolState> ToolTracker::states() const {
   std::vector<ToolState> out;
   for (const Track& t : tracks_) {
     ToolState s;
     s.id = t.id;
-    s.tip_px = t.active() ? t.kalman.position() : t.last_tip;
+    s.tip_px = t.active() ? reportedTip(t) : t.last_tip;
     switch (t.status) {
       case TrackStatus::kVisible:
         s.visibility = t.candidate >= 0 ? ToolVisibility::kVisible : ToolVisibility::kOccluded;

@@ -51,6 +51,7 @@ struct ToolTrackerParams {
   double flow_r_scale = 0.25;       // optical-flow measurement noise, relative to R (it is
                                     // sub-pixel on the shaft's edges)
   bool optical_flow = true;
+  bool report_detections = true;    // a detected tip is reported as detected, not filtered
   double out_of_view_margin_px = 2; // a prediction this far outside the frame has left it
 };
 
@@ -74,11 +75,15 @@ class ToolTracker {
   struct Track;
   void predictAll(double dt_s);
   void associate(cv::Size frame_size);
-  void assign(int track, int candidate);
+  void assign(int track, int candidate, bool second_look);
   void researchGates(const cv::Mat& bgr);
   void carryUnseen(const cv::Mat& grey, cv::Size frame_size);
+  std::optional<cv::Point2d> flowMotion(const Track& t, cv::Size frame_size);
+  cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
+  bool staleFor(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;
+  cv::Point2d reportedTip(const Track& t) const;
 
   std::unique_ptr<ToolDetector> detector_;
   ToolTrackerParams params_;

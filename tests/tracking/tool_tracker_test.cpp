@@ -230,6 +230,74 @@ TEST(ToolTracker, ASecondLookOutsideTheGateIsIgnored) {
   EXPECT_EQ(seen[11], ToolVisibility::kOutOfView);
 }
 
+TEST(TipKalman, AMeasurementThatKnowsOneDirectionMovesTheTipOnlyThatWay) {
+  TipKalman k({}, 1.0);
+  k.init({100, 100});
+  k.predict(1 / kFps);
+  // x is known to 0.1 px, y to 100 px: a measurement 5 px off in both moves x, hardly y.
+  k.update({105, 105}, cv::Matx22d(0.01, 0, 0, 1e4));
+  EXPECT_NEAR(k.position().x, 105, 0.1);
+  EXPECT_NEAR(k.position().y, 100, 0.1);
+}
+
+// Candidates scripted per frame (unlabelled, like the shaft detector's), pointing left to the
+// trocar.
+class ScriptedDetector : public ToolDetector {
+ public:
+  std::vector<std::vector<cv::Point2d>> tips;  // per frame
+  std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
+    std::vector<ToolCandidate> out;
+    if (frame_ < tips.size())
+      for (const cv::Point2d& p : tips[frame_]) {
+        ToolCandidate c;
+        c.tip_px = p;
+        c.shaft_dir = {-1, 0};
+        c.width_px = 10;
+        c.score = 0.8;
+        out.push_back(c);
+      }
+    ++frame_;
+    return out;
+  }
+  std::string name() const override { return "scripted"; }
+
+ private:
+  size_t frame_ = 0;
+};
+
+TEST(ToolTracker, ADetectedTipIsReportedWhereItWasDetected) {
+  // An accelerating tip: a constant-velocity filter lags behind it, the detections do not.
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 20; ++i) owned->tips.push_back({{100 + 0.4 * i * i, 140 + 0.3 * (i % 2)}});
+  const auto truth = owned->tips;
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 20; ++i) {
+    const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+    if (i < 2) continue;
+    EXPECT_LT(cv::norm(s.tip_px - truth[i][0]), 1e-9) << "frame " << i;
+  }
+}
+
+TEST(ToolTracker, AFastWithdrawalPastTheGateIsFollowedAfterOneMiss) {
+  // Still, then one missed frame, then 25 px further along its own axis per frame (pulled back
+  // through the trocar): past its gate but near enough to look like a second copy of it.
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{200, 140}});
+  owned->tips.push_back({});
+  for (int i = 0; i < 5; ++i) owned->tips.push_back({{175.0 - 25 * i, 140}});
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 15; ++i) {
+    const auto states = tracker.update(frame, pts(i));
+    if (i < 11) continue;
+    const ToolState& s = stateOf(states, "left");
+    EXPECT_EQ(s.visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(s.tip_px - cv::Point2d(175.0 - 25 * (i - 11), 140)), 1e-9) << "frame " << i;
+    EXPECT_EQ(stateOf(states, "right").visibility, ToolVisibility::kOutOfView) << "frame " << i;
+  }
+}
+
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
   ToolTrackerParams params;
   params.tools = {"right", "left", "third"};
