@@ -52,7 +52,7 @@ struct ToolTracker::Track {
   cv::Point2d seen_tip;   // where it was last detected
   double unseen_s = 0;    // time since then
   int candidate = -1;     // assigned this frame
-  cv::Point2d last_tip;   // tip reported for the previous frame (optical flow starts here)
+  cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
   bool active() const { return status != TrackStatus::kLost; }
 };
 
@@ -282,6 +282,17 @@ bool ToolTracker::staleFor(const Track& t, const ToolCandidate& c) const {
          c.score >= 0.9 * t.seen_score && (c.label.empty() || c.label == t.id);
 }
 
+// An instrument pulled back or pushed in through its trocar slides along its own axis, fast,
+// past the gate: a detection on the axis of a track that lost its tip a moment ago, as sure as
+// its last one, is that instrument. (Without a known axis, or after a longer coast, a detection
+// near a track is not taken as the instrument.)
+bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
+  return t.status == TrackStatus::kOccluded && t.candidate < 0 && t.misses >= 1 &&
+         t.misses <= kJustLostFrames && c.score >= 0.9 * t.seen_score &&
+         (c.label.empty() || c.label == t.id) &&
+         onShaftAxis(t.shaft_dir, c.tip_px - t.kalman.position());
+}
+
 void ToolTracker::startTracks(cv::Size size) {
   std::vector<size_t> order(candidates_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -292,14 +303,9 @@ void ToolTracker::startTracks(cv::Size size) {
     if (assigned_[ci] >= 0) continue;
     const ToolCandidate& c = candidates_[ci];
     // A second detection of an instrument that already has a track is not a new instrument,
-    // unless that track lost its tip a moment ago and this detection, on the track's own shaft
-    // axis, may take it over: an instrument pulled back or pushed in through its trocar slides
-    // along its axis, fast, past the gate. (Without a known axis, or after a longer coast, a
-    // detection near the track is not taken as the instrument.)
+    // unless it may take that track over (slidAlongAxis).
     const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
-      const bool slid = staleFor(t, c) && t.misses <= kJustLostFrames &&
-                        onShaftAxis(t.shaft_dir, c.tip_px - t.kalman.position());
-      return t.active() && !slid &&
+      return t.active() && !slidAlongAxis(t, c) &&
              cv::norm(t.kalman.position() - c.tip_px) <
                  std::max(30.0, 2.0 * std::max(t.width_px, c.width_px));
     });
@@ -310,7 +316,7 @@ void ToolTracker::startTracks(cv::Size size) {
     if (wanted.empty()) wanted = c.tip_px.x < size.width / 2.0 ? "left" : "right";
     Track* free = nullptr;
     for (Track& t : tracks_) {
-      if (t.active() && !staleFor(t, c)) continue;
+      if (t.active() && !staleFor(t, c) && !slidAlongAxis(t, c)) continue;
       if (t.id == wanted) free = &t;
       // One-tool setups (or unknown names) take any free track, unless the label says who.
       if (!free && c.label.empty() && tracks_.size() == 1) free = &t;
@@ -345,6 +351,16 @@ cv::Point2d ToolTracker::reportedTip(const Track& t) const {
   return t.kalman.position();
 }
 
+// A carried tip whose filter no longer knows where it is (the flow could not see its motion, a
+// fast tool coasting on its prediction) is kept but not reported.
+bool ToolTracker::uncertain(const Track& t) const {
+  const cv::Matx44d& p = t.kalman.covariance();
+  const double half_trace = (p(0, 0) + p(1, 1)) / 2;
+  const double det = p(0, 0) * p(1, 1) - p(0, 1) * p(1, 0);
+  const double largest = half_trace + std::sqrt(std::max(0.0, half_trace * half_trace - det));
+  return params_.max_carried_sigma_px > 0 && std::sqrt(largest) > params_.max_carried_sigma_px;
+}
+
 std::vector<ToolState> ToolTracker::states() const {
   std::vector<ToolState> out;
   for (const Track& t : tracks_) {
@@ -355,7 +371,9 @@ std::vector<ToolState> ToolTracker::states() const {
       case TrackStatus::kVisible:
         s.visibility = t.candidate >= 0 ? ToolVisibility::kVisible : ToolVisibility::kOccluded;
         break;
-      case TrackStatus::kOccluded: s.visibility = ToolVisibility::kOccluded; break;
+      case TrackStatus::kOccluded:
+        s.visibility = uncertain(t) ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;
+        break;
       case TrackStatus::kTentative:
       case TrackStatus::kLost: s.visibility = ToolVisibility::kOutOfView; break;
     }

@@ -51,6 +51,7 @@ struct ToolTrackerParams {
   double flow_r_scale = 0.25;       // optical-flow measurement noise, relative to R (it is
                                     // sub-pixel on the shaft's edges)
   bool optical_flow = true;
+  double max_carried_sigma_px = 8;  // a carried tip less sure than this is not reported
   bool report_detections = true;    // a detected tip is reported as detected, not filtered
   double out_of_view_margin_px = 2; // a prediction this far outside the frame has left it
 };
@@ -82,8 +83,10 @@ class ToolTracker {
   cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
   bool staleFor(const Track& t, const ToolCandidate& c) const;
+  bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;
   cv::Point2d reportedTip(const Track& t) const;
+  bool uncertain(const Track& t) const;
 
   std::unique_ptr<ToolDetector> detector_;
   ToolTrackerParams params_;

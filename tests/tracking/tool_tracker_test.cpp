@@ -114,6 +114,9 @@ double worstCoveredError(bool optical_flow, int& occluded) {
   ToolTrackerParams params;
   params.tools = {"left"};
   params.optical_flow = optical_flow;
+  // Without flow the filter soon grows unsure and would stop reporting the tip; report it
+  // anyway, to compare where each way carries it.
+  if (!optical_flow) params.max_carried_sigma_px = 0;
   ToolTracker tracker(std::make_unique<ShaftDetector>(), params);
   double worst = 0;
   occluded = 0;
@@ -296,6 +299,29 @@ TEST(ToolTracker, AFastWithdrawalPastTheGateIsFollowedAfterOneMiss) {
     EXPECT_LT(cv::norm(s.tip_px - cv::Point2d(175.0 - 25 * (i - 11), 140)), 1e-9) << "frame " << i;
     EXPECT_EQ(stateOf(states, "right").visibility, ToolVisibility::kOutOfView) << "frame " << i;
   }
+}
+
+// The frames in which a tip moving 6 px per frame, detected for 10 frames and then never
+// again (no flow to carry it), is reported occluded.
+int framesReportedOccluded(double max_carried_sigma_px) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{100.0 + 6 * i, 140}});
+  ToolTrackerParams params;
+  params.optical_flow = false;
+  params.max_carried_sigma_px = max_carried_sigma_px;
+  ToolTracker tracker(std::move(owned), params);
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  int occluded = 0;
+  for (int i = 0; i < 30; ++i)
+    occluded += stateOf(tracker.update(frame, pts(i)), "left").visibility == ToolVisibility::kOccluded;
+  return occluded;
+}
+
+TEST(ToolTracker, ACarriedTipIsNotReportedOnceTheFilterIsUnsure) {
+  EXPECT_EQ(framesReportedOccluded(0), 12);  // max_occluded_frames
+  const int shown = framesReportedOccluded(8);
+  EXPECT_GE(shown, 2);
+  EXPECT_LT(shown, 12);
 }
 
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
