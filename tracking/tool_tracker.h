@@ -8,11 +8,16 @@
 //     jointly for all tracks, so two tips that cross keep their identities;
 //   - a track left without a candidate asks the detector to look again inside its gate at the
 //     detector's lower bar (ToolDetector::redetect; the trained detector has one);
+//   - a detected tip is reported where it was detected (the filter gates, predicts, carries);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
-//     near its last tip (FramePyramid) for up to max_occluded_frames (state "occluded"), then
-//     declared out of view; one whose prediction leaves the frame is out of view at once;
+//     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
+//     max_occluded_frames (state "occluded"), and not reported while the filter is unsure of
+//     it (max_carried_sigma_px), then declared out of view; one whose prediction leaves the
+//     frame is out of view at once;
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
-//     label, and become visible after confirm_frames consecutive detections.
+//     label, and become visible after confirm_frames consecutive detections; a track unseen
+//     for a while, or one that just lost its tip and has a detection on its own axis past the
+//     gate (a fast withdrawal), is taken over by that detection.
 //
 // Expected usage:
 //   ToolTracker tracker(createToolDetector("shaft"));
