@@ -6,11 +6,18 @@
 //   - gated association: squared Mahalanobis distance of each candidate from each track's
 //     prediction (chi-square gate), plus a penalty for a different shaft direction, solved
 //     jointly for all tracks, so two tips that cross keep their identities;
+//   - a track left without a candidate asks the detector to look again inside its gate at the
+//     detector's lower bar (ToolDetector::redetect; the trained detector has one);
+//   - a detected tip is reported where it was detected (the filter gates, predicts, carries);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
-//     near its last tip (FramePyramid) for up to max_occluded_frames (state "occluded"), then
-//     declared out of view; one whose prediction leaves the frame is out of view at once;
+//     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
+//     max_occluded_frames (state "occluded"), and not reported while the filter is unsure of
+//     it (max_carried_sigma_px), then declared out of view; one whose prediction leaves the
+//     frame is out of view at once;
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
-//     label, and become visible after confirm_frames consecutive detections.
+//     label, and become visible after confirm_frames consecutive detections; a track unseen
+//     for a while, or one that just lost its tip and has a detection on its own axis past the
+//     gate (a fast withdrawal), is taken over by that detection.
 //
 // Expected usage:
 //   ToolTracker tracker(createToolDetector("shaft"));
@@ -39,6 +46,8 @@ struct ToolTrackerParams {
   double view_width_mm = 120;       // nominal width of the view at working distance
   double gate_chi2 = 13.8;          // 99.9 % of a 2-dof chi-square
   double min_score = 0.15;          // weaker candidates are ignored
+  double min_gated_score = 0.02;    // a re-search inside a track's gate (ToolDetector::redetect)
+                                    // accepts candidates down to this score
   double direction_weight = 8.0;    // chi-square units per radian² of shaft-direction change
   int confirm_frames = 2;           // consecutive detections before a new track is shown
   int max_occluded_frames = 12;     // frames an undetected tip is carried before it is lost
@@ -47,6 +56,8 @@ struct ToolTrackerParams {
   double flow_r_scale = 0.25;       // optical-flow measurement noise, relative to R (it is
                                     // sub-pixel on the shaft's edges)
   bool optical_flow = true;
+  double max_carried_sigma_px = 8;  // a carried tip less sure than this is not reported
+  bool report_detections = true;    // a detected tip is reported as detected, not filtered
   double out_of_view_margin_px = 2; // a prediction this far outside the frame has left it
 };
 
@@ -70,9 +81,17 @@ class ToolTracker {
   struct Track;
   void predictAll(double dt_s);
   void associate(cv::Size frame_size);
+  void assign(int track, int candidate, bool second_look);
+  void researchGates(const cv::Mat& bgr);
   void carryUnseen(const cv::Mat& grey, cv::Size frame_size);
+  std::optional<cv::Point2d> flowMotion(const Track& t, cv::Size frame_size);
+  cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
+  bool staleFor(const Track& t, const ToolCandidate& c) const;
+  bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;
+  cv::Point2d reportedTip(const Track& t) const;
+  bool uncertain(const Track& t) const;
 
   std::unique_ptr<ToolDetector> detector_;
   ToolTrackerParams params_;

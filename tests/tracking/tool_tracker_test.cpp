@@ -114,6 +114,9 @@ double worstCoveredError(bool optical_flow, int& occluded) {
   ToolTrackerParams params;
   params.tools = {"left"};
   params.optical_flow = optical_flow;
+  // Without flow the filter soon grows unsure and would stop reporting the tip; report it
+  // anyway, to compare where each way carries it.
+  if (!optical_flow) params.max_carried_sigma_px = 0;
   ToolTracker tracker(std::make_unique<ShaftDetector>(), params);
   double worst = 0;
   occluded = 0;
@@ -167,6 +170,158 @@ TEST(ToolTracker, ALeavingToolIsOutOfViewThenComesBackUnderItsName) {
   EXPECT_EQ(seen[25], ToolVisibility::kOutOfView);  // long gone
   EXPECT_EQ(seen[39], ToolVisibility::kOutOfView);
   EXPECT_EQ(seen[45], ToolVisibility::kVisible);
+}
+
+// A detector that finds the tip only in its first frames and then only on a second look
+// (redetect), as a trained detector does with a still instrument just under its bar.
+class FadingDetector : public ToolDetector {
+ public:
+  cv::Point2d tip{150, 140};
+  cv::Point2d weak_offset;  // where the second look finds it, relative to the tip
+  int strong_frames = 5, frame = 0;
+  std::vector<cv::Rect> asked;
+  std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
+    if (frame++ >= strong_frames) return {};
+    return {candidate(tip, 0.9)};
+  }
+  std::vector<ToolCandidate> redetect(const cv::Mat&, const cv::Rect& search_px,
+                                      const std::string& tool) override {
+    asked.push_back(search_px);
+    return {candidate({-500, -500}, 0.3), candidate(tip + weak_offset, 0.05)};  // best first
+  }
+  std::string name() const override { return "fading"; }
+  std::vector<std::string> tools() const override { return {"left"}; }
+
+ private:
+  static ToolCandidate candidate(cv::Point2d p, double score) {
+    ToolCandidate c;
+    c.tip_px = p;
+    c.score = score;
+    c.label = "left";
+    return c;
+  }
+};
+
+TEST(ToolTracker, ASecondLookInsideTheGateKeepsAStillTipVisible) {
+  auto owned = std::make_unique<FadingDetector>();
+  FadingDetector* detector = owned.get();
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 30; ++i) {
+    const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+    if (i < 2) continue;
+    EXPECT_EQ(s.visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(s.tip_px - detector->tip), 0.5) << "frame " << i;
+  }
+  // It asked only once the detector fell silent, and only around the track.
+  ASSERT_EQ(detector->asked.size(), 25u);
+  EXPECT_TRUE(detector->asked.back().contains(cv::Point(150, 140)));
+  EXPECT_LT(detector->asked.back().width, 60);
+}
+
+TEST(ToolTracker, ASecondLookOutsideTheGateIsIgnored) {
+  auto owned = std::make_unique<FadingDetector>();
+  owned->weak_offset = {40, 0};  // far outside a still track's gate
+  ToolTrackerParams params;
+  params.max_occluded_frames = 3;
+  ToolTracker tracker(std::move(owned), params);
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  std::vector<ToolVisibility> seen;
+  for (int i = 0; i < 12; ++i) seen.push_back(stateOf(tracker.update(frame, pts(i)), "left").visibility);
+  EXPECT_EQ(seen[4], ToolVisibility::kVisible);
+  EXPECT_EQ(seen[6], ToolVisibility::kOccluded);
+  EXPECT_EQ(seen[11], ToolVisibility::kOutOfView);
+}
+
+TEST(TipKalman, AMeasurementThatKnowsOneDirectionMovesTheTipOnlyThatWay) {
+  TipKalman k({}, 1.0);
+  k.init({100, 100});
+  k.predict(1 / kFps);
+  // x is known to 0.1 px, y to 100 px: a measurement 5 px off in both moves x, hardly y.
+  k.update({105, 105}, cv::Matx22d(0.01, 0, 0, 1e4));
+  EXPECT_NEAR(k.position().x, 105, 0.1);
+  EXPECT_NEAR(k.position().y, 100, 0.1);
+}
+
+// Candidates scripted per frame (unlabelled, like the shaft detector's), pointing left to the
+// trocar.
+class ScriptedDetector : public ToolDetector {
+ public:
+  std::vector<std::vector<cv::Point2d>> tips;  // per frame
+  std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
+    std::vector<ToolCandidate> out;
+    if (frame_ < tips.size())
+      for (const cv::Point2d& p : tips[frame_]) {
+        ToolCandidate c;
+        c.tip_px = p;
+        c.shaft_dir = {-1, 0};
+        c.width_px = 10;
+        c.score = 0.8;
+        out.push_back(c);
+      }
+    ++frame_;
+    return out;
+  }
+  std::string name() const override { return "scripted"; }
+
+ private:
+  size_t frame_ = 0;
+};
+
+TEST(ToolTracker, ADetectedTipIsReportedWhereItWasDetected) {
+  // An accelerating tip: a constant-velocity filter lags behind it, the detections do not.
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 20; ++i) owned->tips.push_back({{100 + 0.4 * i * i, 140 + 0.3 * (i % 2)}});
+  const auto truth = owned->tips;
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 20; ++i) {
+    const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+    if (i < 2) continue;
+    EXPECT_LT(cv::norm(s.tip_px - truth[i][0]), 1e-9) << "frame " << i;
+  }
+}
+
+TEST(ToolTracker, AFastWithdrawalPastTheGateIsFollowedAfterOneMiss) {
+  // Still, then one missed frame, then 25 px further along its own axis per frame (pulled back
+  // through the trocar): past its gate but near enough to look like a second copy of it.
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{200, 140}});
+  owned->tips.push_back({});
+  for (int i = 0; i < 5; ++i) owned->tips.push_back({{175.0 - 25 * i, 140}});
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 15; ++i) {
+    const auto states = tracker.update(frame, pts(i));
+    if (i < 11) continue;
+    const ToolState& s = stateOf(states, "left");
+    EXPECT_EQ(s.visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(s.tip_px - cv::Point2d(175.0 - 25 * (i - 11), 140)), 1e-9) << "frame " << i;
+    EXPECT_EQ(stateOf(states, "right").visibility, ToolVisibility::kOutOfView) << "frame " << i;
+  }
+}
+
+// The frames in which a tip moving 6 px per frame, detected for 10 frames and then never
+// again (no flow to carry it), is reported occluded.
+int framesReportedOccluded(double max_carried_sigma_px) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{100.0 + 6 * i, 140}});
+  ToolTrackerParams params;
+  params.optical_flow = false;
+  params.max_carried_sigma_px = max_carried_sigma_px;
+  ToolTracker tracker(std::move(owned), params);
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  int occluded = 0;
+  for (int i = 0; i < 30; ++i)
+    occluded += stateOf(tracker.update(frame, pts(i)), "left").visibility == ToolVisibility::kOccluded;
+  return occluded;
+}
+
+TEST(ToolTracker, ACarriedTipIsNotReportedOnceTheFilterIsUnsure) {
+  EXPECT_EQ(framesReportedOccluded(0), 12);  // max_occluded_frames
+  const int shown = framesReportedOccluded(8);
+  EXPECT_GE(shown, 2);
+  EXPECT_LT(shown, 12);
 }
 
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
