@@ -144,6 +144,9 @@ struct Compositor::Impl {
   void drawModel(const ModelItem& item);
   GpuModel& model(const std::string& file);
   void prepareDepth(const cv::Rect2f& bounds);
+  // Items may be drawn straight into the GPU output planes, skipping the overlay: export only
+  // (no RGBA composite wanted), on the fast path, with the blend on the GPU.
+  bool intoPlanesOnGpu() const { return !options.rgba_output && !options.blend_on_cpu && fast_path; }
   // Uploads (if needed) and binds the background's textures to units 0-2; returns its kind
   // for the compose variant (0 none, 1 I420, 2 RGB).
   int bindBackgroundTextures(const gl::Texture* replacement, cv::Matx44f* yuv_to_rgb);
@@ -293,9 +296,8 @@ bool Compositor::Impl::drawQuadIntoPlanes(const QuadItem& item, const GpuImage& 
                                            bool mipmaps) {
   // Only when it is exactly equivalent: an opaque video picture over nothing drawn before it,
   // on the fast path, with no RGBA composite wanted.
-  if (options.rgba_output || options.blend_on_cpu || !fast_path ||
-      image.kind != GpuImage::Kind::kI420 ||
-      item.opacity < 1.0f || !item.antialias || dirty.intersects(bounds))
+  if (!intoPlanesOnGpu() || image.kind != GpuImage::Kind::kI420 || item.opacity < 1.0f ||
+      !item.antialias || dirty.intersects(bounds))
     return false;
   if (!planes_uploaded) uploadPlanes();
   const bool convert = image.matrix != options.output_matrix || image.range != options.output_range;
@@ -424,8 +426,7 @@ void Compositor::Impl::drawRoundedRect(const cv::Rect2f& box, float radius, cons
 // 2x2 block's area).
 bool Compositor::Impl::drawRoundedRectIntoPlanes(const cv::Rect2f& box, float radius,
                                                  const cv::Vec4f& color) {
-  if (options.rgba_output || options.blend_on_cpu || !fast_path || dirty.intersects(box))
-    return false;
+  if (!intoPlanesOnGpu() || dirty.intersects(box)) return false;
   if (!planes_uploaded) uploadPlanes();
   const cv::Vec4f yuv = rgb_to_yuv * color;
   glEnable(GL_BLEND);

@@ -42,6 +42,7 @@ I420Readback::I420Readback(cv::Size size, YuvMatrix matrix, YuvRange range, int 
     pbo.setData(GL_PIXEL_PACK_BUFFER, bytes_, nullptr, GL_STREAM_READ);
     pbos_.push_back(std::move(pbo));
   }
+  overlay_pbos_.resize(pbos_.size());  // made on first use: GPU-blended frames need none
   glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
 }
 
@@ -79,7 +80,6 @@ void I420Readback::readOverlayRects(const Compositor& compositor, const CpuCompo
   size_t bytes = 0;
   for (const cv::Rect& r : cpu.rects) bytes += static_cast<size_t>(r.area()) * 4;
   if (bytes == 0) return;
-  if (overlay_pbos_.size() < pbos_.size()) overlay_pbos_.resize(pbos_.size());
   gl::Buffer& pbo = overlay_pbos_[slot];
   if (!pbo) pbo = gl::Buffer::create();
   if (pbo.size() < bytes)

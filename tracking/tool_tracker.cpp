@@ -273,23 +273,26 @@ std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t, cv::Size size
   return cv::Point2d(median(dx), median(dy));
 }
 
-// An instrument unseen for a while may have moved past its gate (a fast move, motion blur): a
-// new detection from its side, as sure as its last one, takes its track over (a weaker one,
-// such as its shaft with the jaws hidden, does not).
-bool ToolTracker::staleFor(const Track& t, const ToolCandidate& c) const {
-  return params_.reacquire_after_frames > 0 && t.status == TrackStatus::kOccluded &&
-         t.candidate < 0 && t.misses >= params_.reacquire_after_frames &&
+// Whether a detection could take over a track that got none this frame: the track is being
+// carried, and the detection is from its side and as sure as its last one (a weaker one, such
+// as its shaft with the jaws hidden, is not).
+bool ToolTracker::couldTakeOver(const Track& t, const ToolCandidate& c) const {
+  return t.status == TrackStatus::kOccluded && t.candidate < 0 &&
          c.score >= 0.9 * t.seen_score && (c.label.empty() || c.label == t.id);
 }
 
+// An instrument unseen for a while may have moved past its gate (a fast move, motion blur).
+bool ToolTracker::staleFor(const Track& t, const ToolCandidate& c) const {
+  return params_.reacquire_after_frames > 0 && t.misses >= params_.reacquire_after_frames &&
+         couldTakeOver(t, c);
+}
+
 // An instrument pulled back or pushed in through its trocar slides along its own axis, fast,
-// past the gate: a detection on the axis of a track that lost its tip a moment ago, as sure as
-// its last one, is that instrument. (Without a known axis, or after a longer coast, a detection
-// near a track is not taken as the instrument.)
+// past the gate: a detection on the axis of a track that lost its tip a moment ago is that
+// instrument. (Without a known axis, or after a longer coast, a detection near a track is not
+// taken as the instrument.)
 bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
-  return t.status == TrackStatus::kOccluded && t.candidate < 0 && t.misses >= 1 &&
-         t.misses <= kJustLostFrames && c.score >= 0.9 * t.seen_score &&
-         (c.label.empty() || c.label == t.id) &&
+  return t.misses >= 1 && t.misses <= kJustLostFrames && couldTakeOver(t, c) &&
          onShaftAxis(t.shaft_dir, c.tip_px - t.kalman.position());
 }
 

@@ -91,6 +91,18 @@ ImageSource stillImage(const std::string& key, const cv::Mat& bgr) {
   return image;
 }
 
+// Centred text on a translucent black box, as captions are drawn.
+TextItem boxedCaption(const std::string& text, cv::Point2f at, float size_px) {
+  TextItem caption;
+  caption.utf8 = text;
+  caption.position = at;
+  caption.align = TextAlign::kCenter;
+  caption.size_px = size_px;
+  caption.background = {0, 0, 0, 0.6f};
+  caption.padding_px = 4;
+  return caption;
+}
+
 class CompositorTest : public GlTest {};
 
 TEST_F(CompositorTest, UntouchedVideoPassesThroughBitExact) {
@@ -144,14 +156,8 @@ TEST_F(CompositorTest, CpuBlendMatchesGpuBlend) {
   label.utf8 = "Path 363 px";
   label.position = {20, 170};
   label.size_px = 14;
-  TextItem caption;
-  caption.utf8 = "Cut along the circle";
-  caption.position = {160, 225};
-  caption.align = TextAlign::kCenter;
-  caption.size_px = 13;
-  caption.background = {0, 0, 0, 0.6f};
-  caption.padding_px = 4;
-  list.items = {clip, faint, ring, panel, label, caption};
+  list.items = {clip, faint, ring, panel, label,
+                boxedCaption("Cut along the circle", {160, 225}, 13)};
 
   auto render = [&](bool on_cpu, CompositorStats* stats) {
     CompositorOptions o = options601(size);
@@ -661,14 +667,7 @@ TEST_F(CompositorTest, ComposedSceneMatchesGolden) {
   outline.gap_px = 5;
   outline.color = {0.2f, 1, 0.4f, 1};
   list.items.push_back(outline);
-  TextItem caption;
-  caption.utf8 = "lapar: cut along the circle";
-  caption.position = {160, 150};
-  caption.align = TextAlign::kCenter;
-  caption.size_px = 14;
-  caption.background = {0, 0, 0, 0.6f};
-  caption.padding_px = 4;
-  list.items.push_back(caption);
+  list.items.push_back(boxedCaption("lapar: cut along the circle", {160, 150}, 14));
   compositor.draw(list);
   compositor.composeRgba();
   EXPECT_TRUE(test::matchesGolden("compositor_scene", compositor.readRgba(), {3, 0.002}));
