@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -23,6 +24,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kVeryDark = 30;  // below this, saturation means nothing: count as dark
+constexpr double kTruncatedBlade = 0.8;  // a blade this much shorter than its partner was cut
 
 struct PixelClass {
   bool dark = false, grey = false;
@@ -100,6 +102,104 @@ double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+struct Blade {
+  cv::Point2d proximal, distal;  // full resolution
+  double length = 0, width = 0;
+};
+
+struct BladePair {
+  cv::Point2d pivot, tip;
+  cv::Vec2d back;  // unit, tip -> pivot
+};
+
+bool isMetal(const cv::Mat& bgr, cv::Point2d p, const ShaftDetectorParams& params) {
+  const int x = cvRound(p.x), y = cvRound(p.y);
+  if (x < 0 || y < 0 || x >= bgr.cols || y >= bgr.rows) return false;
+  const uchar* v = bgr.ptr<uchar>(y) + 3 * x;
+  const int mx = std::max({v[0], v[1], v[2]}), mn = std::min({v[0], v[1], v[2]});
+  return mx >= params.metal_min && mx - mn <= params.metal_chroma_max;
+}
+
+// The part t in [t0, t1] of the ray pivot + t dir that lies in the picture (empty: t0 > t1).
+std::pair<double, double> clipToView(cv::Point2d pivot, cv::Point2d dir, double t1, cv::Size size) {
+  double t0 = 0;
+  const double lo[2] = {0, 0}, hi[2] = {size.width - 1.0, size.height - 1.0};
+  const double p[2] = {pivot.x, pivot.y}, d[2] = {dir.x, dir.y};
+  for (int k = 0; k < 2; ++k) {
+    if (std::abs(d[k]) < 1e-12) {
+      if (p[k] < lo[k] || p[k] > hi[k]) return {1, 0};
+      continue;
+    }
+    double a = (lo[k] - p[k]) / d[k], b = (hi[k] - p[k]) / d[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  return {t0, t1};
+}
+
+// How much of the blade from `pivot` along `dir` (unit), `length` long, is metal where it lies
+// in the picture (a pixel either side counts: the line is not pixel-aligned), 0 unless it ends
+// there (no metal just past its far end), negative when too little of it is in view. Gives up
+// (0) once it cannot beat `to_beat`.
+double bladeCoverage(const cv::Mat& bgr, cv::Point2d pivot, cv::Point2d dir, double length,
+                     double min_visible, double to_beat, const ShaftDetectorParams& params) {
+  const auto [t0, t1] = clipToView(pivot, dir, length, bgr.size());
+  const int seen = t1 >= t0 ? static_cast<int>(std::floor(t1 - t0)) + 1 : 0;
+  if (seen < min_visible || t1 < length) return -1;
+  const cv::Point2d across(-dir.y, dir.x);
+  const int allowed_misses = static_cast<int>((1 - to_beat) * seen);
+  int misses = 0;
+  for (int i = 0; i < seen; ++i) {
+    const cv::Point2d q = pivot + dir * (length - i);
+    if (!isMetal(bgr, q, params) && !isMetal(bgr, q + across, params) &&
+        !isMetal(bgr, q - across, params) && ++misses > allowed_misses)
+      return 0;
+  }
+  int past = 0;
+  for (double t = length + 2; t <= length + 4; t += 1) past += isMetal(bgr, pivot + dir * t, params);
+  return past > 1 ? 0 : 1.0 - static_cast<double>(misses) / seen;
+}
+
+// A lone blade's partner that segmentation lost (thin, seen edge-on, or broken by shading):
+// the line through a pivot behind `a`, one blade length from both far ends, that is metal
+// along its visible length and ends there. Searched coarse then fine over the pivot's
+// distance and the opening angle.
+std::optional<BladePair> findPartnerBlade(const cv::Mat& bgr, const Blade& a,
+                                          const ShaftDetectorParams& params) {
+  constexpr double kMinCoverage = 0.85, kMinOpeningDeg = 6;
+  const cv::Point2d u = (a.distal - a.proximal) * (1 / std::max(a.length, 1e-9));
+  const double min_visible = std::max(6.0, 0.4 * a.length);
+  const double max_opening = 2 * params.max_opening_deg;
+  struct Best {
+    double coverage = kMinCoverage, length = 0, angle = 0;
+  } best;
+  const auto tryOne = [&](double length, double angle_deg) {
+    const double r = angle_deg * kPi / 180, c = std::cos(r), s = std::sin(r);
+    const cv::Point2d dir(c * u.x - s * u.y, s * u.x + c * u.y);
+    const double cover =
+        bladeCoverage(bgr, a.distal - u * length, dir, length, min_visible, best.coverage, params);
+    if (cover > best.coverage) best = {cover, length, angle_deg};
+  };
+  const auto search = [&](double l0, double l1, double dl, double a0, double a1, double da) {
+    for (double l = l0; l <= l1; l += dl)
+      for (double g = a0; g <= a1; g += da) {
+        if (std::abs(g) < kMinOpeningDeg || std::abs(g) > max_opening) continue;
+        tryOne(l, g);
+      }
+  };
+  search(a.length + 2, 3 * a.length + 10, 3, -max_opening, max_opening, 2);
+  if (best.length == 0) return std::nullopt;
+  const Best coarse = best;
+  search(coarse.length - 3, coarse.length + 3, 0.5, coarse.angle - 2, coarse.angle + 2, 0.5);
+  const double r = best.angle * kPi / 180;
+  const cv::Point2d v(std::cos(r) * u.x - std::sin(r) * u.y, std::sin(r) * u.x + std::cos(r) * u.y);
+  const cv::Point2d pivot = a.distal - u * best.length;
+  cv::Point2d bis = u + v;
+  bis *= 1 / cv::norm(bis);
+  return BladePair{pivot, pivot + bis * best.length, cv::Vec2d(-bis.x, -bis.y)};
 }
 
 }  // namespace
@@ -376,11 +476,14 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   }
   // Each blade's far end lies one blade length from the pivot (pixel centres sit half a pixel
   // inside the blade's true extent); the closed-jaw tip is that far along the centre line.
-  double length = 0;
-  int blades = 0;
-  for (const Extreme& e : side)
-    if (e.found) length += std::hypot(e.a + 0.5, e.c - c0), ++blades;
-  cand.tip_px = f.at(neck + length / blades, c0);
+  // Both blades are as long: one much shorter than the other was cut short (hidden, or lost
+  // to the segmentation where the closed blades overlap), and only the longer one counts.
+  double lengths[2] = {0, 0};
+  for (int s = 0; s < 2; ++s)
+    if (side[s].found) lengths[s] = std::hypot(side[s].a + 0.5, side[s].c - c0);
+  const double longer = std::max(lengths[0], lengths[1]), shorter = std::min(lengths[0], lengths[1]);
+  const double length = shorter >= kTruncatedBlade * longer ? (longer + shorter) / 2 : longer;
+  cand.tip_px = f.at(neck + length, c0);
   cand.box_px = jaw_box;
   return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
 }
@@ -428,10 +531,6 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(metal, labels, stats, centroids, 8, CV_32S);
   const double diagonal = std::hypot(work.cols, work.rows);
-  struct Blade {
-    cv::Point2d proximal, distal;  // full resolution
-    double length = 0, width = 0;
-  };
   std::vector<Blade> blades;
   for (int i = 1; i < n; ++i) {
     const int area = stats.at<int>(i, cv::CC_STAT_AREA);
@@ -475,6 +574,7 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
     c.score = 0.3;
     // Its partner: another blade entering nearby whose line meets this one's outside the view
     // at about the same distance from both far ends.
+    bool paired = false;
     for (size_t j = i + 1; j < blades.size(); ++j) {
       if (used[j]) continue;
       const Blade& b = blades[j];
@@ -497,8 +597,14 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
       c.tip_px = pivot + bis * ((la + lb) / 2);
       c.shaft_dir = cv::Vec2d(-bis.x, -bis.y);
       used[j] = 1;
+      paired = true;
       break;
     }
+    if (!paired)
+      if (auto pair = findPartnerBlade(bgr, a, params_)) {
+        c.tip_px = pair->tip;
+        c.shaft_dir = pair->back;
+      }
     c.box_px = cv::Rect2d(c.tip_px - cv::Point2d(a.length, a.length) * 0.5,
                           cv::Size2d(a.length, a.length));
     // Two blades of one instrument that did not pair up give one candidate, the longer one's.

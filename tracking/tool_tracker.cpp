@@ -355,8 +355,14 @@ cv::Point2d ToolTracker::reportedTip(const Track& t) const {
 }
 
 // A carried tip whose filter no longer knows where it is (the flow could not see its motion, a
-// fast tool coasting on its prediction) is kept but not reported.
+// fast tool coasting on its prediction) is kept but not reported; so is one carried at a speed
+// where the image is smeared (a withdrawal through the trocar accelerates past any
+// constant-velocity prediction, and the detector loses the blurred jaws).
 bool ToolTracker::uncertain(const Track& t) const {
+  const cv::Vec2d v = t.kalman.velocityPxS();
+  if (params_.max_carried_speed_mm_s > 0 &&
+      cv::norm(v) > params_.max_carried_speed_mm_s * px_per_mm_)
+    return true;
   const cv::Matx44d& p = t.kalman.covariance();
   const double half_trace = (p(0, 0) + p(1, 1)) / 2;
   const double det = p(0, 0) * p(1, 1) - p(0, 1) * p(1, 0);

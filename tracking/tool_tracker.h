@@ -57,6 +57,7 @@ struct ToolTrackerParams {
                                     // sub-pixel on the shaft's edges)
   bool optical_flow = true;
   double max_carried_sigma_px = 8;  // a carried tip less sure than this is not reported
+  double max_carried_speed_mm_s = 100;  // nor one carried faster than this (0: any speed)
   bool report_detections = true;    // a detected tip is reported as detected, not filtered
   double out_of_view_margin_px = 2; // a prediction this far outside the frame has left it
 };

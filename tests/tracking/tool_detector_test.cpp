@@ -124,6 +124,60 @@ TEST(ShaftDetector, JawsWithoutTheirShaftAreFound) {
   }
 }
 
+// A blade from `pivot` at `angle` (radians), `length` long and `width` wide.
+void drawBlade(cv::Mat& frame, cv::Point2d pivot, double angle, double length, double width) {
+  const cv::Point2d dir(std::cos(angle), std::sin(angle)), side(-dir.y, dir.x);
+  const cv::Point2d end = pivot + dir * length;
+  test::fillQuad(frame, {pivot + side * (width / 2), end + side * (width / 2),
+                         end - side * (width / 2), pivot - side * (width / 2)},
+                 cv::Scalar(170, 168, 165));
+}
+
+// Jaws without their shaft, one blade seen edge-on: 2.5 px wide in a 640 px frame, it blends
+// into the tissue at the segmentation's width (320 px). Its partner is found along a line
+// through their common pivot, and the tip is where the two would close (regression: in two of
+// the three poses the thick blade's own far end, 29 and 46 px off).
+TEST(ShaftDetector, AThinPartnerBladeIsFoundAlongItsLine) {
+  ShaftDetector detector;
+  for (int k = 0; k < 3; ++k) {
+    cv::Mat frame = test::tissue({640, 480}, 50 + k);
+    const cv::Point2d pivot(-50.0, 150.0 + 66 * k);
+    const double axis = 0.15 * k - 0.1, half = (10 + 3 * k) * CV_PI / 180, length = 167;
+    drawBlade(frame, pivot, axis - half, length, 8.0);
+    drawBlade(frame, pivot, axis + half, length, 2.5);
+    const cv::Point2d tip = pivot + cv::Point2d(std::cos(axis), std::sin(axis)) * length;
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << "pose " << k;
+    EXPECT_LT(cv::norm(found[0].tip_px - tip), 4.0)
+        << "pose " << k << " tip " << tip << " found " << found[0].tip_px;
+    EXPECT_LT(found[0].shaft_dir[0], -0.9) << "pose " << k;
+  }
+}
+
+// Closed jaws with the far half of one blade hidden (under tissue, or lost where the closed
+// blades overlap): the tip is the whole blade's end, not the mean of the two blades' ends
+// (regression: 7-8 px short).
+TEST(ShaftDetector, AHalfHiddenBladeDoesNotShortenTheTip) {
+  ShaftDetector detector;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Mat clean = test::tissue(kFrame, 60 + k);
+    cv::Mat frame = clean.clone();
+    const test::DrawnTool t = posesFor(k)[k % 2];
+    test::drawTool(frame, t);
+    const cv::Point2d neck = test::neckOf(t), axis = t.tip - neck;
+    const cv::Point2d across = cv::Point2d(-axis.y, axis.x) * (1 / cv::norm(axis));
+    const cv::Point2d from = neck + axis * 0.45, to = t.tip + axis * 0.2;
+    cv::Mat hidden = cv::Mat::zeros(kFrame, CV_8UC1);
+    test::fillQuad(hidden, {from, to, to - across * t.width_px, from - across * t.width_px},
+                   cv::Scalar(255));
+    clean.copyTo(frame, hidden);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << "pose " << k;
+    EXPECT_LT(cv::norm(found[0].tip_px - t.tip), 2.5)
+        << "pose " << k << " tip " << t.tip << " found " << found[0].tip_px;
+  }
+}
+
 // The black outside of the picture (an endoscope's ring, a corner past the plate) is neither a
 // shaft nor something a shaft hides behind: a shaft that enters through it is found; darkened,
 // desaturated tissue in a vignetted corner is not a shaft.

@@ -16,15 +16,15 @@ cv::Point fixedPoint(const cv::Point2d& p) {
           static_cast<int>(std::lround(p.y * (1 << kShift)))};
 }
 
+cv::Point2d unit(const cv::Point2d& v) { return v * (1.0 / std::hypot(v.x, v.y)); }
+
+}  // namespace
+
 void fillQuad(cv::Mat& image, const std::vector<cv::Point2d>& corners, const cv::Scalar& bgr) {
   std::vector<cv::Point> pts;
   for (const auto& c : corners) pts.push_back(fixedPoint(c));
   cv::fillPoly(image, std::vector<std::vector<cv::Point>>{pts}, bgr, cv::LINE_AA, kShift);
 }
-
-cv::Point2d unit(const cv::Point2d& v) { return v * (1.0 / std::hypot(v.x, v.y)); }
-
-}  // namespace
 
 cv::Mat tissue(cv::Size size, uint64_t seed) {
   cv::Mat image(size, CV_8UC3, cv::Scalar(70, 85, 175));

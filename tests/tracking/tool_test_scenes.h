@@ -25,6 +25,9 @@ struct DrawnTool {
 // Reddish, speckled, seeded (BGR, CV_8UC3).
 cv::Mat tissue(cv::Size size, uint64_t seed);
 
+// Fills a convex polygon with sub-pixel corners, anti-aliased.
+void fillQuad(cv::Mat& image, const std::vector<cv::Point2d>& corners, const cv::Scalar& bgr);
+
 // Draws the tool over `image` (shaft, jaws, band) with sub-pixel accuracy.
 void drawTool(cv::Mat& image, const DrawnTool& tool);
 

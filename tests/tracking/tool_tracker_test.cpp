@@ -301,14 +301,16 @@ TEST(ToolTracker, AFastWithdrawalPastTheGateIsFollowedAfterOneMiss) {
   }
 }
 
-// The frames in which a tip moving 6 px per frame, detected for 10 frames and then never
-// again (no flow to carry it), is reported occluded.
-int framesReportedOccluded(double max_carried_sigma_px) {
+// The frames in which a tip moving px_per_frame (6: 47 mm/s at 384 px and 25 fps), detected
+// for 10 frames and then never again (no flow to carry it), is reported occluded.
+int framesReportedOccluded(double max_carried_sigma_px, double px_per_frame = 6,
+                           double max_carried_speed_mm_s = 100) {
   auto owned = std::make_unique<ScriptedDetector>();
-  for (int i = 0; i < 10; ++i) owned->tips.push_back({{100.0 + 6 * i, 140}});
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{50.0 + px_per_frame * i, 140}});
   ToolTrackerParams params;
   params.optical_flow = false;
   params.max_carried_sigma_px = max_carried_sigma_px;
+  params.max_carried_speed_mm_s = max_carried_speed_mm_s;
   ToolTracker tracker(std::move(owned), params);
   const cv::Mat frame = test::tissue(kFrame, 3);
   int occluded = 0;
@@ -322,6 +324,14 @@ TEST(ToolTracker, ACarriedTipIsNotReportedOnceTheFilterIsUnsure) {
   const int shown = framesReportedOccluded(8);
   EXPECT_GE(shown, 2);
   EXPECT_LT(shown, 12);
+}
+
+// 20 px per frame at 384 px and 25 fps is 156 mm/s: the image is smeared and a withdrawal
+// outruns any prediction, so the lost tip is not carried on.
+TEST(ToolTracker, ATipLostAtSpeedIsNotCarried) {
+  EXPECT_EQ(framesReportedOccluded(0, 20, 100), 0);
+  EXPECT_GT(framesReportedOccluded(0, 20, 0), 2);
+  EXPECT_EQ(framesReportedOccluded(0, 6, 100), 12);  // 47 mm/s: carried
 }
 
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
