@@ -472,6 +472,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     cand.tip_px = f.at(neck, 0);
     cand.box_px = cv::Rect2d(cand.tip_px - cv::Point2d(width, width), cv::Size2d(2 * width, 2 * width));
     cand.score *= 0.6;
+    cand.tip_seen = false;
     return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
   }
   // Each blade's far end lies one blade length from the pivot (pixel centres sit half a pixel

@@ -29,6 +29,7 @@ struct ToolCandidate {
   double width_px = 0;    // apparent width across the shaft (marker or shaft); 0 when unknown
   double score = 0;       // 0..1, higher is surer
   std::string label;      // the instrument when the detector knows it (a marker's colour)
+  bool tip_seen = true;   // false: only where the shaft ends was seen (the jaws hidden)
 };
 
 class ToolDetector {

@@ -274,17 +274,18 @@ std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t, cv::Size size
 }
 
 // Whether a detection could take over a track that got none this frame: the track is being
-// carried, and the detection is from its side and as sure as its last one (a weaker one, such
-// as its shaft with the jaws hidden, is not).
-bool ToolTracker::couldTakeOver(const Track& t, const ToolCandidate& c) const {
-  return t.status == TrackStatus::kOccluded && t.candidate < 0 &&
-         c.score >= 0.9 * t.seen_score && (c.label.empty() || c.label == t.id);
+// carried, and the detection is from its side and at least min_score.
+bool ToolTracker::couldTakeOver(const Track& t, const ToolCandidate& c, double min_score) const {
+  return t.status == TrackStatus::kOccluded && t.candidate < 0 && c.score >= min_score &&
+         (c.label.empty() || c.label == t.id);
 }
 
-// An instrument unseen for a while may have moved past its gate (a fast move, motion blur).
+// An instrument unseen for a while may have moved past its gate (a fast move, motion blur):
+// a detection of its hand as sure as its last one (a weaker one, such as its shaft with the
+// jaws hidden, is not) takes it over.
 bool ToolTracker::staleFor(const Track& t, const ToolCandidate& c) const {
   return params_.reacquire_after_frames > 0 && t.misses >= params_.reacquire_after_frames &&
-         couldTakeOver(t, c);
+         couldTakeOver(t, c, 0.9 * t.seen_score);
 }
 
 // An instrument pulled back or pushed in through its trocar slides along its own axis, fast,
@@ -292,8 +293,14 @@ bool ToolTracker::staleFor(const Track& t, const ToolCandidate& c) const {
 // instrument. (Without a known axis, or after a longer coast, a detection near a track is not
 // taken as the instrument.)
 bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
-  return t.misses >= 1 && t.misses <= kJustLostFrames && couldTakeOver(t, c) &&
-         onShaftAxis(t.shaft_dir, c.tip_px - t.kalman.position());
+  // Its jaws seen there are enough, however weak (jaws alone, their shaft already out of view,
+  // score low); where only its shaft ends, the jaws may be hidden anywhere along the axis.
+  const double min_score = c.tip_seen ? 0.0 : 0.9 * t.seen_score;
+  // The same instrument points the same way (another one further along the axis does not).
+  const bool same_way =
+      cv::norm(c.shaft_dir) == 0 || angleBetween(t.shaft_dir, c.shaft_dir) <= kAxisAngleRad;
+  return t.misses >= 1 && t.misses <= kJustLostFrames && couldTakeOver(t, c, min_score) &&
+         onShaftAxis(t.shaft_dir, c.tip_px - t.kalman.position()) && same_way;
 }
 
 void ToolTracker::startTracks(cv::Size size) {

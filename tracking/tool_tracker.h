@@ -88,7 +88,7 @@ class ToolTracker {
   std::optional<cv::Point2d> flowMotion(const Track& t, cv::Size frame_size);
   cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
-  bool couldTakeOver(const Track& t, const ToolCandidate& c) const;
+  bool couldTakeOver(const Track& t, const ToolCandidate& c, double min_score) const;
   bool staleFor(const Track& t, const ToolCandidate& c) const;
   bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;

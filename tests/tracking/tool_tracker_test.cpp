@@ -248,15 +248,17 @@ TEST(TipKalman, AMeasurementThatKnowsOneDirectionMovesTheTipOnlyThatWay) {
 class ScriptedDetector : public ToolDetector {
  public:
   std::vector<std::vector<cv::Point2d>> tips;  // per frame
+  std::vector<double> scores;                  // per frame (0.8 past its end)
+  std::vector<cv::Vec2d> dirs;                 // per frame ({-1, 0} past its end)
   std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
     std::vector<ToolCandidate> out;
     if (frame_ < tips.size())
       for (const cv::Point2d& p : tips[frame_]) {
         ToolCandidate c;
         c.tip_px = p;
-        c.shaft_dir = {-1, 0};
+        c.shaft_dir = frame_ < dirs.size() ? dirs[frame_] : cv::Vec2d(-1, 0);
         c.width_px = 10;
-        c.score = 0.8;
+        c.score = frame_ < scores.size() ? scores[frame_] : 0.8;
         out.push_back(c);
       }
     ++frame_;
@@ -299,6 +301,36 @@ TEST(ToolTracker, AFastWithdrawalPastTheGateIsFollowedAfterOneMiss) {
     EXPECT_LT(cv::norm(s.tip_px - cv::Point2d(175.0 - 25 * (i - 11), 140)), 1e-9) << "frame " << i;
     EXPECT_EQ(stateOf(states, "right").visibility, ToolVisibility::kOutOfView) << "frame " << i;
   }
+}
+
+// The frames of a withdrawal past the gate (as above) in which the tip is reported where it
+// was detected, when the jaws alone are seen from the miss on (their shaft has left the view:
+// a weak score) and point `dir_deg` off the track's shaft.
+int withdrawalFramesFollowed(double dir_deg) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{200, 140}});
+  owned->tips.push_back({});
+  for (int i = 0; i < 4; ++i) owned->tips.push_back({{175.0 - 25 * i, 140}});
+  owned->scores.assign(10, 0.8);
+  owned->scores.resize(owned->tips.size(), 0.3);
+  const double a = dir_deg * CV_PI / 180;
+  owned->dirs.assign(11, cv::Vec2d(-1, 0));
+  owned->dirs.resize(owned->tips.size(), cv::Vec2d(-std::cos(a), std::sin(a)));
+  const auto truth = owned->tips;
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  int followed = 0;
+  for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
+    const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+    followed += i > 10 && s.visibility == ToolVisibility::kVisible &&
+                cv::norm(s.tip_px - truth[i][0]) < 1e-9;
+  }
+  return followed;
+}
+
+TEST(ToolTracker, WeakJawsOnTheAxisPointingTheSameWayTakeAWithdrawalOver) {
+  EXPECT_EQ(withdrawalFramesFollowed(5), 4);
+  EXPECT_EQ(withdrawalFramesFollowed(40), 0);  // another instrument further along the axis
 }
 
 // The frames in which a tip moving px_per_frame (6: 47 mm/s at 384 px and 25 fps), detected
