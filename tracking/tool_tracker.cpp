@@ -299,8 +299,12 @@ bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
   // The same instrument points the same way (another one further along the axis does not).
   const bool same_way =
       cv::norm(c.shaft_dir) == 0 || angleBetween(t.shaft_dir, c.shaft_dir) <= kAxisAngleRad;
+  // Pulled back, towards its trocar: pushed in, a tool moves as fast as the hand can aim it, and
+  // a detection far ahead of it is more often a crossing shaft's end.
+  const cv::Point2d moved = c.tip_px - t.kalman.position();
+  const bool backwards = t.shaft_dir[0] * moved.x + t.shaft_dir[1] * moved.y > 0;
   return t.misses >= 1 && t.misses <= kJustLostFrames && couldTakeOver(t, c, min_score) &&
-         onShaftAxis(t.shaft_dir, c.tip_px - t.kalman.position()) && same_way;
+         onShaftAxis(t.shaft_dir, moved) && same_way && backwards;
 }
 
 void ToolTracker::startTracks(cv::Size size) {

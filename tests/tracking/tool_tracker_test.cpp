@@ -305,12 +305,12 @@ TEST(ToolTracker, AFastWithdrawalPastTheGateIsFollowedAfterOneMiss) {
 
 // The frames of a withdrawal past the gate (as above) in which the tip is reported where it
 // was detected, when the jaws alone are seen from the miss on (their shaft has left the view:
-// a weak score) and point `dir_deg` off the track's shaft.
-int withdrawalFramesFollowed(double dir_deg) {
+// a weak score) and point `dir_deg` off the track's shaft. step_px > 0: pushed in instead.
+int withdrawalFramesFollowed(double dir_deg, double step_px = -25) {
   auto owned = std::make_unique<ScriptedDetector>();
   for (int i = 0; i < 10; ++i) owned->tips.push_back({{200, 140}});
   owned->tips.push_back({});
-  for (int i = 0; i < 4; ++i) owned->tips.push_back({{175.0 - 25 * i, 140}});
+  for (int i = 0; i < 4; ++i) owned->tips.push_back({{200 + step_px * (i + 1), 140}});
   owned->scores.assign(10, 0.8);
   owned->scores.resize(owned->tips.size(), 0.3);
   const double a = dir_deg * CV_PI / 180;
@@ -328,9 +328,11 @@ int withdrawalFramesFollowed(double dir_deg) {
   return followed;
 }
 
-TEST(ToolTracker, WeakJawsOnTheAxisPointingTheSameWayTakeAWithdrawalOver) {
+TEST(ToolTracker, WeakJawsBackAlongTheAxisPointingTheSameWayTakeAWithdrawalOver) {
   EXPECT_EQ(withdrawalFramesFollowed(5), 4);
   EXPECT_EQ(withdrawalFramesFollowed(40), 0);  // another instrument further along the axis
+  // Pushed in as fast: more likely a crossing shaft's end ahead of the tip than the tip.
+  EXPECT_EQ(withdrawalFramesFollowed(5, 25), 0);
 }
 
 // The frames in which a tip moving px_per_frame (6: 47 mm/s at 384 px and 25 fps), detected
