@@ -19,6 +19,7 @@ constexpr int kMinFlowPoints = 4;
 constexpr double kFlowBackErrorPx = 1.0;
 constexpr double kAlongAxisFlowScale = 25.0;
 constexpr int kJustLostFrames = 3;
+constexpr double kCrossingMinPx = 30;  // tips nearer than this cross, whatever their widths
 constexpr double kAxisAngleRad = 25 * 3.14159265358979323846 / 180;
 
 double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
@@ -119,11 +120,17 @@ void ToolTracker::associate(cv::Size) {
                                         std::vector<double>(candidates_.size(), -1));
   for (size_t a = 0; a < active.size(); ++a) {
     const Track& t = tracks_[active[a]];
+    // While two tips cross, only a candidate within the measurement noise of the prediction is
+    // the tip; the rest of the gate holds the merged shafts' ends.
+    const bool crossing_now = crossing(t);
+    const double r = t.kalman.measurementNoisePx2();
     for (size_t c = 0; c < candidates_.size(); ++c) {
       const ToolCandidate& cand = candidates_[c];
       if (!cand.label.empty() && cand.label != t.id) continue;
       const double d2 = t.kalman.mahalanobis2(cand.tip_px);
       if (d2 > params_.gate_chi2) continue;
+      const cv::Point2d off = cand.tip_px - t.kalman.position();
+      if (crossing_now && off.dot(off) > params_.gate_chi2 * r) continue;
       const double angle = angleBetween(t.shaft_dir, cand.shaft_dir);
       cost[a][c] = d2 + params_.direction_weight * angle * angle;
     }
@@ -274,10 +281,20 @@ std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t, cv::Size size
 }
 
 // Whether a detection could take over a track that got none this frame: the track is being
-// carried, and the detection is from its side and at least min_score.
+// carried, not crossing another, and the detection is from its side and at least min_score.
 bool ToolTracker::couldTakeOver(const Track& t, const ToolCandidate& c, double min_score) const {
   return t.status == TrackStatus::kOccluded && t.candidate < 0 && c.score >= min_score &&
-         (c.label.empty() || c.label == t.id);
+         (c.label.empty() || c.label == t.id) && !crossing(t);
+}
+
+// Two tips closer than two shaft widths: their shafts merge in the detector's mask, and what it
+// finds there (the merged blob's ends) is neither tip.
+bool ToolTracker::crossing(const Track& t) const {
+  return std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& o) {
+    return &o != &t && o.active() && o.status != TrackStatus::kTentative &&
+           cv::norm(o.kalman.position() - t.kalman.position()) <
+               2.0 * std::max({t.width_px, o.width_px, kCrossingMinPx / 2});
+  });
 }
 
 // An instrument unseen for a while may have moved past its gate (a fast move, motion blur):

@@ -89,6 +89,7 @@ class ToolTracker {
   cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
   bool couldTakeOver(const Track& t, const ToolCandidate& c, double min_score) const;
+  bool crossing(const Track& t) const;
   bool staleFor(const Track& t, const ToolCandidate& c) const;
   bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;

@@ -335,6 +335,63 @@ TEST(ToolTracker, WeakJawsBackAlongTheAxisPointingTheSameWayTakeAWithdrawalOver)
   EXPECT_EQ(withdrawalFramesFollowed(5, 25), 0);
 }
 
+// Candidates scripted per frame, whole.
+class CandidateScript : public ToolDetector {
+ public:
+  std::vector<std::vector<ToolCandidate>> frames;
+  std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
+    return frame_ < frames.size() ? frames[frame_++] : std::vector<ToolCandidate>{};
+  }
+  std::string name() const override { return "script"; }
+
+ private:
+  size_t frame_ = 0;
+};
+
+ToolCandidate candidateAt(cv::Point2d tip, cv::Vec2d dir) {
+  ToolCandidate c;
+  c.tip_px = tip;
+  c.shaft_dir = dir;
+  c.width_px = 10;
+  c.score = 0.8;
+  return c;
+}
+
+// Two tips meet 12 px apart; for two frames the detector sees only their merged shafts' ends,
+// 16 px ahead of each tip, inside a gate widened by a large process noise. Returns the largest
+// error of a reported tip in those frames.
+double worstErrorWhileCrossing() {
+  auto owned = std::make_unique<CandidateScript>();
+  auto left = [](int i) { return cv::Point2d(150.0 + 4 * i, 140); };
+  auto right = [](int i) { return cv::Point2d(222.0 - 4 * i, 152); };
+  for (int i = 0; i < 10; ++i) {
+    const bool merged = i == 8 || i == 9;
+    const cv::Point2d ahead(merged ? 16 : 0, 0);
+    owned->frames.push_back({candidateAt(left(i) + ahead, {-1, 0}),
+                             candidateAt(right(i) - ahead, {1, 0})});
+  }
+  ToolTrackerParams params;
+  params.kalman.q = 2.0;
+  params.optical_flow = false;
+  ToolTracker tracker(std::move(owned), params);
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  double worst = 0;
+  for (int i = 0; i < 10; ++i) {
+    const auto states = tracker.update(frame, pts(i));
+    if (i < 8) continue;
+    for (const auto& [id, truth] : {std::pair{"left", left(i)}, std::pair{"right", right(i)}}) {
+      const ToolState& s = stateOf(states, id);
+      if (s.visibility != ToolVisibility::kOutOfView)
+        worst = std::max(worst, cv::norm(s.tip_px - truth));
+    }
+  }
+  return worst;
+}
+
+TEST(ToolTracker, WhileTipsCrossTheMergedShaftsEndsAreNotTaken) {
+  EXPECT_LT(worstErrorWhileCrossing(), 6.0);
+}
+
 // The frames in which a tip moving px_per_frame (6: 47 mm/s at 384 px and 25 fps), detected
 // for 10 frames and then never again (no flow to carry it), is reported occluded.
 int framesReportedOccluded(double max_carried_sigma_px, double px_per_frame = 6,
