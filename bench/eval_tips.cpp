@@ -44,7 +44,7 @@ struct Args {
   int tools = 2;
   double min_score = -1;  // < 0: the tracker's default
   double max_carried_speed = -1;  // mm/s; < 0: the tracker's default
-  int max_occluded = -1;  // < 0: the tracker's default
+  double max_occluded_s = -1;  // < 0: the tracker's default
   int reacquire = -1;     // < 0: the tracker's default
   double kalman_r = -1, kalman_q = -1;  // mm²; < 0: the tracker's default
   bool timing = false;
@@ -265,7 +265,7 @@ int runAccuracy(const Args& args) {
   ToolTrackerParams tp;
   if (args.min_score >= 0) tp.min_score = args.min_score;
   if (args.max_carried_speed >= 0) tp.max_carried_speed_mm_s = args.max_carried_speed;
-  if (args.max_occluded >= 0) tp.max_occluded_frames = args.max_occluded;
+  if (args.max_occluded_s >= 0) tp.max_occluded_s = args.max_occluded_s;
   if (args.reacquire >= 0) tp.reacquire_after_frames = args.reacquire;
   if (args.kalman_r >= 0) tp.kalman.r = args.kalman_r;
   if (args.kalman_q >= 0) tp.kalman.q = args.kalman_q;
@@ -382,7 +382,7 @@ int main(int argc, char** argv) {
   app.add_option("--min-score", args.min_score, "Candidates below this score are ignored");
   app.add_option("--max-carried-speed", args.max_carried_speed,
                  "Carried tips faster than this (mm/s) are not reported (0: any)");
-  app.add_option("--max-occluded", args.max_occluded, "Frames a tip is carried unseen");
+  app.add_option("--max-occluded-s", args.max_occluded_s, "Seconds a tip is carried unseen");
   app.add_option("--reacquire-after", args.reacquire,
                  "Frames unseen after which a track jumps to a new detection of its hand (0: never)");
   app.add_option("--kalman-r", args.kalman_r, "Tracker measurement noise (mm², default 0.49)");

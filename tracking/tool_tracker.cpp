@@ -19,6 +19,7 @@ constexpr int kMinFlowPoints = 4;
 constexpr double kFlowBackErrorPx = 1.0;
 constexpr double kAlongAxisFlowScale = 25.0;
 constexpr int kJustLostFrames = 3;
+constexpr double kTimeSlackS = 1e-3;  // frame times summed in floating point
 constexpr double kCrossingMinPx = 30;  // tips nearer than this cross, whatever their widths
 constexpr double kAxisAngleRad = 25 * 3.14159265358979323846 / 180;
 
@@ -213,7 +214,7 @@ void ToolTracker::carryUnseen(const cv::Mat& grey, cv::Size size) {
   for (Track& t : tracks_) {
     if (!t.active() || t.candidate >= 0) continue;
     ++t.misses;
-    if (t.status == TrackStatus::kTentative || t.misses > params_.max_occluded_frames ||
+    if (t.status == TrackStatus::kTentative || t.unseen_s > params_.max_occluded_s + kTimeSlackS ||
         distanceToBorder(t.kalman.position(), size) < -params_.out_of_view_margin_px) {
       t.status = TrackStatus::kLost;
       t.hits = 0;

@@ -11,7 +11,7 @@
 //   - a detected tip is reported where it was detected (the filter gates, predicts, carries);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
-//     max_occluded_frames (state "occluded"), and not reported while the filter is unsure of
+//     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
 //     it (max_carried_sigma_px), then declared out of view; one whose prediction leaves the
 //     frame is out of view at once;
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
@@ -50,7 +50,7 @@ struct ToolTrackerParams {
                                     // accepts candidates down to this score
   double direction_weight = 8.0;    // chi-square units per radian² of shaft-direction change
   int confirm_frames = 2;           // consecutive detections before a new track is shown
-  int max_occluded_frames = 12;     // frames an undetected tip is carried before it is lost
+  double max_occluded_s = 1.0;      // how long an undetected tip is carried before it is lost
   int reacquire_after_frames = 2;   // an occluded track unseen this long is taken over by a new
                                     // detection of its hand outside its gate (0: never)
   double flow_r_scale = 0.25;       // optical-flow measurement noise, relative to R (it is

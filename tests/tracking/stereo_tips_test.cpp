@@ -98,7 +98,9 @@ TEST(StereoTips, RowCorrelationWithoutARightDetector) {
   EXPECT_EQ(mm.stats().located_stereo, 0);
   EXPECT_EQ(mm.stats().located_ncc + mm.stats().unlocated, 2);
   for (const ToolState& t : states)
-    if (t.tip_mm) EXPECT_GT(t.tip_mm->z, 0) << t.id;
+    if (t.tip_mm) {
+      EXPECT_GT(t.tip_mm->z, 0) << t.id;
+    }
 }
 
 TEST(StereoTips, OneCameraUsesTheShaftsWidth) {

@@ -185,7 +185,7 @@ class FadingDetector : public ToolDetector {
     return {candidate(tip, 0.9)};
   }
   std::vector<ToolCandidate> redetect(const cv::Mat&, const cv::Rect& search_px,
-                                      const std::string& tool) override {
+                                      const std::string&) override {
     asked.push_back(search_px);
     return {candidate({-500, -500}, 0.3), candidate(tip + weak_offset, 0.05)};  // best first
   }
@@ -223,7 +223,7 @@ TEST(ToolTracker, ASecondLookOutsideTheGateIsIgnored) {
   auto owned = std::make_unique<FadingDetector>();
   owned->weak_offset = {40, 0};  // far outside a still track's gate
   ToolTrackerParams params;
-  params.max_occluded_frames = 3;
+  params.max_occluded_s = 3 / kFps;
   ToolTracker tracker(std::move(owned), params);
   const cv::Mat frame = test::tissue(kFrame, 3);
   std::vector<ToolVisibility> seen;
@@ -405,13 +405,13 @@ int framesReportedOccluded(double max_carried_sigma_px, double px_per_frame = 6,
   ToolTracker tracker(std::move(owned), params);
   const cv::Mat frame = test::tissue(kFrame, 3);
   int occluded = 0;
-  for (int i = 0; i < 30; ++i)
+  for (int i = 0; i < 40; ++i)
     occluded += stateOf(tracker.update(frame, pts(i)), "left").visibility == ToolVisibility::kOccluded;
   return occluded;
 }
 
 TEST(ToolTracker, ACarriedTipIsNotReportedOnceTheFilterIsUnsure) {
-  EXPECT_EQ(framesReportedOccluded(0), 12);  // max_occluded_frames
+  EXPECT_EQ(framesReportedOccluded(0), 25);  // max_occluded_s at 25 fps
   const int shown = framesReportedOccluded(8);
   EXPECT_GE(shown, 2);
   EXPECT_LT(shown, 12);
@@ -422,7 +422,7 @@ TEST(ToolTracker, ACarriedTipIsNotReportedOnceTheFilterIsUnsure) {
 TEST(ToolTracker, ATipLostAtSpeedIsNotCarried) {
   EXPECT_EQ(framesReportedOccluded(0, 20, 100), 0);
   EXPECT_GT(framesReportedOccluded(0, 20, 0), 2);
-  EXPECT_EQ(framesReportedOccluded(0, 6, 100), 12);  // 47 mm/s: carried
+  EXPECT_EQ(framesReportedOccluded(0, 6, 100), 25);  // 47 mm/s: carried
 }
 
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
