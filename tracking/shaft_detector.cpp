@@ -163,6 +163,11 @@ double bladeCoverage(const cv::Mat& bgr, cv::Point2d pivot, cv::Point2d dir, dou
   return past > 1 ? 0 : 1.0 - static_cast<double>(misses) / seen;
 }
 
+cv::Point2d rotated(cv::Point2d u, double angle_deg) {
+  const double r = angle_deg * kPi / 180, c = std::cos(r), s = std::sin(r);
+  return {c * u.x - s * u.y, s * u.x + c * u.y};
+}
+
 // A lone blade's partner that segmentation lost (thin, seen edge-on, or broken by shading):
 // the line through a pivot behind `a`, one blade length from both far ends, that is metal
 // along its visible length and ends there. Searched coarse then fine over the pivot's
@@ -177,10 +182,8 @@ std::optional<BladePair> findPartnerBlade(const cv::Mat& bgr, const Blade& a,
     double coverage = kMinCoverage, length = 0, angle = 0;
   } best;
   const auto tryOne = [&](double length, double angle_deg) {
-    const double r = angle_deg * kPi / 180, c = std::cos(r), s = std::sin(r);
-    const cv::Point2d dir(c * u.x - s * u.y, s * u.x + c * u.y);
-    const double cover =
-        bladeCoverage(bgr, a.distal - u * length, dir, length, min_visible, best.coverage, params);
+    const double cover = bladeCoverage(bgr, a.distal - u * length, rotated(u, angle_deg), length,
+                                       min_visible, best.coverage, params);
     if (cover > best.coverage) best = {cover, length, angle_deg};
   };
   const auto search = [&](double l0, double l1, double dl, double a0, double a1, double da) {
@@ -194,10 +197,8 @@ std::optional<BladePair> findPartnerBlade(const cv::Mat& bgr, const Blade& a,
   if (best.length == 0) return std::nullopt;
   const Best coarse = best;
   search(coarse.length - 3, coarse.length + 3, 0.5, coarse.angle - 2, coarse.angle + 2, 0.5);
-  const double r = best.angle * kPi / 180;
-  const cv::Point2d v(std::cos(r) * u.x - std::sin(r) * u.y, std::sin(r) * u.x + std::cos(r) * u.y);
   const cv::Point2d pivot = a.distal - u * best.length;
-  cv::Point2d bis = u + v;
+  cv::Point2d bis = u + rotated(u, best.angle);
   bis *= 1 / cv::norm(bis);
   return BladePair{pivot, pivot + bis * best.length, cv::Vec2d(-bis.x, -bis.y)};
 }

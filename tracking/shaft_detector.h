@@ -15,7 +15,8 @@
 //
 // An instrument whose shaft has left the view is found from its metal jaws alone (bright
 // neutral blades cut by the border; two blades meet at the pivot outside the view), with a
-// lower score.
+// lower score. A blade whose partner the segmentation lost (seen edge-on, thin) has it looked
+// for at full resolution, along lines through a common pivot.
 //
 // It does NOT tell left from right (ToolTracker does, from shaft_dir), separate two shafts that
 // cross (one merged blob is dropped; the tracker carries both tips), or use colour markers.

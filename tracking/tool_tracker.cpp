@@ -306,8 +306,8 @@ bool ToolTracker::staleFor(const Track& t, const ToolCandidate& c) const {
          couldTakeOver(t, c, 0.9 * t.seen_score);
 }
 
-// An instrument pulled back or pushed in through its trocar slides along its own axis, fast,
-// past the gate: a detection on the axis of a track that lost its tip a moment ago is that
+// An instrument pulled back through its trocar slides along its own axis, fast, past the
+// gate: a detection back along the axis of a track that lost its tip a moment ago is that
 // instrument. (Without a known axis, or after a longer coast, a detection near a track is not
 // taken as the instrument.)
 bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {

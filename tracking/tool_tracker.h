@@ -5,19 +5,21 @@
 //   - a constant-velocity Kalman filter per instrument (TipKalman, thesis ch. V noise);
 //   - gated association: squared Mahalanobis distance of each candidate from each track's
 //     prediction (chi-square gate), plus a penalty for a different shaft direction, solved
-//     jointly for all tracks, so two tips that cross keep their identities;
+//     jointly for all tracks, so two tips that cross keep their identities; while two tips
+//     are closer than two shaft widths, only candidates within the measurement noise count
+//     (the rest are the merged shafts' ends);
 //   - a track left without a candidate asks the detector to look again inside its gate at the
 //     detector's lower bar (ToolDetector::redetect; the trained detector has one);
 //   - a detected tip is reported where it was detected (the filter gates, predicts, carries);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
 //     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
-//     it (max_carried_sigma_px), then declared out of view; one whose prediction leaves the
-//     frame is out of view at once;
+//     it (max_carried_sigma_px) or it moves faster than max_carried_speed_mm_s, then
+//     declared out of view; one whose prediction leaves the frame is out of view at once;
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
-//     for a while, or one that just lost its tip and has a detection on its own axis past the
-//     gate (a fast withdrawal), is taken over by that detection.
+//     for a while, or one that just lost its tip and has its jaws detected back along its own
+//     axis past the gate (a fast withdrawal), is taken over by that detection.
 //
 // Expected usage:
 //   ToolTracker tracker(createToolDetector("shaft"));
