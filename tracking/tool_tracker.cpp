@@ -29,6 +29,11 @@ double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
   return std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0));
 }
 
+// Unknown directions (a detector without an axis) count as the same.
+bool pointsTheSameWay(const cv::Vec2d& a, const cv::Vec2d& b) {
+  return angleBetween(a, b) <= kAxisAngleRad;
+}
+
 // Whether a displacement runs along a shaft direction (either way, within kAxisAngleRad).
 bool onShaftAxis(const cv::Vec2d& shaft_dir, const cv::Point2d& d) {
   const double n = cv::norm(shaft_dir) * cv::norm(d);
@@ -315,8 +320,7 @@ bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
   // score low); where only its shaft ends, the jaws may be hidden anywhere along the axis.
   const double min_score = c.tip_seen ? 0.0 : 0.9 * t.seen_score;
   // The same instrument points the same way (another one further along the axis does not).
-  const bool same_way =
-      cv::norm(c.shaft_dir) == 0 || angleBetween(t.shaft_dir, c.shaft_dir) <= kAxisAngleRad;
+  const bool same_way = pointsTheSameWay(t.shaft_dir, c.shaft_dir);
   // Pulled back, towards its trocar: pushed in, a tool moves as fast as the hand can aim it, and
   // a detection far ahead of it is more often a crossing shaft's end.
   const cv::Point2d moved = c.tip_px - t.kalman.position();
@@ -336,8 +340,9 @@ void ToolTracker::startTracks(cv::Size size) {
     const ToolCandidate& c = candidates_[ci];
     // A second detection of an instrument that already has a track is not a new instrument,
     // unless it may take that track over (slidAlongAxis).
+    // (One whose shaft points another way is another instrument, however near.)
     const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
-      return t.active() && !slidAlongAxis(t, c) &&
+      return t.active() && !slidAlongAxis(t, c) && pointsTheSameWay(t.shaft_dir, c.shaft_dir) &&
              cv::norm(t.kalman.position() - c.tip_px) <
                  std::max(30.0, 2.0 * std::max(t.width_px, c.width_px));
     });

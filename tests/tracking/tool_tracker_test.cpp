@@ -392,6 +392,25 @@ TEST(ToolTracker, WhileTipsCrossTheMergedShaftsEndsAreNotTaken) {
   EXPECT_LT(worstErrorWhileCrossing(), 6.0);
 }
 
+// A tool entering right beside the other one's tip (20 px away) is a second instrument when
+// its shaft points the other way, not a second detection of the first.
+TEST(ToolTracker, ADetectionBesideAnotherToolPointingTheOtherWayIsItsOwnTrack) {
+  auto owned = std::make_unique<CandidateScript>();
+  for (int i = 0; i < 16; ++i) {
+    owned->frames.push_back({candidateAt({200, 140}, {1, 0})});
+    if (i >= 8) owned->frames.back().push_back(candidateAt({182, 150}, {-1, 0}));
+  }
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 16; ++i) {
+    const auto states = tracker.update(frame, pts(i));
+    if (i < 10) continue;  // the left track confirms on its second detection
+    EXPECT_EQ(stateOf(states, "left").visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(stateOf(states, "left").tip_px - cv::Point2d(182, 150)), 1e-9);
+    EXPECT_LT(cv::norm(stateOf(states, "right").tip_px - cv::Point2d(200, 140)), 1e-9);
+  }
+}
+
 // The frames in which a tip moving px_per_frame (6: 47 mm/s at 384 px and 25 fps), detected
 // for 10 frames and then never again (no flow to carry it), is reported occluded.
 int framesReportedOccluded(double max_carried_sigma_px, double px_per_frame = 6,
