@@ -114,12 +114,16 @@ struct BladePair {
   cv::Vec2d back;  // unit, tip -> pivot
 };
 
+// A lone jaw's pixel: bright and neutral.
+inline bool isMetalPixel(const uchar* bgr, const ShaftDetectorParams& params) {
+  const int mx = std::max({bgr[0], bgr[1], bgr[2]}), mn = std::min({bgr[0], bgr[1], bgr[2]});
+  return mx >= params.metal_min && mx - mn <= params.metal_chroma_max;
+}
+
 bool isMetal(const cv::Mat& bgr, cv::Point2d p, const ShaftDetectorParams& params) {
   const int x = cvRound(p.x), y = cvRound(p.y);
   if (x < 0 || y < 0 || x >= bgr.cols || y >= bgr.rows) return false;
-  const uchar* v = bgr.ptr<uchar>(y) + 3 * x;
-  const int mx = std::max({v[0], v[1], v[2]}), mn = std::min({v[0], v[1], v[2]});
-  return mx >= params.metal_min && mx - mn <= params.metal_chroma_max;
+  return isMetalPixel(bgr.ptr<uchar>(y) + 3 * x, params);
 }
 
 // The part t in [t0, t1] of the ray pivot + t dir that lies in the picture (empty: t0 > t1).
@@ -505,13 +509,8 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
     const uchar* in = work.ptr<uchar>(y);
     const uchar* sh = shafts.ptr<uchar>(y);
     uchar* out = metal.ptr<uchar>(y);
-    for (int x = 0; x < work.cols; ++x) {
-      const uchar* p = in + 3 * x;
-      const int mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
-      out[x] = !sh[x] && mx >= params_.metal_min && mx - mn <= params_.metal_chroma_max
-                   ? 255
-                   : 0;
-    }
+    for (int x = 0; x < work.cols; ++x)
+      out[x] = !sh[x] && isMetalPixel(in + 3 * x, params_) ? 255 : 0;
   }
   // Blades enter through the frame, or from a stub of dark shaft that does (too short to be
   // taken for a shaft itself).

@@ -20,7 +20,7 @@ constexpr double kFlowBackErrorPx = 1.0;
 constexpr double kAlongAxisFlowScale = 25.0;
 constexpr int kJustLostFrames = 3;
 constexpr double kTimeSlackS = 1e-3;  // frame times summed in floating point
-constexpr double kCrossingMinPx = 30;  // tips nearer than this cross, whatever their widths
+constexpr double kMergeMinPx = 30;  // tips nearer than this merge, whatever their widths
 constexpr double kAxisAngleRad = 25 * 3.14159265358979323846 / 180;
 
 double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
@@ -32,6 +32,12 @@ double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
 // Unknown directions (a detector without an axis) count as the same.
 bool pointsTheSameWay(const cv::Vec2d& a, const cv::Vec2d& b) {
   return angleBetween(a, b) <= kAxisAngleRad;
+}
+
+// Two tips closer than two shaft widths (kMergeMinPx at least): their shafts merge in a
+// detector's mask, and one detection there cannot be told from the other.
+bool withinTwoWidths(const cv::Point2d& a, const cv::Point2d& b, double width_a, double width_b) {
+  return cv::norm(a - b) < std::max(kMergeMinPx, 2.0 * std::max(width_a, width_b));
 }
 
 // Whether a displacement runs along a shaft direction (either way, within kAxisAngleRad).
@@ -293,13 +299,12 @@ bool ToolTracker::couldTakeOver(const Track& t, const ToolCandidate& c, double m
          (c.label.empty() || c.label == t.id) && !crossing(t);
 }
 
-// Two tips closer than two shaft widths: their shafts merge in the detector's mask, and what it
-// finds there (the merged blob's ends) is neither tip.
+// Another shown tip within two shaft widths: what the detector finds there (the merged blob's
+// ends) is neither tip.
 bool ToolTracker::crossing(const Track& t) const {
   return std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& o) {
     return &o != &t && o.active() && o.status != TrackStatus::kTentative &&
-           cv::norm(o.kalman.position() - t.kalman.position()) <
-               2.0 * std::max({t.width_px, o.width_px, kCrossingMinPx / 2});
+           withinTwoWidths(o.kalman.position(), t.kalman.position(), o.width_px, t.width_px);
   });
 }
 
@@ -343,8 +348,7 @@ void ToolTracker::startTracks(cv::Size size) {
     // (One whose shaft points another way is another instrument, however near.)
     const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
       return t.active() && !slidAlongAxis(t, c) && pointsTheSameWay(t.shaft_dir, c.shaft_dir) &&
-             cv::norm(t.kalman.position() - c.tip_px) <
-                 std::max(30.0, 2.0 * std::max(t.width_px, c.width_px));
+             withinTwoWidths(t.kalman.position(), c.tip_px, t.width_px, c.width_px);
     });
     if (duplicate) continue;
     std::string wanted = c.label;
