@@ -300,7 +300,7 @@ int runAccuracy(const Args& args) {
     for (const ToolCandidate& c : candidates) {
       if (c.score < tp.min_score || static_cast<int>(from_detector.size()) >= args.tools) continue;
       if (!c.label.empty() && !labels_taken.insert(c.label).second) continue;
-      from_detector.push_back({"", c.tip_px});
+      from_detector.push_back({c.label, c.tip_px});  // the label shows in --dump only
     }
     for (const ToolState& s : states)
       if (s.visibility != ToolVisibility::kOutOfView) from_tracker.push_back({s.id, s.tip_px});

@@ -347,7 +347,8 @@ void ToolTracker::startTracks(cv::Size size) {
     // unless it may take that track over (slidAlongAxis).
     // (One whose shaft points another way is another instrument, however near.)
     const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
-      return t.active() && !slidAlongAxis(t, c) && pointsTheSameWay(t.shaft_dir, c.shaft_dir) &&
+      return t.active() && !slidAlongAxis(t, c) && !carriedOntoOther(t, c) &&
+             pointsTheSameWay(t.shaft_dir, c.shaft_dir) &&
              withinTwoWidths(t.kalman.position(), c.tip_px, t.width_px, c.width_px);
     });
     if (duplicate) continue;
@@ -381,7 +382,18 @@ void ToolTracker::startTracks(cv::Size size) {
     free->status = params_.confirm_frames <= 1 || taken_over ? TrackStatus::kVisible
                                                              : TrackStatus::kTentative;
     assigned_[ci] = static_cast<int>(free - tracks_.data());
+    for (Track& t : tracks_)
+      if (&t != free && t.active() && carriedOntoOther(t, c)) t.status = TrackStatus::kLost, t.hits = 0;
   }
+}
+
+// A track carried by optical flow (undetected this frame) that sits on a detection labelled
+// as another instrument has been carried onto that instrument (the flow followed whatever
+// was behind the lost tip): the detection says whose tip is there. Detections taken by a
+// track this frame (two tools crossing) never get here.
+bool ToolTracker::carriedOntoOther(const Track& t, const ToolCandidate& c) const {
+  return t.status == TrackStatus::kOccluded && t.candidate < 0 && !c.label.empty() &&
+         c.label != t.id && withinTwoWidths(t.kalman.position(), c.tip_px, t.width_px, c.width_px);
 }
 
 // A detected tip is reported where it was detected: the detectors are sub-pixel on synth and

@@ -94,6 +94,7 @@ class ToolTracker {
   bool crossing(const Track& t) const;
   bool staleFor(const Track& t, const ToolCandidate& c) const;
   bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
+  bool carriedOntoOther(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;
   cv::Point2d reportedTip(const Track& t) const;
   bool uncertain(const Track& t) const;

@@ -411,6 +411,41 @@ TEST(ToolTracker, ADetectionBesideAnotherToolPointingTheOtherWayIsItsOwnTrack) {
   }
 }
 
+// Candidates scripted per frame, labelled by a detector that names its instruments "0" and "1"
+// (a trained detector: no shaft direction).
+class LabelledScript : public CandidateScript {
+ public:
+  std::vector<std::string> tools() const override { return {"0", "1"}; }
+};
+
+ToolCandidate labelledAt(cv::Point2d tip, const std::string& label, double score) {
+  ToolCandidate c = candidateAt(tip, {0, 0});
+  c.label = label;
+  c.score = score;
+  return c;
+}
+
+// Tool "0" leaves the spot where the flow carries its lost track and is detected (more weakly)
+// far away, while tool "1" is detected on that spot: the carried track has followed tool 1's
+// instrument, and neither detection may be held off by it until it times out.
+TEST(ToolTracker, ATrackCarriedOntoAnotherInstrumentYieldsToItsDetection) {
+  auto owned = std::make_unique<LabelledScript>();
+  for (int i = 0; i < 20; ++i)
+    owned->frames.push_back(i < 8 ? std::vector{labelledAt({100, 140}, "0", 0.8)}
+                                  : std::vector{labelledAt({104, 146}, "1", 0.8),
+                                                labelledAt({250, 200}, "0", 0.5)});
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 20; ++i) {
+    const auto states = tracker.update(frame, pts(i));
+    if (i < 10) continue;  // each new track confirms on its second detection
+    for (const auto& [id, tip] : {std::pair{"1", cv::Point2d(104, 146)}, std::pair{"0", cv::Point2d(250, 200)}}) {
+      EXPECT_EQ(stateOf(states, id).visibility, ToolVisibility::kVisible) << id << " frame " << i;
+      EXPECT_LT(cv::norm(stateOf(states, id).tip_px - tip), 1e-9) << id << " frame " << i;
+    }
+  }
+}
+
 // The frames in which a tip moving px_per_frame (6: 47 mm/s at 384 px and 25 fps), detected
 // for 10 frames and then never again (no flow to carry it), is reported occluded.
 int framesReportedOccluded(double max_carried_sigma_px, double px_per_frame = 6,
