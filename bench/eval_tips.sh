@@ -3,7 +3,9 @@
 #   - `lapar synth` sequences (exact tips, two instruments, mixed camera motion), the trained
 #     detector trained on a sequence of its own seed;
 #   - the real cholecystectomy footage (../shared/data/cholec-train, 384x288, labels at the
-#     instrument's joint): trained on frames 0..199, scored on 220..399 (never trained on);
+#     instrument's joint), both ways round: trained on frames 0..199 and scored on 220..399,
+#     then trained on 220..399 and scored on 0..179 (never trained on; 20 frames kept apart
+#     so that neighbours of a training frame are not scored);
 #   - time per frame of detector and tracker at 384x288, 1280x720 and 1920x1080 on one core.
 # Prints markdown rows (see eval_tips.cpp for the columns) and leaves CSVs and models in OUT.
 #
@@ -45,6 +47,8 @@ truth_to_labels "$OUT/synth3.csv" > "$OUT/synth3_labels.csv"
   --output "$OUT/synth_model.yml" 2> "$OUT/train_synth.log"
 "$LAPAR" train-detector --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" \
   --frames 0:200 --output "$OUT/cholec_model.yml" 2> "$OUT/train_cholec.log"
+"$LAPAR" train-detector --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" \
+  --frames 220:400 --output "$OUT/cholec_late_model.yml" 2> "$OUT/train_cholec_late.log"
 
 echo "| data | mode | frames | tips | RMSE x | RMSE y | median px | r: TPR / PPV | 10 px | 20 px | 30 px | id switches | ms/frame |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
@@ -60,6 +64,9 @@ for det in shaft "$OUT/cholec_model.yml"; do
   "$EVAL" --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" --frames 220:400 \
     --detector "$det" --name "$name" --csv "$OUT/results.csv" --dump "$OUT/cholec_$(basename "$det" .yml).csv"
 done
+"$EVAL" --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" --frames 0:180 \
+  --detector "$OUT/cholec_late_model.yml" --name "cholec 0-179 trained (on 220-399)" \
+  --csv "$OUT/results.csv" --dump "$OUT/cholec_late_model.csv"
 
 echo
 echo "| detector | size | frames | detector ms/frame | tracker ms/frame | tracker p95 ms |"
