@@ -207,6 +207,37 @@ std::optional<BladePair> findPartnerBlade(const cv::Mat& bgr, const Blade& a,
   return BladePair{pivot, pivot + bis * best.length, cv::Vec2d(-bis.x, -bis.y)};
 }
 
+// Letterbox bars (thinner than the shaft-wide regions above): on each side, the dark run
+// from the edge that most of that side's rows or columns share; a shaft or a shadow reaching
+// the edge lengthens the runs of a minority only.
+void markLetterbox(const cv::Mat& work, int limit, cv::Mat& outside) {
+  const auto dark = [&](int x, int y) {
+    const uchar* p = work.ptr<uchar>(y) + 3 * x;
+    return std::max({p[0], p[1], p[2]}) <= limit;
+  };
+  struct Side { bool rows; bool from_start; };
+  for (const Side side : {Side{true, true}, Side{true, false}, Side{false, true}, Side{false, false}}) {
+    const int along = side.rows ? work.rows : work.cols, across = side.rows ? work.cols : work.rows;
+    std::vector<int> runs;
+    for (int i = along / 10; i < along - along / 10; ++i) {
+      int n = 0;
+      while (n < across / 4) {
+        const int j = side.from_start ? n : across - 1 - n;
+        if (!(side.rows ? dark(j, i) : dark(i, j))) break;
+        ++n;
+      }
+      runs.push_back(n);
+    }
+    if (runs.empty()) continue;
+    std::nth_element(runs.begin(), runs.begin() + runs.size() / 4, runs.end());
+    const int w = runs[runs.size() / 4];
+    if (w < 2) continue;
+    const cv::Rect band = side.rows ? cv::Rect(side.from_start ? 0 : across - w, 0, w, along)
+                                    : cv::Rect(0, side.from_start ? 0 : across - w, along, w);
+    outside(band).setTo(255);
+  }
+}
+
 }  // namespace
 
 ShaftDetector::ShaftDetector(ShaftDetectorParams params) : params_(params) {}
@@ -249,6 +280,7 @@ void ShaftDetector::markOutside(const cv::Mat& work, int margin) {
       uchar* out = outside_.ptr<uchar>(y);
       for (int x = 0; x < work.cols; ++x) out[x] = at_border[l[x]] ? 255 : 0;
     }
+    markLetterbox(work, limit, outside_);
     // A shaft's edge pixels next to the outside blend with it: keep a gap.
     cv::dilate(outside_, outside_, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   }

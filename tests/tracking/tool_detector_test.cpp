@@ -207,6 +207,24 @@ TEST(ShaftDetector, TheOutsideOfThePictureAndVignettingAreNotTools) {
   EXPECT_LT(cv::norm(found[0].tip_px - t.tip), 2.0) << found[0].tip_px;
 }
 
+// Footage with a thin black letterbox all round (cholec: 6 px at 384, noisy from the codec):
+// the shafts run into it, and it must not join them into one blob with the frame.
+TEST(ShaftDetector, ShaftsEnteringThroughAThinLetterboxAreFound) {
+  cv::Mat frame = test::tissue(kFrame, 12);
+  const auto tools = posesFor(2);
+  for (const auto& t : tools) test::drawTool(frame, t);
+  cv::Mat bars(frame.size(), CV_8UC3);
+  cv::randu(bars, cv::Scalar(18, 18, 18), cv::Scalar(30, 30, 30));
+  cv::Mat ring(frame.size(), CV_8UC1, cv::Scalar(255));
+  ring(cv::Rect(6, 6, kFrame.width - 12, kFrame.height - 12)).setTo(0);
+  bars.copyTo(frame, ring);
+  ShaftDetector detector;
+  const auto found = detector.detect(frame);
+  ASSERT_EQ(found.size(), 2u);
+  for (const auto& t : tools)
+    EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0) << t.tip;
+}
+
 test::DrawnTool bandedTool(const cv::Point2d& tip, const cv::Point2d& trocar, cv::Scalar band) {
   test::DrawnTool t;
   t.tip = tip;
