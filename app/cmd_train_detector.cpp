@@ -86,6 +86,7 @@ CommandRunner addTrainDetectorCommand(CLI::App& app) {
   cmd->add_option("--work-width", p.work_width_px, "Frames are scaled to this width (384)");
   cmd->add_option("--positives-per-tip", p.positives_per_tip, "Augmented copies per tip (6)");
   cmd->add_option("--rotate", p.rotate_deg, "Positive rotations up to +- degrees (8)");
+  cmd->add_option("--rescale", p.rescale, "Positive scale changes up to +- this fraction (0.25)");
   cmd->add_option("--negatives-per-frame", p.negatives_per_frame, "Random negatives (25)");
   cmd->add_option("--hard-rounds", p.hard_negative_rounds, "Hard-negative rounds (2)");
   cmd->add_option("--c", p.svm_c, "SVM C (0.05)");

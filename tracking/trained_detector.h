@@ -40,7 +40,7 @@ struct TipModelParams {
   int positives_per_tip = 6;      // augmented copies of each labelled tip
   double jitter_px = 2.0;         // positive shifts (working pixels)
   double rotate_deg = 8.0;        // positive rotations, up to +-
-  double rescale = 0.08;          // positive scale changes, up to +-
+  double rescale = 0.25;          // positive scale changes, up to +- (zooms of the scope)
   int negatives_per_frame = 25;
   double negative_distance = 0.5;  // negatives at least this many windows from every tip
   int hard_negative_rounds = 2;

@@ -22,7 +22,9 @@ namespace {
 const cv::Size kFrame(384, 288);
 
 // A frame with one or two tools (left, right) at seeded random poses, and their tips.
-std::pair<cv::Mat, std::vector<TipLabel>> randomFrame(uint64_t seed, bool both_sides = true) {
+// zoom: the instruments drawn that much larger (the scope moved closer).
+std::pair<cv::Mat, std::vector<TipLabel>> randomFrame(uint64_t seed, bool both_sides = true,
+                                                      double zoom = 1.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   cv::Mat frame = test::tissue(kFrame, seed);
@@ -33,6 +35,8 @@ std::pair<cv::Mat, std::vector<TipLabel>> randomFrame(uint64_t seed, bool both_s
     const double angle = (u(rng) - 0.5) * 1.2;
     const double dx = side ? 600 : -600;
     t.trocar = t.tip + cv::Point2d(dx * std::cos(angle), 600 * std::sin(angle));
+    t.width_px *= zoom;
+    t.jaw_px *= zoom;
     test::drawTool(frame, t);
     tips.push_back({side ? "right" : "left", t.tip});
   }
@@ -103,6 +107,32 @@ TEST(TrainedTipDetector, FindsHeldOutTipsOfBothInstrumentsAndRoundTrips) {
     EXPECT_NEAR(cv::norm(a[i].tip_px - b[i].tip_px), 0, 1e-3);
     EXPECT_EQ(a[i].label, b[i].label);
   }
+}
+
+// Held-out tips found within 5 px (each tool's best candidate), of those on frames 1000-1029.
+int heldOutTipsFound(ToolDetector& detector, double zoom) {
+  int found = 0;
+  for (uint64_t seed = 1000; seed < 1030; ++seed) {
+    const auto [frame, tips] = randomFrame(seed, true, zoom);
+    const auto candidates = detector.detect(frame);
+    for (const TipLabel& tip : tips)
+      for (const auto& c : candidates)
+        if (c.label == tip.tool) {
+          found += cv::norm(c.tip_px - tip.tip_px) < 5;
+          break;
+        }
+  }
+  return found;
+}
+
+// The scope moves in and out during a procedure: trained at one zoom, instruments drawn a
+// quarter smaller are found about as often (the positives are rescaled by up to +-25 %; at
+// +-8 % 30 of 38 were).
+TEST(TrainedTipDetector, FindsInstrumentsAQuarterSmallerThanTrainedOn) {
+  TrainedTipDetector detector(trainTipModel(trainingSet(), smallParams()));
+  const int at_trained_zoom = heldOutTipsFound(detector, 1.0);
+  const int zoomed_out = heldOutTipsFound(detector, 0.75);
+  EXPECT_GE(zoomed_out * 10, at_trained_zoom * 9) << zoomed_out << " of " << at_trained_zoom;
 }
 
 TEST(TrainedTipDetector, RedetectLooksForOneToolBelowTheBarInsideTheRegion) {
