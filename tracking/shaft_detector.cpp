@@ -215,8 +215,12 @@ void markLetterbox(const cv::Mat& work, int limit, cv::Mat& outside) {
     const uchar* p = work.ptr<uchar>(y) + 3 * x;
     return std::max({p[0], p[1], p[2]}) <= limit;
   };
-  struct Side { bool rows; bool from_start; };
-  for (const Side side : {Side{true, true}, Side{true, false}, Side{false, true}, Side{false, false}}) {
+  struct Side {
+    bool rows;
+    bool from_start;
+  };
+  for (const Side side :
+       {Side{true, true}, Side{true, false}, Side{false, true}, Side{false, false}}) {
     const int along = side.rows ? work.rows : work.cols, across = side.rows ? work.cols : work.rows;
     std::vector<int> runs;
     for (int i = along / 10; i < along - along / 10; ++i) {

@@ -3,11 +3,12 @@
 // dark, low-saturation bars that enter the view through the image border, over tissue that is
 // saturated red, pink or yellow. On a downscaled frame it segments dark grey pixels, closes and
 // opens the mask, keeps elongated components that touch the border at one end only (a strip of
-// dark floor along an edge touches it along its length; the black outside of the picture
-// counts as border), and fits their principal axis. At full resolution, around the distal end,
-// it then finds the neck (where the dark shaft ends) and the metallic jaws beyond it. The
-// closed-jaw tip lies on the shaft's centre line one blade length past the neck: each blade
-// pivots at the neck, so its far end lies one blade length from it, open or closed.
+// dark floor along an edge touches it along its length; the black outside of the picture,
+// a letterbox's thin bars included, counts as border), and fits their principal axis. At full
+// resolution, around the distal end, it then finds the neck (where the dark shaft ends) and the
+// metallic jaws beyond it. The closed-jaw tip lies on the shaft's centre line one blade length past
+// the neck: each blade pivots at the neck, so its far end lies one blade length from it, open or
+// closed.
 //
 // Expected usage:
 //   ShaftDetector detector;                       // ShaftDetectorParams{} suits 5 mm graspers

@@ -67,6 +67,10 @@ struct ToolTracker::Track {
   int candidate = -1;     // assigned this frame
   cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
   bool active() const { return status != TrackStatus::kLost; }
+  void lose() {
+    status = TrackStatus::kLost;
+    hits = 0;
+  }
 };
 
 ToolTracker::ToolTracker(std::unique_ptr<ToolDetector> detector, ToolTrackerParams params)
@@ -227,8 +231,7 @@ void ToolTracker::carryUnseen(const cv::Mat& grey, cv::Size size) {
     ++t.misses;
     if (t.status == TrackStatus::kTentative || t.unseen_s > params_.max_occluded_s + kTimeSlackS ||
         distanceToBorder(t.kalman.position(), size) < -params_.out_of_view_margin_px) {
-      t.status = TrackStatus::kLost;
-      t.hits = 0;
+      t.lose();
       continue;
     }
     t.status = TrackStatus::kOccluded;
@@ -383,7 +386,7 @@ void ToolTracker::startTracks(cv::Size size) {
                                                              : TrackStatus::kTentative;
     assigned_[ci] = static_cast<int>(free - tracks_.data());
     for (Track& t : tracks_)
-      if (&t != free && t.active() && carriedOntoOther(t, c)) t.status = TrackStatus::kLost, t.hits = 0;
+      if (&t != free && t.active() && carriedOntoOther(t, c)) t.lose();
   }
 }
 

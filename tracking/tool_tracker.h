@@ -20,6 +20,8 @@
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
 //     for a while, or one that just lost its tip and has its jaws detected back along its own
 //     axis past the gate (a fast withdrawal), is taken over by that detection.
+//     A carried track sitting on a detection labelled as another instrument has followed that
+//     instrument: it is dropped, and the detection starts its own track.
 //
 // Expected usage:
 //   ToolTracker tracker(createToolDetector("shaft"));

@@ -431,15 +431,16 @@ ToolCandidate labelledAt(cv::Point2d tip, const std::string& label, double score
 TEST(ToolTracker, ATrackCarriedOntoAnotherInstrumentYieldsToItsDetection) {
   auto owned = std::make_unique<LabelledScript>();
   for (int i = 0; i < 20; ++i)
-    owned->frames.push_back(i < 8 ? std::vector{labelledAt({100, 140}, "0", 0.8)}
-                                  : std::vector{labelledAt({104, 146}, "1", 0.8),
-                                                labelledAt({250, 200}, "0", 0.5)});
+    owned->frames.push_back(
+        i < 8 ? std::vector{labelledAt({100, 140}, "0", 0.8)}
+              : std::vector{labelledAt({104, 146}, "1", 0.8), labelledAt({250, 200}, "0", 0.5)});
   ToolTracker tracker(std::move(owned));
   const cv::Mat frame = test::tissue(kFrame, 3);
   for (int i = 0; i < 20; ++i) {
     const auto states = tracker.update(frame, pts(i));
     if (i < 10) continue;  // each new track confirms on its second detection
-    for (const auto& [id, tip] : {std::pair{"1", cv::Point2d(104, 146)}, std::pair{"0", cv::Point2d(250, 200)}}) {
+    for (const auto& [id, tip] :
+         {std::pair{"1", cv::Point2d(104, 146)}, std::pair{"0", cv::Point2d(250, 200)}}) {
       EXPECT_EQ(stateOf(states, id).visibility, ToolVisibility::kVisible) << id << " frame " << i;
       EXPECT_LT(cv::norm(stateOf(states, id).tip_px - tip), 1e-9) << id << " frame " << i;
     }
