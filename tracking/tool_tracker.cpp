@@ -347,10 +347,12 @@ void ToolTracker::startTracks(cv::Size size) {
     if (assigned_[ci] >= 0) continue;
     const ToolCandidate& c = candidates_[ci];
     // A second detection of an instrument that already has a track is not a new instrument,
-    // unless it may take that track over (slidAlongAxis).
+    // unless it may take that track over (slidAlongAxis, or labelled as that instrument and
+    // staleFor: its label says whose tip it is, however near the lagging track it lies).
     // (One whose shaft points another way is another instrument, however near.)
     const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
-      return t.active() && !slidAlongAxis(t, c) && !carriedOntoOther(t, c) &&
+      const bool own_label_again = c.label == t.id && staleFor(t, c);
+      return t.active() && !slidAlongAxis(t, c) && !carriedOntoOther(t, c) && !own_label_again &&
              pointsTheSameWay(t.shaft_dir, c.shaft_dir) &&
              withinTwoWidths(t.kalman.position(), c.tip_px, t.width_px, c.width_px);
     });

@@ -447,6 +447,25 @@ TEST(ToolTracker, ATrackCarriedOntoAnotherInstrumentYieldsToItsDetection) {
   }
 }
 
+// Tool "0" still, then detected 22 px away from one frame to the next (a jerk of the hand:
+// past its gate, within two widths of its track): the detection labelled "0" is that tool,
+// and takes its lagging track over once the track is stale, instead of being held off as a
+// second copy of it until the carry times out (cholec frames 349-356: 22-96 px of lag).
+TEST(ToolTracker, ATrackLeftBehindIsTakenOverByItsOwnInstrumentsDetection) {
+  auto owned = std::make_unique<LabelledScript>();
+  for (int i = 0; i < 20; ++i)
+    owned->frames.push_back(
+        {labelledAt(i < 10 ? cv::Point2d(100, 140) : cv::Point2d(118, 153), "0", 0.8)});
+  ToolTracker tracker(std::move(owned));
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 20; ++i) {
+    const ToolState s = stateOf(tracker.update(frame, pts(i)), "0");
+    if (i < 11) continue;  // frame 10 is its first miss; stale after reacquire_after_frames
+    EXPECT_EQ(s.visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(s.tip_px - cv::Point2d(118, 153)), 1e-9) << "frame " << i;
+  }
+}
+
 // The frames in which a tip moving px_per_frame (6: 47 mm/s at 384 px and 25 fps), detected
 // for 10 frames and then never again (no flow to carry it), is reported occluded.
 int framesReportedOccluded(double max_carried_sigma_px, double px_per_frame = 6,
