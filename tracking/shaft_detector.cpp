@@ -25,6 +25,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kVeryDark = 30;  // below this, saturation means nothing: count as dark
 constexpr double kTruncatedBlade = 0.8;  // a blade this much shorter than its partner was cut
+constexpr double kMaxRefineWidthPx = 48;  // wider shafts are refined on a halved frame
 
 struct PixelClass {
   bool dark = false, grey = false;
@@ -530,6 +531,31 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
 }
 
+// The refining window's area grows with the shaft's width squared; past kMaxRefineWidthPx
+// more pixels add nothing a tracker can use (a close-up shaft at 720p is 70 px wide and its
+// window covered most of the frame; a wide dark band at the border, all of it).
+std::optional<ToolCandidate> ShaftDetector::refineTipAtWidth(const cv::Mat& bgr,
+                                                             const Shaft& shaft) {
+  int halvings = 0;
+  while (shaft.width_px / (1 << halvings) > kMaxRefineWidthPx) ++halvings;
+  if (halvings == 0) return refineTip(bgr, shaft);
+  const double scale = 1.0 / (1 << halvings);
+  if (static_cast<int>(halved_.size()) < halvings) halved_.resize(halvings);
+  cv::Mat& image = halved_[halvings - 1];
+  if (image.empty()) cv::resize(bgr, image, cv::Size(), scale, scale, cv::INTER_AREA);
+  Shaft scaled = shaft;
+  scaled.distal_px = (shaft.distal_px + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
+  scaled.width_px *= scale;
+  scaled.length_px *= scale;
+  std::optional<ToolCandidate> c = refineTip(image, scaled);
+  if (!c) return c;
+  c->tip_px = toFull(c->tip_px, scale);
+  c->width_px /= scale;
+  const cv::Point2d corner = toFull(c->box_px.tl(), scale);
+  c->box_px = cv::Rect2d(corner, c->box_px.size() / scale);
+  return inView(c->tip_px, bgr.size()) ? c : std::nullopt;
+}
+
 // Instruments whose shaft has left the view: only the metal jaws show, entering through the
 // border. Bright neutral elongated blobs cut by the frame at one end are blades (or closed
 // jaws); two blades of one instrument meet at the pivot outside the view, and the closed-jaw
@@ -658,8 +684,9 @@ std::vector<ToolCandidate> ShaftDetector::detect(const cv::Mat& bgr, const cv::R
   std::vector<ToolCandidate> out;
   // Every shaft is refined before the best are kept: one whose jaws are seen ranks above a
   // longer dark bar with nothing beyond its end.
+  halved_.clear();
   for (const Shaft& s : findShafts(bgr))
-    if (auto c = refineTip(bgr, s)) out.push_back(*c);
+    if (auto c = refineTipAtWidth(bgr, s)) out.push_back(*c);
   if (params_.lone_jaws && static_cast<int>(out.size()) < params_.max_tools)
     for (ToolCandidate& c : findLoneJaws(bgr, out)) out.push_back(std::move(c));
   std::stable_sort(out.begin(), out.end(),

@@ -5,8 +5,9 @@
 // opens the mask, keeps elongated components that touch the border at one end only (a strip of
 // dark floor along an edge touches it along its length; the black outside of the picture,
 // a letterbox's thin bars included, counts as border), and fits their principal axis. At full
-// resolution, around the distal end, it then finds the neck (where the dark shaft ends) and the
-// metallic jaws beyond it. The closed-jaw tip lies on the shaft's centre line one blade length past
+// resolution (halved until the shaft is at most 48 px wide: a close-up at 720p would cost most
+// of the frame), around the distal end, it then finds the neck (where the dark shaft ends) and
+// the metallic jaws beyond it. The closed-jaw tip lies on the shaft's centre line one blade length past
 // the neck: each blade pivots at the neck, so its far end lies one blade length from it, open or
 // closed.
 //
@@ -70,9 +71,12 @@ class ShaftDetector : public ToolDetector {
                                           const std::vector<ToolCandidate>& found);
   // nullopt when no tip is seen (the shaft stays dark to the image's edge).
   std::optional<ToolCandidate> refineTip(const cv::Mat& bgr, const Shaft& shaft) const;
+  // refineTip on the frame halved until the shaft is at most kMaxRefineWidthPx wide.
+  std::optional<ToolCandidate> refineTipAtWidth(const cv::Mat& bgr, const Shaft& shaft);
 
   ShaftDetectorParams params_;
   cv::Mat small_, mask_, outside_, frame_, labels_, stats_, centroids_;
+  std::vector<cv::Mat> halved_;  // this frame's halvings, made when a wide shaft needs them
 };
 
 }  // namespace lapar

@@ -84,6 +84,35 @@ TEST(ShaftDetector, ScalesWithTheFrame) {
   for (const auto& t : tools) EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0 * s);
 }
 
+// Close to the scope (shafts 60 px wide at 720p, 100 px at 1080p: refined on the frame halved
+// once and twice): the tips, widths and boxes come back in the frame's own pixels.
+TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
+  for (const auto& [size, width] : {std::pair{cv::Size(1280, 720), 60.0},
+                                    std::pair{cv::Size(1920, 1080), 100.0}}) {
+    const double s = size.width / 1280.0;
+    cv::Mat frame = test::tissue(size, 6);
+    test::DrawnTool left, right;
+    left.tip = cv::Point2d(520, 330) * s;
+    left.trocar = cv::Point2d(-400, -200) * s;
+    right.tip = cv::Point2d(860, 420) * s;
+    right.trocar = cv::Point2d(1800, 900) * s;
+    for (test::DrawnTool* t : {&left, &right}) {
+      t->width_px = width;
+      t->jaw_px = 2.5 * width;
+      test::drawTool(frame, *t);
+    }
+    const auto found = ShaftDetector().detect(frame);
+    ASSERT_EQ(found.size(), 2u) << "width " << width;
+    for (const test::DrawnTool* t : {&left, &right}) {
+      const ToolCandidate* c = nearest(found, t->tip);
+      EXPECT_LT(cv::norm(c->tip_px - t->tip), 0.05 * width) << "width " << width << " found "
+                                                            << c->tip_px << " for " << t->tip;
+      EXPECT_NEAR(c->width_px, width, 0.1 * width);
+      EXPECT_TRUE(c->box_px.contains(t->tip)) << c->box_px;
+    }
+  }
+}
+
 // Open jaws: the tip is where the closed jaws would end, on the shaft's centre line, from
 // either blade (regression: the old model took the midpoint of the blades' far ends).
 TEST(ShaftDetector, OpenJawsGiveTheClosedJawTip) {
