@@ -19,7 +19,8 @@
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
 //     for a while, or one that just lost its tip and has its jaws detected back along its own
-//     axis past the gate (a fast withdrawal), is taken over by that detection.
+//     axis past the gate (a fast withdrawal), is taken over by that detection; so is one
+//     left behind by a detection labelled as its instrument, however near it lies.
 //     A carried track sitting on a detection labelled as another instrument has followed that
 //     instrument: it is dropped, and the detection starts its own track.
 //
