@@ -87,8 +87,8 @@ TEST(ShaftDetector, ScalesWithTheFrame) {
 // Close to the scope (shafts 60 px wide at 720p, 100 px at 1080p: refined on the frame halved
 // once and twice): the tips, widths and boxes come back in the frame's own pixels.
 TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
-  for (const auto& [size, width] : {std::pair{cv::Size(1280, 720), 60.0},
-                                    std::pair{cv::Size(1920, 1080), 100.0}}) {
+  for (const auto& [size, width] :
+       {std::pair{cv::Size(1280, 720), 60.0}, std::pair{cv::Size(1920, 1080), 100.0}}) {
     const double s = size.width / 1280.0;
     cv::Mat frame = test::tissue(size, 6);
     test::DrawnTool left, right;
@@ -105,8 +105,8 @@ TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
     ASSERT_EQ(found.size(), 2u) << "width " << width;
     for (const test::DrawnTool* t : {&left, &right}) {
       const ToolCandidate* c = nearest(found, t->tip);
-      EXPECT_LT(cv::norm(c->tip_px - t->tip), 0.05 * width) << "width " << width << " found "
-                                                            << c->tip_px << " for " << t->tip;
+      EXPECT_LT(cv::norm(c->tip_px - t->tip), 0.05 * width)
+          << "width " << width << " found " << c->tip_px << " for " << t->tip;
       EXPECT_NEAR(c->width_px, width, 0.1 * width);
       EXPECT_TRUE(c->box_px.contains(t->tip)) << c->box_px;
     }
