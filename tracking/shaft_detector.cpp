@@ -208,39 +208,14 @@ std::optional<BladePair> findPartnerBlade(const cv::Mat& bgr, const Blade& a,
   return BladePair{pivot, pivot + bis * best.length, cv::Vec2d(-bis.x, -bis.y)};
 }
 
-// Letterbox bars (thinner than the shaft-wide regions above): on each side, the dark run
-// from the edge that most of that side's rows or columns share; a shaft or a shadow reaching
-// the edge lengthens the runs of a minority only.
+// Letterbox bars (thinner than the shaft-wide regions above) are outside too.
 void markLetterbox(const cv::Mat& work, int limit, cv::Mat& outside) {
-  const auto dark = [&](int x, int y) {
-    const uchar* p = work.ptr<uchar>(y) + 3 * x;
-    return std::max({p[0], p[1], p[2]}) <= limit;
-  };
-  struct Side {
-    bool rows;
-    bool from_start;
-  };
-  for (const Side side :
-       {Side{true, true}, Side{true, false}, Side{false, true}, Side{false, false}}) {
-    const int along = side.rows ? work.rows : work.cols, across = side.rows ? work.cols : work.rows;
-    std::vector<int> runs;
-    for (int i = along / 10; i < along - along / 10; ++i) {
-      int n = 0;
-      while (n < across / 4) {
-        const int j = side.from_start ? n : across - 1 - n;
-        if (!(side.rows ? dark(j, i) : dark(i, j))) break;
-        ++n;
-      }
-      runs.push_back(n);
-    }
-    if (runs.empty()) continue;
-    std::nth_element(runs.begin(), runs.begin() + runs.size() / 4, runs.end());
-    const int w = runs[runs.size() / 4];
-    if (w < 2) continue;
-    const cv::Rect band = side.rows ? cv::Rect(side.from_start ? 0 : across - w, 0, w, along)
-                                    : cv::Rect(0, side.from_start ? 0 : across - w, along, w);
-    outside(band).setTo(255);
-  }
+  const LetterboxBars bars = letterboxBars(work, limit);
+  const cv::Rect inside = bars.inside(work.size());
+  outside.colRange(0, bars.left).setTo(255);
+  outside.colRange(inside.x + inside.width, work.cols).setTo(255);
+  outside.rowRange(0, bars.top).setTo(255);
+  outside.rowRange(inside.y + inside.height, work.rows).setTo(255);
 }
 
 }  // namespace
@@ -249,16 +224,7 @@ ShaftDetector::ShaftDetector(ShaftDetectorParams params) : params_(params) {}
 
 void ShaftDetector::markOutside(const cv::Mat& work, int margin) {
   // The darkest level on the image border, if enough of the border is that dark.
-  std::vector<uchar> ring;
-  const auto add = [&](int x, int y) {
-    const uchar* p = work.ptr<uchar>(y) + 3 * x;
-    ring.push_back(std::max({p[0], p[1], p[2]}));
-  };
-  for (int x = 0; x < work.cols; ++x) add(x, 0), add(x, work.rows - 1);
-  for (int y = 1; y + 1 < work.rows; ++y) add(0, y), add(work.cols - 1, y);
-  const size_t nth = static_cast<size_t>(params_.outside_ring_frac * ring.size());
-  std::nth_element(ring.begin(), ring.begin() + nth, ring.end());
-  const int level = ring[nth];
+  const int level = borderBlackLevel(work, params_.outside_ring_frac);
   outside_ = cv::Mat::zeros(work.size(), CV_8UC1);
   if (level <= params_.outside_max) {
     const int limit = level + params_.outside_margin;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace lapar {
 
@@ -77,6 +78,54 @@ BorderContact borderContact(const cv::Mat& labels, int label, const cv::Rect& bo
 
 double distanceToBorder(const cv::Point2d& p, cv::Size size) {
   return std::min({p.x + 0.5, p.y + 0.5, size.width - 0.5 - p.x, size.height - 0.5 - p.y});
+}
+
+namespace {
+
+// The dark run from one edge shared by three quarters of the rows (bar on the left or right,
+// `rows`) or columns (top or bottom) in the middle 80 % of that side.
+int barWidth(const cv::Mat& bgr, int limit, bool rows, bool from_start) {
+  const auto dark = [&](int x, int y) {
+    const uchar* p = bgr.ptr<uchar>(y) + 3 * x;
+    return std::max({p[0], p[1], p[2]}) <= limit;
+  };
+  const int along = rows ? bgr.rows : bgr.cols, across = rows ? bgr.cols : bgr.rows;
+  std::vector<int> runs;
+  for (int i = along / 10; i < along - along / 10; ++i) {
+    int n = 0;
+    while (n < across / 4) {
+      const int j = from_start ? n : across - 1 - n;
+      if (!(rows ? dark(j, i) : dark(i, j))) break;
+      ++n;
+    }
+    runs.push_back(n);
+  }
+  if (runs.empty()) return 0;
+  std::nth_element(runs.begin(), runs.begin() + runs.size() / 4, runs.end());
+  const int w = runs[runs.size() / 4];
+  return w >= 2 ? w : 0;
+}
+
+}  // namespace
+
+int borderBlackLevel(const cv::Mat& bgr, double fraction) {
+  CV_Assert(bgr.type() == CV_8UC3 && !bgr.empty());
+  std::vector<uchar> ring;
+  const auto add = [&](int x, int y) {
+    const uchar* p = bgr.ptr<uchar>(y) + 3 * x;
+    ring.push_back(std::max({p[0], p[1], p[2]}));
+  };
+  for (int x = 0; x < bgr.cols; ++x) add(x, 0), add(x, bgr.rows - 1);
+  for (int y = 1; y + 1 < bgr.rows; ++y) add(0, y), add(bgr.cols - 1, y);
+  const size_t nth = std::min(ring.size() - 1, static_cast<size_t>(fraction * ring.size()));
+  std::nth_element(ring.begin(), ring.begin() + nth, ring.end());
+  return ring[nth];
+}
+
+LetterboxBars letterboxBars(const cv::Mat& bgr, int limit) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  return {barWidth(bgr, limit, true, true), barWidth(bgr, limit, true, false),
+          barWidth(bgr, limit, false, true), barWidth(bgr, limit, false, false)};
 }
 
 }  // namespace lapar

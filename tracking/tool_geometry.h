@@ -35,4 +35,21 @@ BorderContact borderContact(const cv::Mat& labels, int label, const cv::Rect& bo
 // Distance from p to the nearest image border (negative outside the image).
 double distanceToBorder(const cv::Point2d& p, cv::Size size);
 
+// Letterbox or pillarbox bars (BGR frame): on each side, the run of pixels from the edge no
+// brighter than `limit` (in each channel) that three quarters of that side's rows or columns
+// share, up to a quarter of the frame; a shaft or a shadow reaching the edge lengthens the
+// runs of a minority only. Runs under 2 px are not bars.
+struct LetterboxBars {
+  int left = 0, right = 0, top = 0, bottom = 0;
+  // The frame inside the bars: what holds picture.
+  cv::Rect inside(cv::Size size) const {
+    return {left, top, size.width - left - right, size.height - top - bottom};
+  }
+};
+LetterboxBars letterboxBars(const cv::Mat& bgr, int limit);
+
+// The level (max of B, G, R) that `fraction` of the frame's border pixels are no brighter
+// than: where that is dark, the black of the outside of the picture (letterbox, endoscope ring).
+int borderBlackLevel(const cv::Mat& bgr, double fraction);
+
 }  // namespace lapar

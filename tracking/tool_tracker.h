@@ -15,7 +15,8 @@
 //     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
 //     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
 //     it (max_carried_sigma_px) or it moves faster than max_carried_speed_mm_s, then
-//     declared out of view; one whose prediction leaves the frame is out of view at once;
+//     declared out of view; one whose prediction leaves the frame (or enters its letterbox
+//     bars) is out of view at once;
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
 //     for a while, or one that just lost its tip and has its jaws detected back along its own
@@ -89,6 +90,7 @@ class ToolTracker {
   void associate(cv::Size frame_size);
   void assign(int track, int candidate, bool second_look);
   void researchGates(const cv::Mat& bgr);
+  static cv::Rect pictureInside(const cv::Mat& bgr);
   void carryUnseen(const cv::Mat& grey, cv::Size frame_size);
   std::optional<cv::Point2d> flowMotion(const Track& t, cv::Size frame_size);
   cv::Matx22d flowNoise(const Track& t) const;
@@ -109,6 +111,7 @@ class ToolTracker {
   std::vector<int> assigned_;  // per candidate: track index or -1
   cv::Mat previous_grey_;
   FramePyramid previous_pyramid_, pyramid_;
+  cv::Rect picture_;  // this frame inside its letterbox bars
   int64_t last_pts_us_ = -1;
   double px_per_mm_ = 0;
 };

@@ -499,6 +499,33 @@ TEST(ToolTracker, ATipLostAtSpeedIsNotCarried) {
   EXPECT_EQ(framesReportedOccluded(0, 6, 100), 25);  // 47 mm/s: carried
 }
 
+// 4:3 footage pillarboxed in a 16:9 frame (bars 80 px wide at 640x360): a tip lost as it moves
+// out of the picture at 8 px a frame (37 mm/s, carried) has left the view once its prediction
+// enters the black bar, not only once it leaves the frame 10 frames later.
+TEST(ToolTracker, ATipCarriedIntoALetterboxBarIsOutOfView) {
+  const cv::Size size(640, 360);
+  cv::Mat frame = test::tissue(size, 4);
+  cv::Mat noise(size, CV_8UC3);
+  cv::randu(noise, cv::Scalar::all(0), cv::Scalar::all(6));  // compressed black is not 0
+  for (const cv::Rect bar : {cv::Rect(0, 0, 80, 360), cv::Rect(560, 0, 80, 360)})
+    noise(bar).copyTo(frame(bar));
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{480.0 + 8 * i, 180}});  // to x = 552
+  owned->dirs.assign(10, cv::Vec2d(1, 0));  // the right hand's, withdrawn towards its trocar
+  ToolTrackerParams params;
+  params.optical_flow = false;  // the prediction alone carries it
+  ToolTracker tracker(std::move(owned), params);
+  int in_bar = 0, carried = 0;
+  for (int i = 0; i < 25; ++i) {
+    const ToolState s = stateOf(tracker.update(frame, pts(i)), "right");
+    if (i < 10 || s.visibility == ToolVisibility::kOutOfView) continue;
+    ++carried;
+    in_bar += s.tip_px.x > 562;
+  }
+  EXPECT_EQ(in_bar, 0);
+  EXPECT_GE(carried, 1);  // carried while its prediction is still in the picture
+}
+
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
   ToolTrackerParams params;
   params.tools = {"right", "left", "third"};
