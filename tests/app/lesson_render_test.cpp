@@ -12,6 +12,7 @@
 
 #include "media/video_reader.h"
 #include "tests/lesson/lesson_fixture.h"
+#include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
 
 namespace lapar {
@@ -27,7 +28,7 @@ void synth(const fs::path& out, double seconds, int tools) {
                         "--size", "320x180", "--fps", "15", "--seed", "1", "--motion", "pan",
                         "--tools", std::to_string(tools), "--seconds", std::to_string(seconds),
                         "--preset", "ultrafast"});
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  test::require(r.exit_code == 0, "lapar synth: " + r.output);
 }
 
 json lessonJson() {
@@ -48,9 +49,9 @@ json lessonJson() {
     ]})");
 }
 
-class LessonRender : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+class LessonRender : public test::SuiteFixture<LessonRender> {
+ public:
+  static void SetUpSuite() {
     dir_ = new fs::path(test::suiteScratchDir("LessonRender"));
     synth(*dir_ / "input.mp4", 2.0, 2);
     synth(*dir_ / "reference.png", 0.04, 0);

@@ -9,13 +9,13 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <sstream>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "media/video_writer.h"
+#include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
 
@@ -25,13 +25,13 @@ namespace {
 using Rows = std::vector<std::vector<std::string>>;
 using test::readCsv;
 
-class TipsCommands : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+class TipsCommands : public test::SuiteFixture<TipsCommands> {
+ public:
+  static void SetUpSuite() {
     dir_ = test::suiteScratchDir("tips_commands");
     const auto r = test::runLapar({"synth", "--output", path("synth.mp4"), "--truth", path("truth.csv"),
                           "--seconds", "2", "--size", "384x288", "--tools", "2", "--seed", "5"});
-    ASSERT_EQ(r.exit_code, 0) << r.output;
+    test::require(r.exit_code == 0, "lapar synth: " + r.output);
   }
   static std::string path(const std::string& name) { return (dir_ / name).string(); }
   static std::filesystem::path dir_;
@@ -198,9 +198,9 @@ cv::Mat renderView(const SyntheticRig& rig, const cv::Mat& plane_left, int i, bo
   return view;
 }
 
-class TipsMillimetres : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+class TipsMillimetres : public test::SuiteFixture<TipsMillimetres> {
+ public:
+  static void SetUpSuite() {
     dir_ = test::suiteScratchDir("tips_mm");
     const SyntheticRig rig;
     rig.write(path("stereo.yml"), rig.size);

@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <opencv2/core.hpp>
 #include <sstream>
 
-#include <opencv2/core.hpp>
-
+#include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
 #include "tracking/geometry.h"
 
@@ -23,15 +23,15 @@ std::vector<std::string> lapar(std::vector<std::string> args) {
 
 // One small synthetic video (pan, one instrument) with its truth and the plate picture, made
 // once for the suite.
-class TrackCommand : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+class TrackCommand : public test::SuiteFixture<TrackCommand> {
+ public:
+  static void SetUpSuite() {
     dir_ = test::suiteScratchDir("track_command");
     const auto r = test::runCommand(lapar(
         {"synth", "--output", video().string(), "--truth", truth().string(), "--reference",
          plate().string(), "--seconds", "2", "--size", "480x270", "--motion", "pan", "--tools",
          "1", "--seed", "3"}));
-    ASSERT_EQ(r.exit_code, 0) << r.output;
+    test::require(r.exit_code == 0, "lapar synth: " + r.output);
     for (const auto& row : readCsv(truth())) {
       if (row[0] == "frame") continue;
       cv::Matx33d h;

@@ -3,6 +3,7 @@
 
 #include "lesson/lesson_loader.h"
 #include "tests/lesson/lesson_fixture.h"
+#include "tests/support/suite_fixture.h"
 
 namespace lapar {
 namespace {
@@ -20,13 +21,13 @@ void expectColor(const Color& c, float r, float g, float b, float a) {
   EXPECT_NEAR(c.a, a, 1e-3);
 }
 
-class ExampleLesson : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+class ExampleLesson : public test::SuiteFixture<ExampleLesson> {
+ public:
+  static void SetUpSuite() {
     // Per process: ctest runs each of this suite's tests as its own process, concurrently.
     const auto dir = test::writeExampleLessonIn(test::suiteScratchDir("LessonLoad.Example"));
     LessonLoadResult r = loadLesson(dir);
-    ASSERT_TRUE(r.ok()) << problemsText(r);
+    test::require(r.ok(), "the example lesson does not load: " + problemsText(r));
     lesson_ = new Lesson(std::move(*r.lesson));
   }
   static void TearDownTestSuite() { delete lesson_; }

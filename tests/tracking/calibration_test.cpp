@@ -6,17 +6,18 @@
 // intrinsics.yml is stereo_calib.cpp's M1 D1 M2 D2 (stereo_calib.xml there is only its image
 // list, and no extrinsics.yml ships: the baseline is checked against stereo_calib.cpp's own
 // procedure on the same corners).
+#include "tracking/calibration.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
+#include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
-#include "tracking/calibration.h"
 #include "tracking/storage_file.h"
 
 namespace lapar {
@@ -43,18 +44,19 @@ cv::Matx33d referenceMatrix(const std::string& file, const std::string& key) {
   return cv::Matx33d(m);
 }
 
-class OpencvChessboards : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+class OpencvChessboards : public test::SuiteFixture<OpencvChessboards> {
+ public:
+  static void SetUpSuite() {
     dir_ = test::suiteScratchDir("calibration");
     // A picture of the same size with no board in it, to be listed and skipped.
     cv::Mat other = cv::imread((test::opencvSampleDir() / "baboon.jpg").string());
-    ASSERT_FALSE(other.empty());
+    test::require(!other.empty(), "no baboon.jpg in " + test::opencvSampleDir().string());
     cv::resize(other, other, {640, 480});
     cv::imwrite((dir_ / "no_board.jpg").string(), other);
     auto left = sampleImages("left"), right = sampleImages("right");
-    ASSERT_EQ(left.size(), 13u);
-    ASSERT_EQ(right.size(), 13u);
+    test::require(
+        left.size() == 13 && right.size() == 13,
+        "expected opencv-doc's 13 + 13 chessboards in " + test::opencvSampleDir().string());
     mono_found_ = new BoardDetection(detectChessboards(
         [&] { auto l = left; l.push_back(dir_ / "no_board.jpg"); return l; }(),
         kBoard.inner_corners));
