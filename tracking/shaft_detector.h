@@ -26,6 +26,7 @@
 #include <optional>
 
 #include "tracking/tool_detector.h"
+#include "tracking/tool_geometry.h"
 
 namespace lapar {
 
@@ -40,9 +41,9 @@ struct ShaftDetectorParams {
   // darkest values on the image border, when at least outside_ring_frac of the border is that
   // dark, up to outside_margin levels above them, in regions wider than a shaft. It is not
   // shaft, and a shaft cut by it enters the view there as through the border.
-  double outside_ring_frac = 0.05;
-  int outside_max = 45;           // darkest border level that still counts as "no picture"
-  int outside_margin = 10;
+  double outside_ring_frac = kOutsideBorderFraction;
+  int outside_max = kOutsideMaxLevel;  // darkest border level that still counts as "no picture"
+  int outside_margin = kOutsideNoise;
   int morph_px = 5;               // closing then opening kernel at the working width
   double min_length_frac = 0.045;  // shortest visible shaft, as a fraction of the frame diagonal
   double min_elongation = 1.5;    // length / width of the shaft blob

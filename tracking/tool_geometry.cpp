@@ -122,6 +122,12 @@ int borderBlackLevel(const cv::Mat& bgr, double fraction) {
   return ring[nth];
 }
 
+cv::Rect pictureInside(const cv::Mat& bgr) {
+  const int black = borderBlackLevel(bgr, kOutsideBorderFraction);
+  if (black > kOutsideMaxLevel) return {0, 0, bgr.cols, bgr.rows};
+  return letterboxBars(bgr, black + kOutsideNoise).inside(bgr.size());
+}
+
 LetterboxBars letterboxBars(const cv::Mat& bgr, int limit) {
   CV_Assert(bgr.type() == CV_8UC3);
   return {barWidth(bgr, limit, true, true), barWidth(bgr, limit, true, false),

@@ -52,4 +52,12 @@ LetterboxBars letterboxBars(const cv::Mat& bgr, int limit);
 // than: where that is dark, the black of the outside of the picture (letterbox, endoscope ring).
 int borderBlackLevel(const cv::Mat& bgr, double fraction);
 
+// What counts as the black outside of the picture: the darkest kOutsideBorderFraction of the
+// border, if no brighter than kOutsideMaxLevel, up to kOutsideNoise above it (compression).
+constexpr double kOutsideBorderFraction = 0.05;
+constexpr int kOutsideMaxLevel = 45, kOutsideNoise = 10;
+
+// The frame inside its letterbox bars (the whole frame when its border is not that black).
+cv::Rect pictureInside(const cv::Mat& bgr);
+
 }  // namespace lapar

@@ -22,10 +22,6 @@ constexpr int kJustLostFrames = 3;
 constexpr double kTimeSlackS = 1e-3;  // frame times summed in floating point
 constexpr double kMergeMinPx = 30;  // tips nearer than this merge, whatever their widths
 constexpr double kAxisAngleRad = 25 * 3.14159265358979323846 / 180;
-// Letterbox black: the border's darkest 5 %, when no brighter than kBarMaxBlack, up to
-// kBarNoise above it (compression noise; the shaft detector's "outside of the picture").
-constexpr double kBarBorderFraction = 0.05;
-constexpr int kBarMaxBlack = 45, kBarNoise = 10;
 
 double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
   const double na = cv::norm(a), nb = cv::norm(b);
@@ -112,8 +108,7 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
   associate(bgr.size());
   researchGates(bgr);
   const cv::Mat grey = greyImage(bgr);
-  picture_ = pictureInside(bgr);
-  carryUnseen(grey, bgr.size());
+  carryUnseen(bgr, grey);
   startTracks(bgr.size());
   for (Track& t : tracks_)
     if (t.active()) t.last_tip = t.kalman.position();
@@ -227,24 +222,20 @@ void ToolTracker::researchGates(const cv::Mat& bgr) {
   }
 }
 
-// The frame inside its letterbox bars, if it has any.
-cv::Rect ToolTracker::pictureInside(const cv::Mat& bgr) {
-  const int black = borderBlackLevel(bgr, kBarBorderFraction);
-  if (black > kBarMaxBlack) return {0, 0, bgr.cols, bgr.rows};
-  return letterboxBars(bgr, black + kBarNoise).inside(bgr.size());
-}
-
 // Undetected tips: optical flow on the instrument just behind the tip carries them for a
 // while; a track whose prediction leaves the picture (the frame, or the inside of its
 // letterbox bars, where nothing can be seen and the flow has nothing to follow), or that
 // stays unseen too long, is lost.
-void ToolTracker::carryUnseen(const cv::Mat& grey, cv::Size size) {
+void ToolTracker::carryUnseen(const cv::Mat& bgr, const cv::Mat& grey) {
+  const cv::Size size = bgr.size();
   bool pyramids_built = false;
+  std::optional<cv::Rect> picture;  // found when a track needs it
   for (Track& t : tracks_) {
     if (!t.active() || t.candidate >= 0) continue;
     ++t.misses;
+    if (t.status != TrackStatus::kTentative && !picture) picture = pictureInside(bgr);
     if (t.status == TrackStatus::kTentative || t.unseen_s > params_.max_occluded_s + kTimeSlackS ||
-        distanceToBorder(t.kalman.position() - cv::Point2d(picture_.tl()), picture_.size()) <
+        distanceToBorder(t.kalman.position() - cv::Point2d(picture->tl()), picture->size()) <
             -params_.out_of_view_margin_px) {
       t.lose();
       continue;

@@ -90,8 +90,7 @@ class ToolTracker {
   void associate(cv::Size frame_size);
   void assign(int track, int candidate, bool second_look);
   void researchGates(const cv::Mat& bgr);
-  static cv::Rect pictureInside(const cv::Mat& bgr);
-  void carryUnseen(const cv::Mat& grey, cv::Size frame_size);
+  void carryUnseen(const cv::Mat& bgr, const cv::Mat& grey);
   std::optional<cv::Point2d> flowMotion(const Track& t, cv::Size frame_size);
   cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
@@ -111,7 +110,6 @@ class ToolTracker {
   std::vector<int> assigned_;  // per candidate: track index or -1
   cv::Mat previous_grey_;
   FramePyramid previous_pyramid_, pyramid_;
-  cv::Rect picture_;  // this frame inside its letterbox bars
   int64_t last_pts_us_ = -1;
   double px_per_mm_ = 0;
 };
