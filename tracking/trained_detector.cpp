@@ -20,10 +20,15 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxHitsPerFrame = 400;
 constexpr double kWeakDeviations = 3.0;
+// Detection windows every half cell; a window's 16 px blocks then lie on the same 4 px lattice
+// for every window, so one lattice of block descriptors serves all windows and every part
+// (HOGDescriptor::detect computes it again for each part: two thirds of its time).
+constexpr int kWindowStridePx = 4;
+constexpr int kBlockPx = 16, kBlockStridePx = 8, kBlockFloats = 36;  // makeHog's layout
 
 cv::HOGDescriptor makeHog(int window) {
-  return cv::HOGDescriptor(cv::Size(window, window), cv::Size(16, 16), cv::Size(8, 8),
-                           cv::Size(8, 8), 9);
+  return cv::HOGDescriptor(cv::Size(window, window), cv::Size(kBlockPx, kBlockPx),
+                           cv::Size(kBlockStridePx, kBlockStridePx), cv::Size(8, 8), 9);
 }
 
 // The frame as grey at the model's working width; returns the scale applied.
@@ -341,12 +346,9 @@ TipModel loadTipModel(const std::filesystem::path& path) {
   return model;
 }
 
-TrainedTipDetector::TrainedTipDetector(TipModel model) : model_(std::move(model)) {
+TrainedTipDetector::TrainedTipDetector(TipModel model)
+    : model_(std::move(model)), block_hog_(makeHogBlockDescriptor()) {
   if (model_.parts.empty()) throw Error("trained tip detector: the model has no classifier");
-  for (const TipModelPart& part : model_.parts) {
-    hogs_.push_back(makeHog(model_.params.window_px));
-    hogs_.back().setSVMDetector(part.linear);
-  }
 }
 
 std::vector<std::string> TrainedTipDetector::tools() const {
@@ -355,20 +357,61 @@ std::vector<std::string> TrainedTipDetector::tools() const {
   return out;
 }
 
-void TrainedTipDetector::collectHits(size_t part, const cv::Mat& grey, const cv::Rect& roi,
-                                     double scale, double threshold, std::vector<Hit>& hits) {
-  const int window = model_.params.window_px;
-  cv::Mat image = grey(roi);
-  if (std::abs(scale - 1) > 1e-9) {
-    cv::resize(image, scaled_, cv::Size(), scale, scale, cv::INTER_LINEAR);
-    image = scaled_;
+cv::HOGDescriptor makeHogBlockDescriptor() { return makeHog(kBlockPx); }
+
+void computeHogBlocks(const cv::HOGDescriptor& block_hog, const cv::Mat& grey, int window_px,
+                      HogBlockLattice& lattice) {
+  lattice.padding = window_px / 2 / 8 * 8;
+  lattice.cols = (grey.cols + 2 * lattice.padding - kBlockPx) / kWindowStridePx + 1;
+  lattice.rows = (grey.rows + 2 * lattice.padding - kBlockPx) / kWindowStridePx + 1;
+  block_hog.compute(grey, lattice.blocks, cv::Size(kWindowStridePx, kWindowStridePx),
+                    cv::Size(lattice.padding, lattice.padding));
+  CV_Assert(lattice.blocks.size() ==
+            static_cast<size_t>(lattice.cols) * lattice.rows * kBlockFloats);
+}
+
+// Summed as HOGDescriptor::detect sums: each block's dot product in float, their sum in double.
+void scoreHogWindows(const HogBlockLattice& lattice, const std::vector<float>& linear,
+                     int window_px, double threshold, std::vector<cv::Point>& found,
+                     std::vector<double>& weights) {
+  constexpr int kStep = kBlockStridePx / kWindowStridePx;  // lattice points between blocks
+  const int blocks = (window_px - kBlockPx) / kBlockStridePx + 1;
+  CV_Assert(linear.size() == static_cast<size_t>(blocks * blocks * kBlockFloats + 1));
+  const int nx = lattice.cols - (blocks - 1) * kStep, ny = lattice.rows - (blocks - 1) * kStep;
+  if (nx <= 0 || ny <= 0) return;
+  std::vector<double> sum(nx);
+  for (int y = 0; y < ny; ++y) {
+    std::fill(sum.begin(), sum.end(), static_cast<double>(linear.back()));
+    // A window's blocks run down each column first (HOGDescriptor's order).
+    for (int j = 0; j < blocks; ++j)
+      for (int i = 0; i < blocks; ++i) {
+        const float* w = linear.data() + (j * blocks + i) * kBlockFloats;
+        const float* row =
+            lattice.blocks.data() + ((y + kStep * i) * lattice.cols + kStep * j) * kBlockFloats;
+        for (int x = 0; x < nx; ++x) {
+          const float* b = row + x * kBlockFloats;
+          float dot = 0;
+          for (int k = 0; k < kBlockFloats; ++k) dot += b[k] * w[k];
+          sum[x] += dot;
+        }
+      }
+    for (int x = 0; x < nx; ++x)
+      if (sum[x] >= threshold) {
+        found.emplace_back(x * kWindowStridePx - lattice.padding,
+                           y * kWindowStridePx - lattice.padding);
+        weights.push_back(sum[x]);
+      }
   }
-  if (image.cols < 8 || image.rows < 8) return;
-  const cv::Size padding(window / 2 / 8 * 8, window / 2 / 8 * 8);
+}
+
+void TrainedTipDetector::collectHits(size_t part, const HogBlockLattice& lattice,
+                                     const cv::Rect& roi, double scale, double threshold,
+                                     std::vector<Hit>& hits) const {
+  const int window = model_.params.window_px;
   const double c = (window - 1) / 2.0;
   std::vector<cv::Point> found;
   std::vector<double> weights;
-  hogs_[part].detect(image, found, weights, threshold, cv::Size(4, 4), padding);
+  scoreHogWindows(lattice, model_.parts[part].linear, window, threshold, found, weights);
   for (size_t i = 0; i < found.size(); ++i)
     hits.push_back({cv::Point2d((found[i].x + c + 0.5) / scale - 0.5 + roi.x,
                                 (found[i].y + c + 0.5) / scale - 0.5 + roi.y),
@@ -430,6 +473,18 @@ std::vector<ToolCandidate> TrainedTipDetector::search(const cv::Mat& bgr, const 
     roi &= cv::Rect(cvFloor(search_px.x * s) - m, cvFloor(search_px.y * s) - m,
                     cvCeil(search_px.width * s) + 2 * m, cvCeil(search_px.height * s) + 2 * m);
   }
+  const std::vector<double>& scales = model_.params.scales;
+  lattices_.resize(scales.size());
+  for (size_t k = 0; k < scales.size(); ++k) {
+    cv::Mat image = grey(roi);
+    if (std::abs(scales[k] - 1) > 1e-9) {
+      cv::resize(image, scaled_, cv::Size(), scales[k], scales[k], cv::INTER_LINEAR);
+      image = scaled_;
+    }
+    lattices_[k].blocks.clear();
+    if (image.cols >= 8 && image.rows >= 8)
+      computeHogBlocks(block_hog_, image, model_.params.window_px, lattices_[k]);
+  }
   std::vector<ToolCandidate> out;
   for (size_t part = 0; part < model_.parts.size(); ++part) {
     const TipModelPart& m = model_.parts[part];
@@ -437,7 +492,9 @@ std::vector<ToolCandidate> TrainedTipDetector::search(const cv::Mat& bgr, const 
     if (weak && m.weak_threshold >= m.threshold) continue;  // nothing below detect()'s bar
     const double threshold = weak ? m.weak_threshold : m.threshold;
     std::vector<Hit> hits;
-    for (double scale : model_.params.scales) collectHits(part, grey, roi, scale, threshold, hits);
+    for (size_t k = 0; k < scales.size(); ++k)
+      if (!lattices_[k].blocks.empty())
+        collectHits(part, lattices_[k], roi, scales[k], threshold, hits);
     groupHits(part, hits, threshold, s, out);
   }
   std::sort(out.begin(), out.end(),

@@ -10,6 +10,7 @@
 // tip is the score-weighted mean of its windows' centres; candidates carry the instrument's
 // label from the training labels. redetect() looks again inside a tracker's gate down to each
 // part's weak threshold (3 standard deviations of the training tips' scores below their median).
+// The windows' HOG blocks are computed once per frame and scale, for all parts together.
 //
 // CascadeTipDetector: an existing OpenCV cascade (Haar or LBP XML from opencv_traincascade);
 // the tip is the centre of each detected box, as in the thesis.
@@ -79,6 +80,25 @@ TipModel trainTipModel(const TipTrainingSet& set, const TipModelParams& params,
 void saveTipModel(const std::filesystem::path& path, const TipModel& model);
 TipModel loadTipModel(const std::filesystem::path& path);  // throws lapar::Error
 
+// The sliding-window search's HOG blocks: a trained model's windows (every 4 px, over the image
+// padded by half a window) have their 16 px blocks on one 4 px lattice, so the block
+// descriptors are computed once for all windows and all parts (HOGDescriptor::detect computes
+// them again for each part). Lattice point (x, y) lies at (x, y) * 4 - padding, row-major.
+struct HogBlockLattice {
+  std::vector<float> blocks;  // 36 per lattice point
+  int cols = 0, rows = 0, padding = 0;
+};
+// block_hog: the model's block layout with a one-block window (made once by the caller).
+cv::HOGDescriptor makeHogBlockDescriptor();
+void computeHogBlocks(const cv::HOGDescriptor& block_hog, const cv::Mat& grey, int window_px,
+                      HogBlockLattice& lattice);
+// The windows whose linear SVM score (weights then bias, HOGDescriptor's layout) reaches
+// threshold: their top-left corners (image pixels) and scores, as HOGDescriptor::detect with
+// a 4 px window stride and half a window of padding gives them.
+void scoreHogWindows(const HogBlockLattice& lattice, const std::vector<float>& linear,
+                     int window_px, double threshold, std::vector<cv::Point>& found,
+                     std::vector<double>& weights);
+
 class TrainedTipDetector : public ToolDetector {
  public:
   explicit TrainedTipDetector(TipModel model);
@@ -95,14 +115,15 @@ class TrainedTipDetector : public ToolDetector {
     double raw;
     double window;       // working pixels
   };
-  void collectHits(size_t part, const cv::Mat& grey, const cv::Rect& roi, double scale,
-                   double threshold, std::vector<Hit>& hits);
+  void collectHits(size_t part, const HogBlockLattice& lattice, const cv::Rect& roi, double scale,
+                   double threshold, std::vector<Hit>& hits) const;
   void groupHits(size_t part, std::vector<Hit>& hits, double threshold, double frame_scale,
                  std::vector<ToolCandidate>& out) const;
   std::vector<ToolCandidate> search(const cv::Mat& bgr, const cv::Rect& search_px,
                                     const std::string& tool, bool weak);
   TipModel model_;
-  std::vector<cv::HOGDescriptor> hogs_;  // one per part, each with its SVM
+  cv::HOGDescriptor block_hog_;            // see computeHogBlocks
+  std::vector<HogBlockLattice> lattices_;  // per image scale, this frame's
   cv::Mat grey_, scaled_;
 };
 

@@ -87,6 +87,38 @@ TipTrainingSet trainingSet() {
   return set;
 }
 
+// The shared block lattice scores every window as HOGDescriptor::detect does (same windows,
+// same scores), for the model's window sizes, on frames of odd sizes too.
+TEST(TrainedTipDetector, TheSharedBlockLatticeScoresWindowsAsHogDetectDoes) {
+  const cv::HOGDescriptor block_hog = makeHogBlockDescriptor();
+  std::mt19937 rng(5);
+  for (const int window : {48, 64}) {
+    for (const cv::Size size : {cv::Size(384, 288), cv::Size(203, 117)}) {
+      cv::Mat grey;
+      cv::cvtColor(randomFrame(7 + window).first, grey, cv::COLOR_BGR2GRAY);
+      cv::resize(grey, grey, size, 0, 0, cv::INTER_AREA);
+      cv::HOGDescriptor hog(cv::Size(window, window), cv::Size(16, 16), cv::Size(8, 8),
+                            cv::Size(8, 8), 9);
+      std::vector<float> linear(hog.getDescriptorSize() + 1);
+      std::normal_distribution<float> weight(0.0f, 0.05f);
+      for (float& w : linear) w = weight(rng);
+      hog.setSVMDetector(linear);
+      const cv::Size padding(window / 2 / 8 * 8, window / 2 / 8 * 8);
+      std::vector<cv::Point> want, got;
+      std::vector<double> want_scores, got_scores;
+      hog.detect(grey, want, want_scores, -1e9, cv::Size(4, 4), padding);
+      HogBlockLattice lattice;
+      computeHogBlocks(block_hog, grey, window, lattice);
+      scoreHogWindows(lattice, linear, window, -1e9, got, got_scores);
+      ASSERT_EQ(got.size(), want.size()) << "window " << window << " size " << size;
+      for (size_t i = 0; i < want.size(); ++i) {
+        ASSERT_EQ(got[i], want[i]) << "window " << i;
+        ASSERT_NEAR(got_scores[i], want_scores[i], 1e-4) << "window " << want[i];
+      }
+    }
+  }
+}
+
 TEST(TrainedTipDetector, FindsHeldOutTipsOfBothInstrumentsAndRoundTrips) {
   const TipModel model = trainTipModel(trainingSet(), smallParams());
   ASSERT_EQ(model.parts.size(), 2u);
