@@ -366,11 +366,16 @@ void computeHogBlocks(const cv::HOGDescriptor& block_hog, const cv::Mat& grey, i
   lattice.rows = (grey.rows + 2 * lattice.padding - kBlockPx) / kWindowStridePx + 1;
   block_hog.compute(grey, lattice.blocks, cv::Size(kWindowStridePx, kWindowStridePx),
                     cv::Size(lattice.padding, lattice.padding));
-  CV_Assert(lattice.blocks.size() ==
-            static_cast<size_t>(lattice.cols) * lattice.rows * kBlockFloats);
+  const size_t points = static_cast<size_t>(lattice.cols) * lattice.rows;
+  CV_Assert(lattice.blocks.size() == points * kBlockFloats);
+  lattice.planes.resize(lattice.blocks.size());
+  for (size_t p = 0; p < points; ++p)
+    for (int k = 0; k < kBlockFloats; ++k)
+      lattice.planes[k * points + p] = lattice.blocks[p * kBlockFloats + k];
 }
 
-// Summed as HOGDescriptor::detect sums: each block's dot product in float, their sum in double.
+// Each window's score is a sum over its blocks' features: accumulated a row of windows at a
+// time, feature plane by feature plane, so that the inner loop runs along contiguous windows.
 void scoreHogWindows(const HogBlockLattice& lattice, const std::vector<float>& linear,
                      int window_px, double threshold, std::vector<cv::Point>& found,
                      std::vector<double>& weights) {
@@ -379,20 +384,19 @@ void scoreHogWindows(const HogBlockLattice& lattice, const std::vector<float>& l
   CV_Assert(linear.size() == static_cast<size_t>(blocks * blocks * kBlockFloats + 1));
   const int nx = lattice.cols - (blocks - 1) * kStep, ny = lattice.rows - (blocks - 1) * kStep;
   if (nx <= 0 || ny <= 0) return;
-  std::vector<double> sum(nx);
+  const size_t plane = static_cast<size_t>(lattice.cols) * lattice.rows;
+  std::vector<float> sum(nx);
   for (int y = 0; y < ny; ++y) {
-    std::fill(sum.begin(), sum.end(), static_cast<double>(linear.back()));
+    std::fill(sum.begin(), sum.end(), linear.back());
     // A window's blocks run down each column first (HOGDescriptor's order).
     for (int j = 0; j < blocks; ++j)
       for (int i = 0; i < blocks; ++i) {
         const float* w = linear.data() + (j * blocks + i) * kBlockFloats;
-        const float* row =
-            lattice.blocks.data() + ((y + kStep * i) * lattice.cols + kStep * j) * kBlockFloats;
-        for (int x = 0; x < nx; ++x) {
-          const float* b = row + x * kBlockFloats;
-          float dot = 0;
-          for (int k = 0; k < kBlockFloats; ++k) dot += b[k] * w[k];
-          sum[x] += dot;
+        const float* at = lattice.planes.data() + (y + kStep * i) * lattice.cols + kStep * j;
+        for (int k = 0; k < kBlockFloats; ++k) {
+          const float wk = w[k];
+          const float* p = at + k * plane;
+          for (int x = 0; x < nx; ++x) sum[x] += wk * p[x];
         }
       }
     for (int x = 0; x < nx; ++x)

@@ -86,6 +86,7 @@ TipModel loadTipModel(const std::filesystem::path& path);  // throws lapar::Erro
 // them again for each part). Lattice point (x, y) lies at (x, y) * 4 - padding, row-major.
 struct HogBlockLattice {
   std::vector<float> blocks;  // 36 per lattice point
+  std::vector<float> planes;  // the same, feature by feature: 36 planes of cols x rows
   int cols = 0, rows = 0, padding = 0;
 };
 // block_hog: the model's block layout with a one-block window (made once by the caller).
@@ -94,7 +95,7 @@ void computeHogBlocks(const cv::HOGDescriptor& block_hog, const cv::Mat& grey, i
                       HogBlockLattice& lattice);
 // The windows whose linear SVM score (weights then bias, HOGDescriptor's layout) reaches
 // threshold: their top-left corners (image pixels) and scores, as HOGDescriptor::detect with
-// a 4 px window stride and half a window of padding gives them.
+// a 4 px window stride and half a window of padding gives them (to float rounding).
 void scoreHogWindows(const HogBlockLattice& lattice, const std::vector<float>& linear,
                      int window_px, double threshold, std::vector<cv::Point>& found,
                      std::vector<double>& weights);
