@@ -484,7 +484,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
   }
   // Each blade's far end lies one blade length from the pivot (pixel centres sit half a pixel
-  // inside the blade's true extent); the closed-jaw tip is that far along the centre line.
+  // inside the blade's true extent); the closed-jaw tip is that far along the axis.
   // Both blades are as long: one much shorter than the other was cut short (hidden, or lost
   // to the segmentation where the closed blades overlap), and only the longer one counts.
   double lengths[2] = {0, 0};
@@ -493,6 +493,19 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   const double longer = std::max(lengths[0], lengths[1]), shorter = std::min(lengths[0], lengths[1]);
   const double length = shorter >= kTruncatedBlade * longer ? (longer + shorter) / 2 : longer;
   cand.tip_px = f.at(neck + length, c0);
+  // Its direction from the pivot: the bisector of the directions to the two blades' far ends,
+  // which open symmetrically about the instrument's axis. Measured at the jaws, it does not
+  // share the tilt that the shaft's centre line, fitted behind the neck, can have when little
+  // of the shaft is in view. With one blade cut short the centre line stays: the farthest
+  // pixels on either side of closed jaws lie off the axis by half their width, and only as
+  // far along as each other do they point along it together.
+  if (side[0].found && side[1].found && shorter >= kTruncatedBlade * longer) {
+    cv::Point2d bisector(0, 0);
+    for (int s = 0; s < 2; ++s)
+      bisector += cv::Point2d(side[s].a + 0.5, side[s].c - c0) * (1 / lengths[s]);
+    bisector *= 1 / std::max(cv::norm(bisector), 1e-9);
+    cand.tip_px = f.at(neck + length * bisector.x, c0 + length * bisector.y);
+  }
   cand.box_px = jaw_box;
   return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
 }

@@ -7,9 +7,10 @@
 // a letterbox's thin bars included, counts as border), and fits their principal axis. At full
 // resolution (halved until the shaft is at most 48 px wide: a close-up at 720p would cost most
 // of the frame), around the distal end, it then finds the neck (where the dark shaft ends) and
-// the metallic jaws beyond it. The closed-jaw tip lies on the shaft's centre line one blade length
+// the metallic jaws beyond it. The closed-jaw tip lies on the instrument's axis one blade length
 // past the neck: each blade pivots at the neck, so its far end lies one blade length from it, open
-// or closed.
+// or closed. The axis there is the bisector of the two blades (they open symmetrically about it),
+// or the shaft's centre line when one blade is cut short.
 //
 // Expected usage:
 //   ShaftDetector detector;                       // ShaftDetectorParams{} suits 5 mm graspers

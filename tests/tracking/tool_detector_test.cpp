@@ -132,6 +132,30 @@ TEST(ShaftDetector, OpenJawsGiveTheClosedJawTip) {
   }
 }
 
+// The shaft's centre line off the jaws' axis by 4-6 degrees (a short stretch of shaft in view,
+// or its shading, tilts the fit): open jaws still give the tip on their own axis, the bisector
+// of the two blades (regression: one blade length along the shaft's line, 4-6 px off).
+TEST(ShaftDetector, OpenJawsPointTheWayTheirBladesDo) {
+  ShaftDetector detector;
+  for (int k = 0; k < 4; ++k) {
+    cv::Mat frame = test::tissue(kFrame, 70 + k);
+    auto tools = posesFor(k);
+    for (size_t i = 0; i < tools.size(); ++i) {
+      tools[i].width_px = 20;
+      tools[i].jaw_px = 50;
+      tools[i].opening_deg = 10 + 4 * k;
+      tools[i].shaft_turn_deg = (i ? -1 : 1) * (4 + 0.7 * k);
+      test::drawTool(frame, tools[i]);
+    }
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 2u) << "pose " << k;
+    for (const auto& t : tools)
+      EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0)
+          << "pose " << k << " turn " << t.shaft_turn_deg << " tip " << t.tip << " found "
+          << nearest(found, t.tip)->tip_px;
+  }
+}
+
 // Only the jaws in the view (the shaft has left it through the border): found from the
 // blades, the tip where they would close.
 TEST(ShaftDetector, JawsWithoutTheirShaftAreFound) {

@@ -50,8 +50,14 @@ void drawTool(cv::Mat& image, const DrawnTool& t) {
   const cv::Point2d along = unit(t.trocar - t.tip), across(-along.y, along.x);
   const cv::Point2d neck = neckOf(t);
   const double r = t.width_px / 2;
-  fillQuad(image, {neck + across * r, t.trocar + across * r, t.trocar - across * r,
-                   neck - across * r},
+  const double turn = t.shaft_turn_deg * 3.14159265358979323846 / 180;
+  const cv::Point2d shaft =
+      neck + (along * std::cos(turn) + across * std::sin(turn)) * cv::norm(t.trocar - neck);
+  const cv::Point2d shaft_dir = unit(shaft - neck);
+  const cv::Point2d shaft_side(-shaft_dir.y, shaft_dir.x);
+  fillQuad(image,
+           {neck + shaft_side * r, shaft + shaft_side * r, shaft - shaft_side * r,
+            neck - shaft_side * r},
            cv::Scalar(38, 36, 34));
   if (t.opening_deg <= 0) {
     // Closed jaws: grey metal tapering from the shaft's width to a third of it.

@@ -20,6 +20,8 @@ struct DrawnTool {
   double opening_deg = 0;         // each blade's angle off the axis (0: closed jaws)
   std::optional<cv::Scalar> band; // BGR colour of a marker band just behind the jaws
   double band_px = 24;            // band length along the shaft
+  double shaft_turn_deg = 0;      // the shaft drawn this far off the jaws' axis, about the neck
+                                  // (what a short stretch of shaft in view can look like)
 };
 
 // Reddish, speckled, seeded (BGR, CV_8UC3).
