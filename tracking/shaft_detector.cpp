@@ -642,11 +642,14 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
       paired = true;
       break;
     }
-    if (!paired)
+    if (!paired) {
       if (auto pair = findPartnerBlade(bgr, a, params_)) {
         c.tip_px = pair->tip;
         c.shaft_dir = pair->back;
+      } else {
+        c.one_blade = true;
       }
+    }
     c.box_px = cv::Rect2d(c.tip_px - cv::Point2d(a.length, a.length) * 0.5,
                           cv::Size2d(a.length, a.length));
     // Two blades of one instrument that did not pair up give one candidate, the longer one's.

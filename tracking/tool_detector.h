@@ -30,6 +30,9 @@ struct ToolCandidate {
   double score = 0;       // 0..1, higher is surer
   std::string label;      // the instrument when the detector knows it (a marker's colour)
   bool tip_seen = true;   // false: only where the shaft ends was seen (the jaws hidden)
+  // true: the far end of one blade of open jaws whose partner was not seen (past the border);
+  // the tip lies off it by up to the opening, and shaft_dir is the blade's own direction.
+  bool one_blade = false;
 };
 
 class ToolDetector {

@@ -22,6 +22,9 @@ constexpr int kJustLostFrames = 3;
 constexpr double kTimeSlackS = 1e-3;  // frame times summed in floating point
 constexpr double kMergeMinPx = 30;  // tips nearer than this merge, whatever their widths
 constexpr double kAxisAngleRad = 25 * 3.14159265358979323846 / 180;
+// A blade this far off its track's axis belongs to open jaws: the shaft detector's narrowest
+// opening told from closed (its partner search's).
+constexpr double kOneBladeOffAxisRad = 6 * 3.14159265358979323846 / 180;
 
 double angleBetween(const cv::Vec2d& a, const cv::Vec2d& b) {
   const double na = cv::norm(a), nb = cv::norm(b);
@@ -66,6 +69,11 @@ struct ToolTracker::Track {
   double unseen_s = 0;    // time since then
   int candidate = -1;     // assigned this frame
   cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
+  // This frame's candidate was one blade of its jaws (oneBladeOffAxis): the tip is taken as
+  // held_tip, that blade's end plus blade_offset (where the tip was predicted, from it, when
+  // the blade was first seen alone).
+  bool held = false, held_before = false;
+  cv::Point2d held_tip, blade_offset;
   bool active() const { return status != TrackStatus::kLost; }
   void lose() {
     status = TrackStatus::kLost;
@@ -119,6 +127,8 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
 void ToolTracker::predictAll(double dt_s) {
   for (Track& t : tracks_) {
     t.candidate = -1;
+    t.held_before = t.held;
+    t.held = false;
     t.unseen_s += dt_s;
     if (t.active()) t.kalman.predict(dt_s);
   }
@@ -181,15 +191,20 @@ void ToolTracker::assign(int track, int candidate, bool second_look) {
   const ToolCandidate& c = candidates_[candidate];
   assigned_[candidate] = track;
   t.candidate = candidate;
-  t.kalman.update(c.tip_px);
+  // One blade of open jaws: the tip keeps the offset from the blade's end that it had when the
+  // blade was first seen alone (the instrument moves as one piece; its tip is not seen).
+  t.held = oneBladeOffAxis(t, c);
+  if (t.held && !t.held_before) t.blade_offset = t.kalman.position() - c.tip_px;
+  if (t.held) t.held_tip = c.tip_px + t.blade_offset;
+  t.kalman.update(t.held ? t.held_tip : c.tip_px);
   ++t.hits;
   t.misses = 0;
-  if (cv::norm(c.shaft_dir) > 0) t.shaft_dir = c.shaft_dir;
+  if (cv::norm(c.shaft_dir) > 0 && !t.held) t.shaft_dir = c.shaft_dir;
   if (c.width_px > 0) t.width_px = c.width_px;
   t.confidence = c.score;
   // A second look's weak score does not lower the bar for a takeover (see staleFor).
   if (!second_look) t.seen_score = c.score;
-  t.seen_tip = c.tip_px;
+  t.seen_tip = t.held ? t.held_tip : c.tip_px;
   t.unseen_s = 0;
   if (t.status == TrackStatus::kOccluded ||
       (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_frames))
@@ -343,6 +358,15 @@ bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
          onShaftAxis(t.shaft_dir, moved) && same_way && backwards;
 }
 
+// One blade of open jaws, its partner past the border, pointing off the axis its track had
+// when last detected (a few frames ago at most): its end is not the tip, which lies on the
+// axis, up to the opening away (see assign). Closed jaws seen as one blade point along the
+// axis and are taken as they are.
+bool ToolTracker::oneBladeOffAxis(const Track& t, const ToolCandidate& c) const {
+  return c.one_blade && t.misses <= kJustLostFrames && cv::norm(t.shaft_dir) > 0 &&
+         angleBetween(t.shaft_dir, c.shaft_dir) > kOneBladeOffAxisRad;
+}
+
 void ToolTracker::startTracks(cv::Size size) {
   std::vector<size_t> order(candidates_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -411,7 +435,8 @@ bool ToolTracker::carriedOntoOther(const Track& t, const ToolCandidate& c) const
 // the filter's lag behind a moving tool is worse than their noise (the filter still gates,
 // predicts and carries undetected tips).
 cv::Point2d ToolTracker::reportedTip(const Track& t) const {
-  if (params_.report_detections && t.candidate >= 0) return candidates_[t.candidate].tip_px;
+  if (params_.report_detections && t.candidate >= 0)
+    return t.held ? t.held_tip : candidates_[t.candidate].tip_px;
   return t.kalman.position();
 }
 

@@ -10,7 +10,10 @@
 //     (the rest are the merged shafts' ends);
 //   - a track left without a candidate asks the detector to look again inside its gate at the
 //     detector's lower bar (ToolDetector::redetect; the trained detector has one);
-//   - a detected tip is reported where it was detected (the filter gates, predicts, carries);
+//   - a detected tip is reported where it was detected (the filter gates, predicts, carries),
+//     except one blade of open jaws whose partner is past the border (ToolCandidate::one_blade)
+//     pointing off the track's axis: the tip keeps the offset from that blade's end it had
+//     when the blade was first seen alone;
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
 //     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
@@ -99,6 +102,7 @@ class ToolTracker {
   bool staleFor(const Track& t, const ToolCandidate& c) const;
   bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
   bool carriedOntoOther(const Track& t, const ToolCandidate& c) const;
+  bool oneBladeOffAxis(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;
   cv::Point2d reportedTip(const Track& t) const;
   bool uncertain(const Track& t) const;

@@ -156,6 +156,31 @@ TEST(ShaftDetector, OpenJawsPointTheWayTheirBladesDo) {
   }
 }
 
+// Open jaws whose neck has left the view through the right border: with both blades in view
+// the tip is where they would close; once the upper blade's end is past the top border too,
+// the lower blade's end is found and flagged as one blade (it is not the tip, 21 px away).
+TEST(ShaftDetector, OneBladeOfOpenJawsIsFlagged) {
+  ShaftDetector detector;
+  for (const double y : {33.0, 10.5}) {
+    cv::Mat frame = test::tissue(kFrame, 80);
+    test::DrawnTool tool;
+    tool.tip = {338.0, y};
+    tool.trocar = tool.tip + cv::Point2d(600, 0);
+    tool.jaw_px = 60;
+    tool.width_px = 24;
+    tool.opening_deg = 20;
+    test::drawTool(frame, tool);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << "tip at y " << y;
+    const bool one_blade = y < 20;
+    EXPECT_EQ(found[0].one_blade, one_blade) << "tip at y " << y;
+    if (one_blade)
+      EXPECT_GT(cv::norm(found[0].tip_px - tool.tip), 15.0) << found[0].tip_px;
+    else
+      EXPECT_LT(cv::norm(found[0].tip_px - tool.tip), 2.5) << found[0].tip_px;
+  }
+}
+
 // Only the jaws in the view (the shaft has left it through the border): found from the
 // blades, the tip where they would close.
 TEST(ShaftDetector, JawsWithoutTheirShaftAreFound) {

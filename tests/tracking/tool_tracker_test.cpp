@@ -250,6 +250,7 @@ class ScriptedDetector : public ToolDetector {
   std::vector<std::vector<cv::Point2d>> tips;  // per frame
   std::vector<double> scores;                  // per frame (0.8 past its end)
   std::vector<cv::Vec2d> dirs;                 // per frame ({-1, 0} past its end)
+  std::vector<char> one_blade;                 // per frame (false past its end)
   std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
     std::vector<ToolCandidate> out;
     if (frame_ < tips.size())
@@ -259,6 +260,7 @@ class ScriptedDetector : public ToolDetector {
         c.shaft_dir = frame_ < dirs.size() ? dirs[frame_] : cv::Vec2d(-1, 0);
         c.width_px = 10;
         c.score = frame_ < scores.size() ? scores[frame_] : 0.8;
+        c.one_blade = frame_ < one_blade.size() && one_blade[frame_];
         out.push_back(c);
       }
     ++frame_;
@@ -524,6 +526,38 @@ TEST(ToolTracker, ATipCarriedIntoALetterboxBarIsOutOfView) {
   }
   EXPECT_EQ(in_bar, 0);
   EXPECT_GE(carried, 1);  // carried while its prediction is still in the picture
+}
+
+// Open jaws at the image border, from frame 10 on seen as one blade (its partner past the
+// border, the shaft out of view): that blade's end lies 9 px off the tip and points 15 degrees
+// off the axis. The tip keeps the offset from the blade's end that it had when the blade was
+// first seen alone, so it moves with the blade. Closed jaws seen as one blade point along the
+// axis and are taken where they are.
+TEST(ToolTracker, OneBladeOfOpenJawsAtTheBorderIsNotTheTip) {
+  for (const bool open : {true, false}) {
+    auto owned = std::make_unique<ScriptedDetector>();
+    const cv::Point2d offset = open ? cv::Point2d(2, 9) : cv::Point2d(0, 0);
+    const double turn = (open ? 15 : 2) * CV_PI / 180;
+    const cv::Vec2d axis(-1, 0), blade(-std::cos(turn), std::sin(turn));
+    for (int i = 0; i < 24; ++i) {
+      const bool one = i >= 10;
+      owned->tips.push_back(
+          {cv::Point2d(200.0 - 3 * i, 100.0 - 2 * i) + (one ? offset : cv::Point2d())});
+      owned->dirs.push_back(one ? blade : axis);
+      owned->one_blade.push_back(one);
+    }
+    ToolTrackerParams params;
+    params.optical_flow = false;
+    ToolTracker tracker(std::move(owned), params);
+    const cv::Mat frame = test::tissue(kFrame, 6);
+    for (int i = 0; i < 24; ++i) {
+      const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+      if (i < 10) continue;
+      EXPECT_EQ(s.visibility, ToolVisibility::kVisible) << "frame " << i;
+      EXPECT_LT(cv::norm(s.tip_px - cv::Point2d(200.0 - 3 * i, 100.0 - 2 * i)), open ? 1.5 : 0.1)
+          << (open ? "open" : "closed") << " jaws, frame " << i << ": " << s.tip_px;
+    }
+  }
 }
 
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
