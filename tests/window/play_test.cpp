@@ -139,10 +139,11 @@ TEST(PlayCommand, PausingTheLessonPausesTheVideoAndTheViewStaysLive) {
   const test::CommandResult& result = play.join();
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("step 2/2 \"s1\""), std::string::npos) << result.output;
-  // The camera's view has a hole where the video waited; the composed view went on showing the
-  // held frame.
+  // The camera's view has a hole where the video waited (3 s); the composed view went on
+  // showing the held frame. Its bar is 2 s, not one frame: a machine busy on every core (the
+  // sanitizer run) starved it of 1.7 s once, and a frozen view would leave the whole pause.
   EXPECT_GT(largestGapS(dir / "raw.mp4"), 2.5);
-  EXPECT_LT(largestGapS(dir / "rec.mp4"), 1.0);
+  EXPECT_LT(largestGapS(dir / "rec.mp4"), 2.0);
 }
 
 TEST(RenderWindow, KeysPressedInTheWindowDriveTheLesson) {
