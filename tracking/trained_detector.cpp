@@ -478,22 +478,27 @@ std::vector<ToolCandidate> TrainedTipDetector::search(const cv::Mat& bgr, const 
                     cvCeil(search_px.width * s) + 2 * m, cvCeil(search_px.height * s) + 2 * m);
   }
   const std::vector<double>& scales = model_.params.scales;
-  lattices_.resize(scales.size());
-  for (size_t k = 0; k < scales.size(); ++k) {
-    cv::Mat image = grey(roi);
-    if (std::abs(scales[k] - 1) > 1e-9) {
-      cv::resize(image, scaled_, cv::Size(), scales[k], scales[k], cv::INTER_LINEAR);
-      image = scaled_;
+  bool blocks_made = false;  // only once a part is searched (a second look may search none)
+  const auto makeBlocks = [&] {
+    lattices_.resize(scales.size());
+    for (size_t k = 0; k < scales.size(); ++k) {
+      cv::Mat image = grey(roi);
+      if (std::abs(scales[k] - 1) > 1e-9) {
+        cv::resize(image, scaled_, cv::Size(), scales[k], scales[k], cv::INTER_LINEAR);
+        image = scaled_;
+      }
+      lattices_[k].blocks.clear();
+      if (image.cols >= 8 && image.rows >= 8)
+        computeHogBlocks(block_hog_, image, model_.params.window_px, lattices_[k]);
     }
-    lattices_[k].blocks.clear();
-    if (image.cols >= 8 && image.rows >= 8)
-      computeHogBlocks(block_hog_, image, model_.params.window_px, lattices_[k]);
-  }
+    blocks_made = true;
+  };
   std::vector<ToolCandidate> out;
   for (size_t part = 0; part < model_.parts.size(); ++part) {
     const TipModelPart& m = model_.parts[part];
     if (!tool.empty() && m.tool != tool) continue;
     if (weak && m.weak_threshold >= m.threshold) continue;  // nothing below detect()'s bar
+    if (!blocks_made) makeBlocks();
     const double threshold = weak ? m.weak_threshold : m.threshold;
     std::vector<Hit> hits;
     for (size_t k = 0; k < scales.size(); ++k)

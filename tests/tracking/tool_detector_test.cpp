@@ -1,19 +1,20 @@
 // The tip detectors on synthetic frames with known tips: the shaft geometry detector, the
 // colour-marker detector (with its calibration step), the factory's errors.
+#include "tracking/tool_detector.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <functional>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "media/error.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
 #include "tracking/marker_detector.h"
 #include "tracking/shaft_detector.h"
-#include "tracking/tool_detector.h"
 
 namespace lapar {
 namespace {
@@ -115,6 +116,16 @@ TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
 
 // Open jaws: the tip is where the closed jaws would end, on the shaft's centre line, from
 // either blade (regression: the old model took the midpoint of the blades' far ends).
+// Both drawn tools found, each within 2 px of its tip; `what` says which pose failed.
+void expectBothTipsWithin2Px(ShaftDetector& detector, const cv::Mat& frame,
+                             const std::vector<test::DrawnTool>& tools, const std::string& what) {
+  const auto found = detector.detect(frame);
+  ASSERT_EQ(found.size(), 2u) << what;
+  for (const auto& t : tools)
+    EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0)
+        << what << ", tip " << t.tip << " found " << nearest(found, t.tip)->tip_px;
+}
+
 TEST(ShaftDetector, OpenJawsGiveTheClosedJawTip) {
   ShaftDetector detector;
   for (int k = 0; k < 6; ++k) {
@@ -123,12 +134,10 @@ TEST(ShaftDetector, OpenJawsGiveTheClosedJawTip) {
     tools[0].opening_deg = 8 + 3 * k;
     tools[1].opening_deg = 22 - 2 * k;
     for (const auto& t : tools) test::drawTool(frame, t);
-    const auto found = detector.detect(frame);
-    ASSERT_EQ(found.size(), 2u) << "pose " << k;
-    for (const auto& t : tools)
-      EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0)
-          << "pose " << k << " opening " << t.opening_deg << " tip " << t.tip << " found "
-          << nearest(found, t.tip)->tip_px;
+    expectBothTipsWithin2Px(detector, frame, tools,
+                            "pose " + std::to_string(k) + ", openings " +
+                                std::to_string(tools[0].opening_deg) + " / " +
+                                std::to_string(tools[1].opening_deg));
   }
 }
 
@@ -147,12 +156,10 @@ TEST(ShaftDetector, OpenJawsPointTheWayTheirBladesDo) {
       tools[i].shaft_turn_deg = (i ? -1 : 1) * (4 + 0.7 * k);
       test::drawTool(frame, tools[i]);
     }
-    const auto found = detector.detect(frame);
-    ASSERT_EQ(found.size(), 2u) << "pose " << k;
-    for (const auto& t : tools)
-      EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0)
-          << "pose " << k << " turn " << t.shaft_turn_deg << " tip " << t.tip << " found "
-          << nearest(found, t.tip)->tip_px;
+    expectBothTipsWithin2Px(detector, frame, tools,
+                            "pose " + std::to_string(k) + ", shaft turned " +
+                                std::to_string(tools[0].shaft_turn_deg) + " / " +
+                                std::to_string(tools[1].shaft_turn_deg) + " deg");
   }
 }
 
