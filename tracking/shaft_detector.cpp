@@ -493,6 +493,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   const double longer = std::max(lengths[0], lengths[1]), shorter = std::min(lengths[0], lengths[1]);
   const double length = shorter >= kTruncatedBlade * longer ? (longer + shorter) / 2 : longer;
   cand.tip_px = f.at(neck + length, c0);
+  cand.jaw_length_px = length;
   // Its direction from the pivot: the bisector of the directions to the two blades' far ends,
   // which open symmetrically about the instrument's axis. Measured at the jaws, it does not
   // share the tilt that the shaft's centre line, fitted behind the neck, can have when little
@@ -530,6 +531,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTipAtWidth(const cv::Mat& bgr,
   if (!c) return c;
   c->tip_px = toFull(c->tip_px, scale);
   c->width_px /= scale;
+  c->jaw_length_px /= scale;
   const cv::Point2d corner = toFull(c->box_px.tl(), scale);
   c->box_px = cv::Rect2d(corner, c->box_px.size() / scale);
   return inView(c->tip_px, bgr.size()) ? c : std::nullopt;
@@ -637,6 +639,7 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
       cv::Point2d bis = (a.distal - pivot) * (1 / la) + (b.distal - pivot) * (1 / lb);
       bis *= 1 / cv::norm(bis);
       c.tip_px = pivot + bis * ((la + lb) / 2);
+      c.jaw_length_px = (la + lb) / 2;
       c.shaft_dir = cv::Vec2d(-bis.x, -bis.y);
       used[j] = 1;
       paired = true;
@@ -646,6 +649,7 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
       if (auto pair = findPartnerBlade(bgr, a, params_)) {
         c.tip_px = pair->tip;
         c.shaft_dir = pair->back;
+        c.jaw_length_px = cv::norm(pair->tip - pair->pivot);
       } else {
         c.one_blade = true;
       }

@@ -70,10 +70,13 @@ struct ToolTracker::Track {
   int candidate = -1;     // assigned this frame
   cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
   // This frame's candidate was one blade of its jaws (oneBladeOffAxis): the tip is taken as
-  // held_tip, that blade's end plus blade_offset (where the tip was predicted, from it, when
-  // the blade was first seen alone).
+  // held_tip (tipFor; in the first such frame, where it was predicted), and blade_offset and
+  // blade_dir keep where that lay from the blade's end and which way the blade pointed then.
   bool held = false, held_before = false;
   cv::Point2d held_tip, blade_offset;
+  cv::Vec2d blade_dir;
+  double jaw_length_px = 0;      // from its last detection that saw where the jaws pivot
+  bool axis_from_blade = false;  // its axis is a lone blade's (all it was started from)
   bool active() const { return status != TrackStatus::kLost; }
   void lose() {
     status = TrackStatus::kLost;
@@ -153,9 +156,10 @@ void ToolTracker::associate(cv::Size) {
     for (size_t c = 0; c < candidates_.size(); ++c) {
       const ToolCandidate& cand = candidates_[c];
       if (!cand.label.empty() && cand.label != t.id) continue;
-      const double d2 = t.kalman.mahalanobis2(cand.tip_px);
+      const cv::Point2d tip = tipFor(t, cand);
+      const double d2 = t.kalman.mahalanobis2(tip);
       if (d2 > params_.gate_chi2) continue;
-      const cv::Point2d off = cand.tip_px - t.kalman.position();
+      const cv::Point2d off = tip - t.kalman.position();
       if (crossing_now && off.dot(off) > params_.gate_chi2 * r) continue;
       const double angle = angleBetween(t.shaft_dir, cand.shaft_dir);
       cost[a][c] = d2 + params_.direction_weight * angle * angle;
@@ -192,15 +196,26 @@ void ToolTracker::assign(int track, int candidate, bool second_look) {
   assigned_[candidate] = track;
   t.candidate = candidate;
   // One blade of open jaws: the tip keeps the offset from the blade's end that it had when the
-  // blade was first seen alone (the instrument moves as one piece; its tip is not seen).
+  // blade was first seen alone (the instrument moves as one piece; its tip is not seen),
+  // turned as the blade turns (tipFor).
   t.held = oneBladeOffAxis(t, c);
-  if (t.held && !t.held_before) t.blade_offset = t.kalman.position() - c.tip_px;
-  if (t.held) t.held_tip = c.tip_px + t.blade_offset;
+  if (t.held) t.held_tip = t.held_before ? tipFor(t, c) : t.kalman.position();
+  if (t.held && !t.held_before) {
+    t.blade_offset = t.held_tip - c.tip_px;
+    t.blade_dir = c.shaft_dir / cv::norm(c.shaft_dir);
+  }
   t.kalman.update(t.held ? t.held_tip : c.tip_px);
   ++t.hits;
   t.misses = 0;
-  if (cv::norm(c.shaft_dir) > 0 && !t.held) t.shaft_dir = c.shaft_dir;
+  // A blade's own direction is not the instrument's axis: jaws opening a little at a time
+  // would turn the axis with them, and never look off it. Only a track that has no other
+  // axis takes it.
+  if (cv::norm(c.shaft_dir) > 0 && (!c.one_blade || t.axis_from_blade)) {
+    t.shaft_dir = c.shaft_dir;
+    t.axis_from_blade = c.one_blade;
+  }
   if (c.width_px > 0) t.width_px = c.width_px;
+  if (c.jaw_length_px > 0) t.jaw_length_px = c.jaw_length_px;
   t.confidence = c.score;
   // A second look's weak score does not lower the bar for a takeover (see staleFor).
   if (!second_look) t.seen_score = c.score;
@@ -363,8 +378,35 @@ bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
 // axis, up to the opening away (see assign). Closed jaws seen as one blade point along the
 // axis and are taken as they are.
 bool ToolTracker::oneBladeOffAxis(const Track& t, const ToolCandidate& c) const {
-  return c.one_blade && t.misses <= kJustLostFrames && cv::norm(t.shaft_dir) > 0 &&
+  return c.one_blade && !t.axis_from_blade && cv::norm(t.shaft_dir) > 0 &&
          angleBetween(t.shaft_dir, c.shaft_dir) > kOneBladeOffAxisRad;
+}
+
+// Where a candidate puts a track's tip. One blade of open jaws (oneBladeOffAxis): in the first
+// frame it is seen alone, where the jaw length says the tip lies (its pivot one jaw length back
+// along the blade, the tip one jaw length from there along the track's axis), which only
+// decides whether it is this track's blade; after that, the offset from its end that the tip
+// had then, turned by how much the blade has turned since (the jaws opening or closing). The
+// blade's own direction is measured off its blob, a few degrees from its edge: only its change
+// counts.
+cv::Point2d ToolTracker::tipFor(const Track& t, const ToolCandidate& c) const {
+  if (!oneBladeOffAxis(t, c)) return c.tip_px;
+  const cv::Vec2d b = c.shaft_dir / cv::norm(c.shaft_dir);
+  cv::Vec2d d;
+  if (t.held_before)
+    d = cv::Vec2d(t.blade_offset.x, t.blade_offset.y) + t.jaw_length_px * (b - t.blade_dir);
+  else
+    d = t.jaw_length_px * (b - t.shaft_dir / cv::norm(t.shaft_dir));
+  return c.tip_px + cv::Point2d(d[0], d[1]);
+}
+
+// A track that started from one blade alone, left without a candidate, with a detection of the
+// whole jaws or shaft near it: its tip and axis may have been that blade's (open jaws, the other
+// blade past the border), and the detection sees more of the instrument.
+bool ToolTracker::bladeOnlyBefore(const Track& t, const ToolCandidate& c) const {
+  return t.active() && t.axis_from_blade && t.candidate < 0 && !c.one_blade && c.tip_seen &&
+         (c.label.empty() || c.label == t.id) && !crossing(t) &&
+         withinTwoWidths(t.kalman.position(), c.tip_px, t.width_px, c.width_px);
 }
 
 void ToolTracker::startTracks(cv::Size size) {
@@ -383,7 +425,7 @@ void ToolTracker::startTracks(cv::Size size) {
     const bool duplicate = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
       const bool own_label_again = c.label == t.id && staleFor(t, c);
       return t.active() && !slidAlongAxis(t, c) && !carriedOntoOther(t, c) && !own_label_again &&
-             pointsTheSameWay(t.shaft_dir, c.shaft_dir) &&
+             !bladeOnlyBefore(t, c) && pointsTheSameWay(t.shaft_dir, c.shaft_dir) &&
              withinTwoWidths(t.kalman.position(), c.tip_px, t.width_px, c.width_px);
     });
     if (duplicate) continue;
@@ -393,7 +435,7 @@ void ToolTracker::startTracks(cv::Size size) {
     if (wanted.empty()) wanted = c.tip_px.x < size.width / 2.0 ? "left" : "right";
     Track* free = nullptr;
     for (Track& t : tracks_) {
-      if (t.active() && !staleFor(t, c) && !slidAlongAxis(t, c)) continue;
+      if (t.active() && !staleFor(t, c) && !slidAlongAxis(t, c) && !bladeOnlyBefore(t, c)) continue;
       if (t.id == wanted) free = &t;
       // One-tool setups (or unknown names) take any free track, unless the label says who.
       if (!free && c.label.empty() && tracks_.size() == 1) free = &t;
@@ -409,6 +451,8 @@ void ToolTracker::startTracks(cv::Size size) {
     free->misses = 0;
     free->shaft_dir = c.shaft_dir;
     free->width_px = c.width_px;
+    free->jaw_length_px = c.jaw_length_px;
+    free->axis_from_blade = c.one_blade;
     free->confidence = c.score;
     free->seen_score = c.score;
     free->seen_tip = c.tip_px;
@@ -465,6 +509,9 @@ std::vector<ToolState> ToolTracker::states() const {
     switch (t.status) {
       case TrackStatus::kVisible:
         s.visibility = t.candidate >= 0 ? ToolVisibility::kVisible : ToolVisibility::kOccluded;
+        // The first frame one blade is seen alone, the tip is where it was predicted: as unsure
+        // as a carried tip when it moves fast.
+        if (t.held && !t.held_before && uncertain(t)) s.visibility = ToolVisibility::kOutOfView;
         break;
       case TrackStatus::kOccluded:
         s.visibility = uncertain(t) ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;

@@ -12,8 +12,9 @@
 //     detector's lower bar (ToolDetector::redetect; the trained detector has one);
 //   - a detected tip is reported where it was detected (the filter gates, predicts, carries),
 //     except one blade of open jaws whose partner is past the border (ToolCandidate::one_blade)
-//     pointing off the track's axis: the tip keeps the offset from that blade's end it had
-//     when the blade was first seen alone;
+//     pointing off the track's axis: gated where the jaw length puts the tip, which then keeps
+//     the offset from that blade's end it had when the blade was first seen alone, turned as
+//     the blade turns (the jaws opening or closing); a blade never turns the track's axis;
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
 //     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
@@ -24,7 +25,8 @@
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
 //     for a while, or one that just lost its tip and has its jaws detected back along its own
 //     axis past the gate (a fast withdrawal), is taken over by that detection; so is one
-//     left behind by a detection labelled as its instrument, however near it lies.
+//     left behind by a detection labelled as its instrument, however near it lies; so is one
+//     started from a lone blade, by the whole jaws or shaft seen near it.
 //     A carried track sitting on a detection labelled as another instrument has followed that
 //     instrument: it is dropped, and the detection starts its own track.
 //
@@ -103,6 +105,8 @@ class ToolTracker {
   bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
   bool carriedOntoOther(const Track& t, const ToolCandidate& c) const;
   bool oneBladeOffAxis(const Track& t, const ToolCandidate& c) const;
+  cv::Point2d tipFor(const Track& t, const ToolCandidate& c) const;
+  bool bladeOnlyBefore(const Track& t, const ToolCandidate& c) const;
   std::vector<ToolState> states() const;
   cv::Point2d reportedTip(const Track& t) const;
   bool uncertain(const Track& t) const;

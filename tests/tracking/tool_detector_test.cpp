@@ -86,7 +86,7 @@ TEST(ShaftDetector, ScalesWithTheFrame) {
 }
 
 // Close to the scope (shafts 60 px wide at 720p, 100 px at 1080p: refined on the frame halved
-// once and twice): the tips, widths and boxes come back in the frame's own pixels.
+// once and twice): the tips, widths, jaw lengths and boxes come back in the frame's own pixels.
 TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
   for (const auto& [size, width] :
        {std::pair{cv::Size(1280, 720), 60.0}, std::pair{cv::Size(1920, 1080), 100.0}}) {
@@ -109,6 +109,7 @@ TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
       EXPECT_LT(cv::norm(c->tip_px - t->tip), 0.05 * width)
           << "width " << width << " found " << c->tip_px << " for " << t->tip;
       EXPECT_NEAR(c->width_px, width, 0.1 * width);
+      EXPECT_NEAR(c->jaw_length_px, t->jaw_px, 0.1 * t->jaw_px);
       EXPECT_TRUE(c->box_px.contains(t->tip)) << c->box_px;
     }
   }
@@ -181,10 +182,13 @@ TEST(ShaftDetector, OneBladeOfOpenJawsIsFlagged) {
     ASSERT_EQ(found.size(), 1u) << "tip at y " << y;
     const bool one_blade = y < 20;
     EXPECT_EQ(found[0].one_blade, one_blade) << "tip at y " << y;
-    if (one_blade)
+    if (one_blade) {
       EXPECT_GT(cv::norm(found[0].tip_px - tool.tip), 15.0) << found[0].tip_px;
-    else
+      EXPECT_EQ(found[0].jaw_length_px, 0);  // the blade may be cut short by the border
+    } else {
       EXPECT_LT(cv::norm(found[0].tip_px - tool.tip), 2.5) << found[0].tip_px;
+      EXPECT_NEAR(found[0].jaw_length_px, 60, 6);
+    }
   }
 }
 
@@ -237,6 +241,43 @@ TEST(ShaftDetector, AThinPartnerBladeIsFoundAlongItsLine) {
         << "pose " << k << " tip " << tip << " found " << found[0].tip_px;
     EXPECT_LT(found[0].shaft_dir[0], -0.9) << "pose " << k;
   }
+}
+
+// Where the jaws pivot is seen (behind their shaft's end, or where two lone blades meet, or
+// along a thin partner's line) the candidate says how long they are, for a tracker to place the
+// tip once only one blade is left; one blade alone cannot say.
+TEST(ShaftDetector, JawsSayHowLongTheyAre) {
+  ShaftDetector detector;
+  for (int k = 0; k < 4; ++k) {
+    cv::Mat frame = test::tissue(kFrame, 90 + k);
+    auto tools = posesFor(k);
+    for (auto& t : tools) {
+      t.jaw_px = 34 + 4 * k;
+      t.opening_deg = 6 * k;
+      test::drawTool(frame, t);
+    }
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 2u) << "pose " << k;
+    for (const auto& t : tools)
+      EXPECT_NEAR(nearest(found, t.tip)->jaw_length_px, t.jaw_px, 0.1 * t.jaw_px)
+          << "pose " << k << ", opening " << t.opening_deg;
+  }
+  cv::Mat lone = test::tissue(kFrame, 95);
+  test::DrawnTool jaws;  // no shaft in view: two blades meeting past the left border
+  jaws.tip = {26.0, 120.0};
+  jaws.trocar = jaws.tip + cv::Point2d(-400, 30);
+  jaws.jaw_px = 40;
+  jaws.opening_deg = 14;
+  test::drawTool(lone, jaws);
+  auto found = detector.detect(lone);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(found[0].jaw_length_px, 40, 4);
+  cv::Mat thin = test::tissue({640, 480}, 96);
+  drawBlade(thin, {-50, 200}, -0.25, 167, 8.0);
+  drawBlade(thin, {-50, 200}, 0.15, 167, 2.5);
+  found = detector.detect(thin);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(found[0].jaw_length_px, 167, 8);
 }
 
 // Closed jaws with the far half of one blade hidden (under tissue, or lost where the closed

@@ -251,6 +251,7 @@ class ScriptedDetector : public ToolDetector {
   std::vector<double> scores;                  // per frame (0.8 past its end)
   std::vector<cv::Vec2d> dirs;                 // per frame ({-1, 0} past its end)
   std::vector<char> one_blade;                 // per frame (false past its end)
+  std::vector<double> jaw_lengths;             // per frame (0 past its end)
   std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
     std::vector<ToolCandidate> out;
     if (frame_ < tips.size())
@@ -261,6 +262,7 @@ class ScriptedDetector : public ToolDetector {
         c.width_px = 10;
         c.score = frame_ < scores.size() ? scores[frame_] : 0.8;
         c.one_blade = frame_ < one_blade.size() && one_blade[frame_];
+        c.jaw_length_px = frame_ < jaw_lengths.size() ? jaw_lengths[frame_] : 0.0;
         out.push_back(c);
       }
     ++frame_;
@@ -558,6 +560,126 @@ TEST(ToolTracker, OneBladeOfOpenJawsAtTheBorderIsNotTheTip) {
           << (open ? "open" : "closed") << " jaws, frame " << i << ": " << s.tip_px;
     }
   }
+}
+
+// Jaws `jaw_px` long pivoting at `neck`, pointing right (the trocar on the left), scripted as
+// the shaft detector reports them: whole (the closed-jaw tip, the axis and the jaw length), as
+// one blade `half_deg` off the axis whose partner is past the border (that blade's far end and
+// its direction, measured `bias_deg` off its true one, as off a blob's edge), or not at all.
+struct ScriptedJaws {
+  ScriptedDetector* detector;
+  double jaw_px = 60;
+  static cv::Point2d tipOf(cv::Point2d neck, double jaw_px) {
+    return neck + cv::Point2d(jaw_px, 0);
+  }
+  void whole(cv::Point2d neck) { add(tipOf(neck, jaw_px), {-1, 0}, false, jaw_px); }
+  void blade(cv::Point2d neck, double half_deg, double bias_deg = 0) {
+    const double h = half_deg * CV_PI / 180, m = (half_deg + bias_deg) * CV_PI / 180;
+    add(neck + jaw_px * cv::Point2d(std::cos(h), std::sin(h)), {-std::cos(m), -std::sin(m)}, true,
+        0);
+  }
+  void none() { add({}, {-1, 0}, false, 0, false); }
+  void add(cv::Point2d tip, cv::Vec2d dir, bool one, double length, bool seen = true) {
+    detector->tips.push_back(seen ? std::vector<cv::Point2d>{tip} : std::vector<cv::Point2d>{});
+    detector->dirs.push_back(dir);
+    detector->one_blade.push_back(one);
+    detector->jaw_lengths.push_back(length);
+  }
+};
+
+cv::Point2d neckAt(int i, cv::Point2d velocity = {2, 1}) {
+  return cv::Point2d(120, 140) + velocity * static_cast<double>(i);
+}
+
+// Runs a scripted tracker without flow (the prediction carries a missed tip) and returns the
+// left tool's states.
+std::vector<ToolState> runScripted(std::unique_ptr<ScriptedDetector> detector, int frames) {
+  ToolTrackerParams params;
+  params.optical_flow = false;
+  ToolTracker tracker(std::move(detector), params);
+  const cv::Mat frame = test::tissue(kFrame, 6);
+  std::vector<ToolState> out;
+  for (int i = 0; i < frames; ++i) out.push_back(stateOf(tracker.update(frame, pts(i)), "left"));
+  return out;
+}
+
+// One blade 15 degrees off the axis lies 16 px from the tip, past the gate: the jaw length
+// says it is this instrument's, and as the jaws open on (to 28 degrees, 14 px more) the tip
+// turns with the blade. The blade's direction is measured 4 degrees off: only its turn counts
+// (regression: the blade was left to a second track, and a kept offset drifted 14 px).
+TEST(ToolTracker, TheTipOfJawsOpeningWhileOneBladeIsSeenTurnsWithTheBlade) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  for (int i = 0; i < 10; ++i) jaws.whole(neckAt(i));
+  for (int i = 10; i < 24; ++i) jaws.blade(neckAt(i), 15 + (i - 10), 4);
+  const auto states = runScripted(std::move(owned), 24);
+  for (int i = 10; i < 24; ++i) {
+    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 1.5)
+        << "frame " << i << ": " << states[i].tip_px;
+  }
+}
+
+// Five frames unseen (carried), then one blade 20 degrees off: its track's axis, from before
+// the gap, still tells it from the tip (regression: past 3 missed frames the blade's end
+// took the track over, 21 px off).
+TEST(ToolTracker, OneBladeAfterAFewMissedFramesIsJudgedAgainstTheAxisBeforeThem) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  for (int i = 0; i < 10; ++i) jaws.whole(neckAt(i));
+  for (int i = 10; i < 15; ++i) jaws.none();
+  for (int i = 15; i < 25; ++i) jaws.blade(neckAt(i), 20);
+  const auto states = runScripted(std::move(owned), 25);
+  for (int i = 15; i < 25; ++i) {
+    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 1.5)
+        << "frame " << i << ": " << states[i].tip_px;
+  }
+}
+
+// Jaws opening a degree a frame while one blade is seen: each frame's blade lies within 6
+// degrees of the last, and the axis is not turned by them, so once the blade lies 6 degrees off
+// the axis it is not the tip (regression: the axis followed the blade to 19 degrees, 20 px).
+// What is left, about 7 px, is the blade taken as closed jaws up to 6 degrees.
+TEST(ToolTracker, JawsOpeningALittleAtATimeDoNotTurnTheAxis) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  for (int i = 0; i < 10; ++i) jaws.whole(neckAt(i));
+  for (int i = 10; i < 30; ++i) jaws.blade(neckAt(i), i - 10);
+  const auto states = runScripted(std::move(owned), 30);
+  for (int i = 10; i < 30; ++i)
+    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 8.0)
+        << "frame " << i << ": " << states[i].tip_px;
+}
+
+// A track started from one blade alone (open jaws entering with the other blade past the
+// border) has that blade's end as its tip and its direction as its axis; once the whole jaws
+// are seen, 20 px away, they take it over (regression: a second copy of it, ignored).
+TEST(ToolTracker, ATrackStartedFromOneBladeIsTakenOverByTheWholeJaws) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  for (int i = 0; i < 6; ++i) jaws.blade(neckAt(i), 19);
+  for (int i = 6; i < 16; ++i) jaws.whole(neckAt(i));
+  const auto states = runScripted(std::move(owned), 16);
+  for (int i = 6; i < 16; ++i) {
+    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 1e-6)
+        << "frame " << i << ": " << states[i].tip_px;
+  }
+}
+
+// The first frame one blade is seen alone, its tip is the prediction; on a tool moving at
+// 140 mm/s (past max_carried_speed_mm_s) that is as unsure as a carried tip, and not reported.
+TEST(ToolTracker, OneBladeFirstSeenOnAFastToolIsNotReported) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  const cv::Point2d fast(18, 0);  // px a frame: 450 px/s at 3.2 px/mm
+  for (int i = 0; i < 8; ++i) jaws.whole(neckAt(i, fast) - cv::Point2d(60, 0));
+  for (int i = 8; i < 11; ++i) jaws.blade(neckAt(i, fast) - cv::Point2d(60, 0), 20);
+  const auto states = runScripted(std::move(owned), 11);
+  EXPECT_EQ(states[7].visibility, ToolVisibility::kVisible);
+  EXPECT_EQ(states[8].visibility, ToolVisibility::kOutOfView);
+  EXPECT_EQ(states[9].visibility, ToolVisibility::kVisible);
 }
 
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
