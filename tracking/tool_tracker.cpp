@@ -500,6 +500,14 @@ bool ToolTracker::uncertain(const Track& t) const {
   return params_.max_carried_sigma_px > 0 && std::sqrt(largest) > params_.max_carried_sigma_px;
 }
 
+// A tip placed from one blade of its jaws: held off it (its first frame, the prediction), or a
+// lone blade's end on a track that never had another axis. Like a carried tip, it is not
+// reported while the tool moves fast (uncertain): the blurred blade's end and direction drift
+// (a withdrawal started with one blade in view, 27-32 px off).
+bool ToolTracker::inferredFromOneBlade(const Track& t) const {
+  return t.candidate >= 0 && (t.held || t.axis_from_blade);
+}
+
 std::vector<ToolState> ToolTracker::states() const {
   std::vector<ToolState> out;
   for (const Track& t : tracks_) {
@@ -509,9 +517,7 @@ std::vector<ToolState> ToolTracker::states() const {
     switch (t.status) {
       case TrackStatus::kVisible:
         s.visibility = t.candidate >= 0 ? ToolVisibility::kVisible : ToolVisibility::kOccluded;
-        // The first frame one blade is seen alone, the tip is where it was predicted: as unsure
-        // as a carried tip when it moves fast.
-        if (t.held && !t.held_before && uncertain(t)) s.visibility = ToolVisibility::kOutOfView;
+        if (inferredFromOneBlade(t) && uncertain(t)) s.visibility = ToolVisibility::kOutOfView;
         break;
       case TrackStatus::kOccluded:
         s.visibility = uncertain(t) ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;

@@ -668,18 +668,31 @@ TEST(ToolTracker, ATrackStartedFromOneBladeIsTakenOverByTheWholeJaws) {
   }
 }
 
-// The first frame one blade is seen alone, its tip is the prediction; on a tool moving at
-// 140 mm/s (past max_carried_speed_mm_s) that is as unsure as a carried tip, and not reported.
-TEST(ToolTracker, OneBladeFirstSeenOnAFastToolIsNotReported) {
-  auto owned = std::make_unique<ScriptedDetector>();
-  ScriptedJaws jaws{owned.get()};
-  const cv::Point2d fast(18, 0);  // px a frame: 450 px/s at 3.2 px/mm
-  for (int i = 0; i < 8; ++i) jaws.whole(neckAt(i, fast) - cv::Point2d(60, 0));
-  for (int i = 8; i < 11; ++i) jaws.blade(neckAt(i, fast) - cv::Point2d(60, 0), 20);
-  const auto states = runScripted(std::move(owned), 11);
-  EXPECT_EQ(states[7].visibility, ToolVisibility::kVisible);
-  EXPECT_EQ(states[8].visibility, ToolVisibility::kOutOfView);
-  EXPECT_EQ(states[9].visibility, ToolVisibility::kVisible);
+// A tip placed from one blade (held off it, the first frame at the prediction; or the blade's
+// end on a track started from it) on a tool moving at 140 mm/s, past max_carried_speed_mm_s,
+// is as unsure as a carried tip, and not reported; at 14 mm/s it is.
+TEST(ToolTracker, OneBladeOnAFastToolIsNotReported) {
+  const cv::Point2d fast(18, 0), slow(1.8, 0);  // px a frame: 450 / 45 px/s at 3.2 px/mm
+  for (const cv::Point2d v : {fast, slow}) {
+    auto owned = std::make_unique<ScriptedDetector>();
+    ScriptedJaws jaws{owned.get()};
+    for (int i = 0; i < 8; ++i) jaws.whole(neckAt(i, v) - cv::Point2d(60, 0));
+    for (int i = 8; i < 11; ++i) jaws.blade(neckAt(i, v) - cv::Point2d(60, 0), 20);
+    const auto states = runScripted(std::move(owned), 11);
+    const bool hidden = v == fast;
+    EXPECT_EQ(states[7].visibility, ToolVisibility::kVisible);
+    for (int i = 8; i < 11; ++i)
+      EXPECT_EQ(states[i].visibility,
+                hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
+          << "held, frame " << i << ", " << v.x << " px a frame";
+    auto lone = std::make_unique<ScriptedDetector>();
+    ScriptedJaws blades{lone.get()};
+    for (int i = 0; i < 8; ++i) blades.blade(neckAt(i, v) - cv::Point2d(60, 0), 20);
+    const auto alone = runScripted(std::move(lone), 8);
+    for (int i = 4; i < 8; ++i)
+      EXPECT_EQ(alone[i].visibility, hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
+          << "started from a blade, frame " << i << ", " << v.x << " px a frame";
+  }
 }
 
 TEST(ToolTracker, EveryConfiguredToolHasAStateStampedInOrder) {
