@@ -374,9 +374,9 @@ bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
 }
 
 // One blade of open jaws, its partner past the border, pointing off the axis its track had
-// when last detected (a few frames ago at most): its end is not the tip, which lies on the
-// axis, up to the opening away (see assign). Closed jaws seen as one blade point along the
-// axis and are taken as they are.
+// from its last detection of more than a blade (at most max_occluded_s ago): its end is not
+// the tip, which lies on the axis, up to the opening away (see assign). Closed jaws seen as
+// one blade point along the axis and are taken as they are.
 bool ToolTracker::oneBladeOffAxis(const Track& t, const ToolCandidate& c) const {
   return c.one_blade && !t.axis_from_blade && cv::norm(t.shaft_dir) > 0 &&
          angleBetween(t.shaft_dir, c.shaft_dir) > kOneBladeOffAxisRad;
@@ -384,11 +384,11 @@ bool ToolTracker::oneBladeOffAxis(const Track& t, const ToolCandidate& c) const 
 
 // Where a candidate puts a track's tip. One blade of open jaws (oneBladeOffAxis): in the first
 // frame it is seen alone, where the jaw length says the tip lies (its pivot one jaw length back
-// along the blade, the tip one jaw length from there along the track's axis), which only
-// decides whether it is this track's blade; after that, the offset from its end that the tip
-// had then, turned by how much the blade has turned since (the jaws opening or closing). The
-// blade's own direction is measured off its blob, a few degrees from its edge: only its change
-// counts.
+// along the blade, the tip one jaw length from there along the track's axis; with no jaw length
+// known, its end), which only decides whether it is this track's blade; after that, the offset from
+// its end that the tip had then, turned by how much the blade has turned since (the jaws opening or
+// closing). The blade's own direction is measured off its blob, a few degrees from its edge: only
+// its change counts.
 cv::Point2d ToolTracker::tipFor(const Track& t, const ToolCandidate& c) const {
   if (!oneBladeOffAxis(t, c)) return c.tip_px;
   const cv::Vec2d b = c.shaft_dir / cv::norm(c.shaft_dir);

@@ -14,7 +14,9 @@
 //     except one blade of open jaws whose partner is past the border (ToolCandidate::one_blade)
 //     pointing off the track's axis: gated where the jaw length puts the tip, which then keeps
 //     the offset from that blade's end it had when the blade was first seen alone, turned as
-//     the blade turns (the jaws opening or closing); a blade never turns the track's axis;
+//     the blade turns (the jaws opening or closing); a blade does not turn an axis the track
+//     had from more than a blade, and a tip placed from a blade is not reported while the
+//     tool moves as fast as max_carried_speed_mm_s;
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
 //     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
