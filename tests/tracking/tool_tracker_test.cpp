@@ -603,6 +603,16 @@ std::vector<ToolState> runScripted(std::unique_ptr<ScriptedDetector> detector, i
   return out;
 }
 
+// Frames [from, to) of runScripted's states show the tip within max_px of the scripted jaws'
+// closed-jaw tip (60 px jaws at neckAt(i)).
+void expectShownAtTheTip(const std::vector<ToolState>& states, int from, int to, double max_px) {
+  for (int i = from; i < to; ++i) {
+    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), max_px)
+        << "frame " << i << ": " << states[i].tip_px;
+  }
+}
+
 // One blade 15 degrees off the axis lies 16 px from the tip, past the gate: the jaw length
 // says it is this instrument's, and as the jaws open on (to 28 degrees, 14 px more) the tip
 // turns with the blade. The blade's direction is measured 4 degrees off: only its turn counts
@@ -613,11 +623,7 @@ TEST(ToolTracker, TheTipOfJawsOpeningWhileOneBladeIsSeenTurnsWithTheBlade) {
   for (int i = 0; i < 10; ++i) jaws.whole(neckAt(i));
   for (int i = 10; i < 24; ++i) jaws.blade(neckAt(i), 15 + (i - 10), 4);
   const auto states = runScripted(std::move(owned), 24);
-  for (int i = 10; i < 24; ++i) {
-    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "frame " << i;
-    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 1.5)
-        << "frame " << i << ": " << states[i].tip_px;
-  }
+  expectShownAtTheTip(states, 10, 24, 1.5);
 }
 
 // Five frames unseen (carried), then one blade 20 degrees off: its track's axis, from before
@@ -630,11 +636,7 @@ TEST(ToolTracker, OneBladeAfterAFewMissedFramesIsJudgedAgainstTheAxisBeforeThem)
   for (int i = 10; i < 15; ++i) jaws.none();
   for (int i = 15; i < 25; ++i) jaws.blade(neckAt(i), 20);
   const auto states = runScripted(std::move(owned), 25);
-  for (int i = 15; i < 25; ++i) {
-    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "frame " << i;
-    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 1.5)
-        << "frame " << i << ": " << states[i].tip_px;
-  }
+  expectShownAtTheTip(states, 15, 25, 1.5);
 }
 
 // Jaws opening a degree a frame while one blade is seen: each frame's blade lies within 6
@@ -661,11 +663,7 @@ TEST(ToolTracker, ATrackStartedFromOneBladeIsTakenOverByTheWholeJaws) {
   for (int i = 0; i < 6; ++i) jaws.blade(neckAt(i), 19);
   for (int i = 6; i < 16; ++i) jaws.whole(neckAt(i));
   const auto states = runScripted(std::move(owned), 16);
-  for (int i = 6; i < 16; ++i) {
-    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "frame " << i;
-    EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 1e-6)
-        << "frame " << i << ": " << states[i].tip_px;
-  }
+  expectShownAtTheTip(states, 6, 16, 1e-6);
 }
 
 // A tip placed from one blade (held off it, the first frame at the prediction; or the blade's
