@@ -218,6 +218,31 @@ void markLetterbox(const cv::Mat& work, int limit, cv::Mat& outside) {
   outside.rowRange(inside.y + inside.height, work.rows).setTo(255);
 }
 
+// Keeps the regions of `mask` that run along the image border: a letterbox bar, an endoscope's
+// ring or a black corner touches the border over more than the square root of its area, a
+// shaft (whose dark values the border's darkest level can come from, close up) only across its
+// width, running inwards for several widths.
+void keepAlongTheBorder(cv::Mat& mask) {
+  constexpr double kMaxAreaPerContactSquared = 1.0;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 4, CV_32S);
+  std::vector<int> contact(n, 0);
+  for (int x = 0; x < mask.cols; ++x)
+    ++contact[labels.at<int>(0, x)], ++contact[labels.at<int>(mask.rows - 1, x)];
+  for (int y = 1; y + 1 < mask.rows; ++y)
+    ++contact[labels.at<int>(y, 0)], ++contact[labels.at<int>(y, mask.cols - 1)];
+  std::vector<uchar> keep(n, 0);
+  for (int i = 1; i < n; ++i) {
+    const double c = contact[i];
+    keep[i] = c > 0 && stats.at<int>(i, cv::CC_STAT_AREA) <= kMaxAreaPerContactSquared * c * c;
+  }
+  for (int y = 0; y < mask.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uchar* out = mask.ptr<uchar>(y);
+    for (int x = 0; x < mask.cols; ++x) out[x] = keep[l[x]] ? 255 : 0;
+  }
+}
+
 }  // namespace
 
 ShaftDetector::ShaftDetector(ShaftDetectorParams params) : params_(params) {}
@@ -234,23 +259,11 @@ void ShaftDetector::markOutside(const cv::Mat& work, int margin) {
       for (int x = 0; x < work.cols; ++x)
         out[x] = std::max({in[3 * x], in[3 * x + 1], in[3 * x + 2]}) <= limit ? 255 : 0;
     }
-    // Only regions wider than a shaft, reaching the border.
+    // Only regions wider than a shaft, running along the border.
     const int k = std::max(5, cvRound(2.5 * params_.min_width_frac * work.cols) | 1);
     cv::morphologyEx(outside_, outside_, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
-    cv::Mat labels;
-    const int n = cv::connectedComponents(outside_, labels, 4, CV_32S);
-    std::vector<uchar> at_border(n, 0);
-    for (int x = 0; x < work.cols; ++x)
-      at_border[labels.at<int>(0, x)] = at_border[labels.at<int>(work.rows - 1, x)] = 1;
-    for (int y = 0; y < work.rows; ++y)
-      at_border[labels.at<int>(y, 0)] = at_border[labels.at<int>(y, work.cols - 1)] = 1;
-    at_border[0] = 0;
-    for (int y = 0; y < work.rows; ++y) {
-      const int* l = labels.ptr<int>(y);
-      uchar* out = outside_.ptr<uchar>(y);
-      for (int x = 0; x < work.cols; ++x) out[x] = at_border[l[x]] ? 255 : 0;
-    }
+    keepAlongTheBorder(outside_);
     markLetterbox(work, limit, outside_);
     // A shaft's edge pixels next to the outside blend with it: keep a gap.
     cv::dilate(outside_, outside_, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));

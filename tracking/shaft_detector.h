@@ -40,8 +40,9 @@ struct ShaftDetectorParams {
   int grey_chroma_max = 28;       // max - min of a jaw pixel (metal; pale tissue is pinker)
   // The outside of the picture (endoscope ring, letterbox, a black corner past the plate): the
   // darkest values on the image border, when at least outside_ring_frac of the border is that
-  // dark, up to outside_margin levels above them, in regions wider than a shaft. It is not
-  // shaft, and a shaft cut by it enters the view there as through the border.
+  // dark, up to outside_margin levels above them, in regions wider than a shaft that run along
+  // the border (close-up shafts can be the border's darkest values, but they cross it). It is
+  // not shaft, and a shaft cut by it enters the view there as through the border.
   double outside_ring_frac = kOutsideBorderFraction;
   int outside_max = kOutsideMaxLevel;  // darkest border level that still counts as "no picture"
   int outside_margin = kOutsideNoise;

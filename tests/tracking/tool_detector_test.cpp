@@ -333,6 +333,31 @@ TEST(ShaftDetector, TheOutsideOfThePictureAndVignettingAreNotTools) {
   EXPECT_LT(cv::norm(found[0].tip_px - t.tip), 2.0) << found[0].tip_px;
 }
 
+// Two close-up shafts crossing a twelfth of the border are its darkest twentieth, the level
+// the outside of the picture is judged by; they cross the border and run inwards, while the
+// outside runs along it, so they stay shafts (synth seed 11: one was found half as long).
+TEST(ShaftDetector, CloseUpShaftsAreNotTakenForTheOutsideOfThePicture) {
+  cv::Mat frame = test::tissue(kFrame, 14);
+  test::DrawnTool left, right;
+  left.tip = {190, 110};
+  left.trocar = {-400, -40};
+  right.tip = {170, 200};
+  right.trocar = {800, 330};
+  for (test::DrawnTool* t : {&left, &right}) {
+    t->width_px = 44;
+    t->jaw_px = 100;
+    test::drawTool(frame, *t);
+  }
+  const auto found = ShaftDetector().detect(frame);
+  ASSERT_EQ(found.size(), 2u);
+  for (const test::DrawnTool* t : {&left, &right}) {
+    const ToolCandidate* c = nearest(found, t->tip);
+    EXPECT_LT(cv::norm(c->tip_px - t->tip), 3.0) << c->tip_px << " for " << t->tip;
+    EXPECT_NEAR(c->width_px, t->width_px, 0.1 * t->width_px);
+    EXPECT_NEAR(c->jaw_length_px, t->jaw_px, 0.1 * t->jaw_px);
+  }
+}
+
 // Footage with a thin black letterbox all round (cholec: 6 px at 384, noisy from the codec):
 // the shafts run into it, and it must not join them into one blob with the frame.
 TEST(ShaftDetector, ShaftsEnteringThroughAThinLetterboxAreFound) {
