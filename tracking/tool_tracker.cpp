@@ -338,13 +338,38 @@ bool ToolTracker::couldTakeOver(const Track& t, const ToolCandidate& c, double m
          (c.label.empty() || c.label == t.id) && !crossing(t);
 }
 
-// Another shown tip within two shaft widths: what the detector finds there (the merged blob's
-// ends) is neither tip.
+// Another shown tip within two shaft widths, unless the detector still sees the two apart:
+// what it finds where their shafts merge (the merged blob's ends) is neither tip.
 bool ToolTracker::crossing(const Track& t) const {
   return std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& o) {
     return &o != &t && o.active() && o.status != TrackStatus::kTentative &&
-           withinTwoWidths(o.kalman.position(), t.kalman.position(), o.width_px, t.width_px);
+           withinTwoWidths(o.kalman.position(), t.kalman.position(), o.width_px, t.width_px) &&
+           !seenApart(t, o);
   });
+}
+
+// Each of two instruments has a detection in its gate that points its way and not the
+// other's (the hands' shafts point apart), and one of the two lies where its track predicted:
+// the detector sees the shafts apart, and the other tip moved on its own (a tool stopping
+// short). Interlocked jaws split into two blobs whose ends each point their own way too, but
+// neither end is at a predicted tip. Detectors without an axis never tell near tips apart.
+bool ToolTracker::seenApart(const Track& a, const Track& b) const {
+  // 0: none, 1: in the gate, 2: within the measurement noise of the prediction too.
+  const auto ownDetection = [&](const Track& t, const Track& other) {
+    int best = 0;
+    for (const ToolCandidate& c : candidates_) {
+      if (!pointsTheSameWay(t.shaft_dir, c.shaft_dir) ||
+          pointsTheSameWay(other.shaft_dir, c.shaft_dir))
+        continue;
+      const cv::Point2d tip = tipFor(t, c), off = tip - t.kalman.position();
+      if (t.kalman.mahalanobis2(tip) > params_.gate_chi2) continue;
+      best = std::max(best,
+                      off.dot(off) <= params_.gate_chi2 * t.kalman.measurementNoisePx2() ? 2 : 1);
+    }
+    return best;
+  };
+  const int da = ownDetection(a, b), db = ownDetection(b, a);
+  return da > 0 && db > 0 && std::max(da, db) == 2;
 }
 
 // An instrument unseen for a while may have moved past its gate (a fast move, motion blur):

@@ -103,6 +103,7 @@ class ToolTracker {
   void startTracks(cv::Size frame_size);
   bool couldTakeOver(const Track& t, const ToolCandidate& c, double min_score) const;
   bool crossing(const Track& t) const;
+  bool seenApart(const Track& a, const Track& b) const;
   bool staleFor(const Track& t, const ToolCandidate& c) const;
   bool slidAlongAxis(const Track& t, const ToolCandidate& c) const;
   bool carriedOntoOther(const Track& t, const ToolCandidate& c) const;

@@ -396,6 +396,30 @@ TEST(ToolTracker, WhileTipsCrossTheMergedShaftsEndsAreNotTaken) {
   EXPECT_LT(worstErrorWhileCrossing(), 6.0);
 }
 
+// A tool stopping short beside the other one's still tip (30 px away): its prediction runs on
+// to within the other's two widths, 20 px past it, but the detector still sees the two shafts
+// apart, each pointing its own way and one where it was predicted: the stopped tip is followed
+// (960x540 synth, frames 216-224: it was carried on past the other tip and lost).
+TEST(ToolTracker, ATipStoppingBesideAnotherToolSeenApartIsFollowed) {
+  auto owned = std::make_unique<CandidateScript>();
+  auto left = [](int i) { return cv::Point2d(100.0 + 20 * std::min(i, 6), 145); };
+  const cv::Point2d right(250, 150);
+  for (int i = 0; i < 16; ++i)
+    owned->frames.push_back({candidateAt(left(i), {-1, 0}), candidateAt(right, {1, 0})});
+  ToolTrackerParams params;
+  params.kalman.q = 2.0;  // a gate as wide as after a takeover at speed
+  params.optical_flow = false;
+  ToolTracker tracker(std::move(owned), params);
+  const cv::Mat frame = test::tissue(kFrame, 3);
+  for (int i = 0; i < 16; ++i) {
+    const auto states = tracker.update(frame, pts(i));
+    if (i < 7) continue;
+    EXPECT_EQ(stateOf(states, "left").visibility, ToolVisibility::kVisible) << "frame " << i;
+    EXPECT_LT(cv::norm(stateOf(states, "left").tip_px - left(i)), 1e-9) << "frame " << i;
+    EXPECT_LT(cv::norm(stateOf(states, "right").tip_px - right), 1e-9) << "frame " << i;
+  }
+}
+
 // A tool entering right beside the other one's tip (20 px away) is a second instrument when
 // its shaft points the other way, not a second detection of the first.
 TEST(ToolTracker, ADetectionBesideAnotherToolPointingTheOtherWayIsItsOwnTrack) {
