@@ -4,8 +4,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
+#include <utility>
 
 #include "media/error.h"
 #include "tracking/tool_geometry.h"
@@ -118,13 +119,29 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
     if (c.score >= params_.min_score) candidates_.push_back(std::move(c));
   associate(bgr.size());
   researchGates(bgr);
-  const cv::Mat grey = greyImage(bgr);
+  const cv::Mat grey = params_.optical_flow ? flowGrey(bgr) : cv::Mat();
   carryUnseen(bgr, grey);
   startTracks(bgr.size());
   for (Track& t : tracks_)
     if (t.active()) t.last_tip = t.kalman.position();
   grey.copyTo(previous_grey_);
+  ++frame_count_;
   return states();
+}
+
+// The frame in grey for optical flow, halved until at most flow_width_px wide: the flow's
+// cost grows with the frame's area, and a carried tip needs no finer motion than that.
+// (Halving averages 2x2 pixels fast; other ratios cost OpenCV several times more.)
+cv::Mat ToolTracker::flowGrey(const cv::Mat& bgr) {
+  cv::Mat grey = greyImage(bgr);
+  flow_scale_ = 1;
+  while (params_.flow_width_px > 0 && grey.cols > params_.flow_width_px && grey.rows >= 2) {
+    cv::Mat half;
+    cv::resize(grey, half, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
+    flow_scale_ *= 0.5;
+    grey = half;
+  }
+  return grey;
 }
 
 void ToolTracker::predictAll(double dt_s) {
@@ -257,7 +274,6 @@ void ToolTracker::researchGates(const cv::Mat& bgr) {
 // letterbox bars, where nothing can be seen and the flow has nothing to follow), or that
 // stays unseen too long, is lost.
 void ToolTracker::carryUnseen(const cv::Mat& bgr, const cv::Mat& grey) {
-  const cv::Size size = bgr.size();
   bool pyramids_built = false;
   std::optional<cv::Rect> picture;  // found when a track needs it
   for (Track& t : tracks_) {
@@ -275,12 +291,15 @@ void ToolTracker::carryUnseen(const cv::Mat& bgr, const cv::Mat& grey) {
     if (!params_.optical_flow || previous_grey_.size() != grey.size()) continue;
     if (!pyramids_built) {
       const PyramidParams pp{cv::Size(21, 21), 3};
-      previous_pyramid_.build(previous_grey_, 0, 0, pp);
-      pyramid_.build(grey, 0, 1, pp);
+      // The last frame's pyramid, when a track was carried then, is this frame's previous one.
+      if (!pyramid_.empty() && pyramid_.index() == frame_count_ - 1)
+        std::swap(previous_pyramid_, pyramid_);
+      else
+        previous_pyramid_.build(previous_grey_, 0, frame_count_ - 1, pp);
+      pyramid_.build(grey, 0, frame_count_, pp);
       pyramids_built = true;
     }
-    if (const auto motion = flowMotion(t, size))
-      t.kalman.update(t.last_tip + *motion, flowNoise(t));
+    if (const auto motion = flowMotion(t)) t.kalman.update(t.last_tip + *motion, flowNoise(t));
   }
 }
 
@@ -301,16 +320,17 @@ cv::Matx22d ToolTracker::flowNoise(const Track& t) const {
 // The tip's motion since the previous frame from pyramidal LK on the instrument: points along
 // the shaft behind the last tip, far enough back that whatever covers the jaws covers only a
 // minority of them (a grid when the axis is unknown).
-std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t, cv::Size size) {
+std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t) {
+  const double s = flow_scale_;  // frame pixels to the flow's
   const double w = t.width_px > 0 ? t.width_px : 12.0;
   const bool axis = cv::norm(t.shaft_dir) > 0;
   const cv::Point2d along = axis ? cv::Point2d(t.shaft_dir[0], t.shaft_dir[1]) : cv::Point2d(1, 0);
   const cv::Point2d across(-along.y, along.x);
   std::vector<cv::Point2f> from;
   for (double k = axis ? 0.5 : -1.0; k <= (axis ? 8.0 : 1.0); k += 0.5)
-    for (double s : {-0.25, 0.0, 0.25}) {
-      const cv::Point2d p = t.last_tip + along * (k * w) + across * (s * w * (axis ? 1 : 4));
-      if (distanceToBorder(p, size) > 2) from.emplace_back(p);
+    for (double side : {-0.25, 0.0, 0.25}) {
+      const cv::Point2d p = t.last_tip + along * (k * w) + across * (side * w * (axis ? 1 : 4));
+      if (distanceToBorder(p * s, pyramid_.size()) > 2) from.emplace_back(p * s);
     }
   if (from.size() < kMinFlowPoints) return std::nullopt;
   std::vector<cv::Point2f> to, back;
@@ -328,7 +348,7 @@ std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t, cv::Size size
       dy.push_back(to[i].y - from[i].y);
     }
   if (dx.size() < kMinFlowPoints) return std::nullopt;
-  return cv::Point2d(median(dx), median(dy));
+  return cv::Point2d(median(dx), median(dy)) * (1 / s);
 }
 
 // Whether a detection could take over a track that got none this frame: the track is being

@@ -7,7 +7,8 @@
 //     prediction (chi-square gate), plus a penalty for a different shaft direction, solved
 //     jointly for all tracks, so two tips that cross keep their identities; while two tips
 //     are closer than two shaft widths, only candidates within the measurement noise count
-//     (the rest are the merged shafts' ends);
+//     (the rest are the merged shafts' ends), unless the detector still sees the two apart
+//     (a detection pointing each one's way, one of them where its track predicted);
 //   - a track left without a candidate asks the detector to look again inside its gate at the
 //     detector's lower bar (ToolDetector::redetect; the trained detector has one);
 //   - a detected tip is reported where it was detected (the filter gates, predicts, carries),
@@ -18,7 +19,8 @@
 //     had from more than a blade, and a tip placed from a blade is not reported while the
 //     tool moves as fast as max_carried_speed_mm_s;
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
-//     near its last tip (FramePyramid; trusted across the shaft's axis only) for up to
+//     near its last tip (FramePyramid, on the frame halved to at most flow_width_px; trusted
+//     across the shaft's axis only) for up to
 //     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
 //     it (max_carried_sigma_px) or it moves faster than max_carried_speed_mm_s, then
 //     declared out of view; one whose prediction leaves the frame (or enters its letterbox
@@ -69,6 +71,8 @@ struct ToolTrackerParams {
   double flow_r_scale = 0.25;       // optical-flow measurement noise, relative to R (it is
                                     // sub-pixel on the shaft's edges)
   bool optical_flow = true;
+  int flow_width_px = 640;          // the flow runs on the frame halved until at most this wide
+                                    // (0: at full size)
   double max_carried_sigma_px = 8;  // a carried tip less sure than this is not reported
   double max_carried_speed_mm_s = 100;  // nor one carried faster than this (0: any speed)
   bool report_detections = true;    // a detected tip is reported as detected, not filtered
@@ -98,7 +102,8 @@ class ToolTracker {
   void assign(int track, int candidate, bool second_look);
   void researchGates(const cv::Mat& bgr);
   void carryUnseen(const cv::Mat& bgr, const cv::Mat& grey);
-  std::optional<cv::Point2d> flowMotion(const Track& t, cv::Size frame_size);
+  cv::Mat flowGrey(const cv::Mat& bgr);
+  std::optional<cv::Point2d> flowMotion(const Track& t);
   cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
   bool couldTakeOver(const Track& t, const ToolCandidate& c, double min_score) const;
@@ -120,8 +125,10 @@ class ToolTracker {
   std::vector<Track> tracks_;
   std::vector<ToolCandidate> candidates_;
   std::vector<int> assigned_;  // per candidate: track index or -1
-  cv::Mat previous_grey_;
+  cv::Mat previous_grey_;      // the last frame, as flowGrey made it
   FramePyramid previous_pyramid_, pyramid_;
+  double flow_scale_ = 1;  // flowGrey's width over the frame's
+  int64_t frame_count_ = 0;
   int64_t last_pts_us_ = -1;
   double px_per_mm_ = 0;
 };

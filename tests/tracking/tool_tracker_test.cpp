@@ -110,10 +110,11 @@ TEST(ToolTracker, IdentitiesSurviveACrossing) {
 
 // Worst tip error in frames 12..17, where tissue covers the jaws (the shaft behind them stays in
 // view) while the tool turns back: a constant-velocity prediction alone goes the wrong way.
-double worstCoveredError(bool optical_flow, int& occluded) {
+double worstCoveredError(bool optical_flow, int& occluded, int flow_width_px = 640) {
   ToolTrackerParams params;
   params.tools = {"left"};
   params.optical_flow = optical_flow;
+  params.flow_width_px = flow_width_px;
   // Without flow the filter soon grows unsure and would stop reporting the tip; report it
   // anyway, to compare where each way carries it.
   if (!optical_flow) params.max_carried_sigma_px = 0;
@@ -148,6 +149,9 @@ double worstCoveredError(bool optical_flow, int& occluded) {
 TEST(ToolTracker, OpticalFlowCarriesATipThroughAShortOcclusion) {
   int occluded = 0;
   EXPECT_LT(worstCoveredError(true, occluded), 4.0);
+  EXPECT_EQ(occluded, 6);
+  // The flow on the frame halved (as on 720p footage): its motion is mapped back.
+  EXPECT_LT(worstCoveredError(true, occluded, kFrame.width / 2), 4.0);
   EXPECT_EQ(occluded, 6);
   // Without the flow the same sequence goes wrong: the test can tell.
   EXPECT_GT(worstCoveredError(false, occluded), 10.0);
