@@ -159,7 +159,7 @@ std::vector<ToolCandidate> ColourMarkerDetector::detect(const cv::Mat& bgr,
                                                         const cv::Rect& search_px) {
   CV_Assert(bgr.type() == CV_8UC3);
   const double scale = std::min(1.0, static_cast<double>(params_.work_width_px) / bgr.cols);
-  if (scale < 1) cv::resize(bgr, small_, cv::Size(), scale, scale, cv::INTER_AREA);
+  if (scale < 1) areaDownscale(bgr, small_, scale);
   const cv::Mat& work = scale < 1 ? small_ : bgr;
   cv::Rect roi(0, 0, work.cols, work.rows);
   if (search_px.area() > 0) {

@@ -279,7 +279,7 @@ void ShaftDetector::markOutside(const cv::Mat& work, int margin) {
 
 std::vector<ShaftDetector::Shaft> ShaftDetector::findShafts(const cv::Mat& bgr) {
   const double scale = std::min(1.0, static_cast<double>(params_.work_width_px) / bgr.cols);
-  if (scale < 1) cv::resize(bgr, small_, cv::Size(), scale, scale, cv::INTER_AREA);
+  if (scale < 1) areaDownscale(bgr, small_, scale);
   const cv::Mat& work = scale < 1 ? small_ : bgr;
   mask_.create(work.size(), CV_8UC1);
   for (int y = 0; y < work.rows; ++y) {
@@ -535,7 +535,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTipAtWidth(const cv::Mat& bgr,
   const double scale = 1.0 / (1 << halvings);
   if (static_cast<int>(halved_.size()) < halvings) halved_.resize(halvings);
   cv::Mat& image = halved_[halvings - 1];
-  if (image.empty()) cv::resize(bgr, image, cv::Size(), scale, scale, cv::INTER_AREA);
+  if (image.empty()) areaDownscale(bgr, image, scale);
   Shaft scaled = shaft;
   scaled.distal_px = (shaft.distal_px + cv::Point2d(0.5, 0.5)) * scale - cv::Point2d(0.5, 0.5);
   scaled.width_px *= scale;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 namespace lapar {
@@ -126,6 +127,26 @@ cv::Rect pictureInside(const cv::Mat& bgr) {
   const int black = borderBlackLevel(bgr, kOutsideBorderFraction);
   if (black > kOutsideMaxLevel) return {0, 0, bgr.cols, bgr.rows};
   return letterboxBars(bgr, black + kOutsideNoise).inside(bgr.size());
+}
+
+void areaDownscale(const cv::Mat& src, cv::Mat& dst, double scale) {
+  CV_Assert(scale > 0 && scale <= 1 && !src.empty());
+  cv::Mat image = src;
+  double left = scale;  // what is left to scale by after the halvings
+  // Odd sides would shift the half's pixel grid by a fraction of a pixel.
+  while (image.cols % 2 == 0 && image.rows % 2 == 0 && left <= 0.5) {
+    cv::Mat half;
+    cv::resize(image, half, cv::Size(image.cols / 2, image.rows / 2), 0, 0, cv::INTER_AREA);
+    image = half;
+    left *= 2;
+  }
+  // By factors, not to a size: OpenCV maps pixels by the factor it is given.
+  if (left < 1)
+    cv::resize(image, dst, cv::Size(), left, left, cv::INTER_AREA);
+  else if (image.data == src.data)
+    src.copyTo(dst);
+  else
+    dst = image;
 }
 
 LetterboxBars letterboxBars(const cv::Mat& bgr, int limit) {

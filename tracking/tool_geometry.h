@@ -60,4 +60,10 @@ constexpr int kOutsideMaxLevel = 45, kOutsideNoise = 10;
 // The frame inside its letterbox bars (the whole frame when its border is not that black).
 cv::Rect pictureInside(const cv::Mat& bgr);
 
+// What cv::resize(src, dst, {}, scale, scale, cv::INTER_AREA) gives (scale <= 1), by halvings
+// while a half is still no smaller than the result, then one resize for the rest: OpenCV
+// halves several times faster than it resizes by any other ratio (720p to 320 px wide: 0.5 ms
+// instead of 1.5 on one core). Each halving rounds: levels may differ from it by one or two.
+void areaDownscale(const cv::Mat& src, cv::Mat& dst, double scale);
+
 }  // namespace lapar

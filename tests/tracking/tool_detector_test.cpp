@@ -106,7 +106,8 @@ TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
     ASSERT_EQ(found.size(), 2u) << "width " << width;
     for (const test::DrawnTool* t : {&left, &right}) {
       const ToolCandidate* c = nearest(found, t->tip);
-      EXPECT_LT(cv::norm(c->tip_px - t->tip), 0.05 * width)
+      // About a pixel of the frame the jaws' ends are found on (halved once or twice).
+      EXPECT_LT(cv::norm(c->tip_px - t->tip), 0.06 * width)
           << "width " << width << " found " << c->tip_px << " for " << t->tip;
       EXPECT_NEAR(c->width_px, width, 0.1 * width);
       EXPECT_NEAR(c->jaw_length_px, t->jaw_px, 0.1 * t->jaw_px);
