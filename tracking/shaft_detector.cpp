@@ -26,6 +26,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kVeryDark = 30;  // below this, saturation means nothing: count as dark
 constexpr double kTruncatedBlade = 0.8;  // a blade this much shorter than its partner was cut
 constexpr double kMaxRefineWidthPx = 48;  // wider shafts are refined on a halved frame
+// A metal blob narrower than this fraction of its length is one blade: drawn blades taper from
+// 0.4 to 0.15 shaft widths over 2.5 (0.11; synth tilt's 0.16), closed jaws seen as one blob
+// are about twice as wide (synth seed 11's 0.28).
+constexpr double kOneBladeMaxWidth = 0.22;
 
 struct PixelClass {
   bool dark = false, grey = false;
@@ -77,6 +81,39 @@ struct AxisFrame {
     return origin + cv::Point2d(out[0] * a + perp[0] * c, out[1] * a + perp[1] * c);
   }
 };
+
+// The principal direction of the jaw pixels (labels in `keep`, inside the opening cone of `f`
+// from the pivot at (neck, c0)), if they form an elongated blob within kMaxJawTurnDeg of f's
+// axis: closed or slightly open jaws lie along the instrument's axis, and so does a V opened
+// symmetrically about it.
+std::optional<cv::Vec2d> jawAxis(const cv::Mat& jaw_labels, const std::vector<char>& keep,
+                                 const cv::Rect& roi, const AxisFrame& f, double neck, double c0,
+                                 double width, double jaw_px, double tan_open) {
+  constexpr double kMaxJawTurnDeg = 20, kMinElongation = 2.5;
+  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) {
+      const int l = jaw_labels.at<int>(y, x);
+      if (l == 0 || !keep[l]) continue;
+      const double px = x + roi.x, py = y + roi.y;
+      const double a = f.along(px, py) - neck, c = f.across(px, py);
+      if (a < -0.5 || a > 1.3 * jaw_px || std::abs(c - c0) > 0.6 * width + a * tan_open) continue;
+      n += 1, sx += px, sy += py, sxx += px * px, syy += py * py, sxy += px * py;
+    }
+  if (n < 10) return std::nullopt;
+  const double mx = sx / n, my = sy / n;
+  const double cxx = sxx / n - mx * mx, cyy = syy / n - my * my, cxy = sxy / n - mx * my;
+  const double half_trace = (cxx + cyy) / 2;
+  const double root = std::sqrt(std::max(0.0, half_trace * half_trace - (cxx * cyy - cxy * cxy)));
+  const double major = half_trace + root, minor = half_trace - root;
+  if (minor <= 0 || major < kMinElongation * kMinElongation * minor) return std::nullopt;
+  cv::Vec2d dir =
+      std::abs(cxy) > 1e-12 ? cv::Vec2d(major - cyy, cxy) : cv::Vec2d(cxx >= cyy, cxx < cyy);
+  dir /= cv::norm(dir);
+  if (dir.dot(f.out) < 0) dir = -dir;
+  if (dir.dot(f.out) < std::cos(kMaxJawTurnDeg * kPi / 180)) return std::nullopt;
+  return dir;
+}
 
 // Where the dark shaft ends along the axis: the first 1-px bin past which fewer than half the
 // pixels near the axis are dark, interpolated between bins.
@@ -195,6 +232,12 @@ std::optional<BladePair> findPartnerBlade(const cv::Mat& bgr, const Blade& a,
     for (double l = l0; l <= l1; l += dl)
       for (double g = a0; g <= a1; g += da) {
         if (std::abs(g) < kMinOpeningDeg || std::abs(g) > max_opening) continue;
+        // A line whose far end lies within a thin blade's own width runs through its pixels:
+        // no second blade. (A wider blob is nearly closed jaws seen as one, whose bisector
+        // that line is.)
+        if (a.width < kOneBladeMaxWidth * a.length &&
+            l * std::sin(std::abs(g) * kPi / 180) < a.width)
+          continue;
         tryOne(l, g);
       }
   };
@@ -467,6 +510,15 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
       const double a = f.along(x + roi.x, y + roi.y), c = f.across(x + roi.x, y + roi.y);
       if (std::abs(a - neck) < 0.3 * width && std::abs(c) < 0.6 * width) touches_neck[l] = 1;
     }
+  // A stub's direction, from a short blob cut by the border, can be ten degrees off (mixed
+  // seed 9 frame 85: 19 degrees, the axis 10): its jaws, longer than it, give the axis.
+  if (shaft.stub) {
+    if (auto dir = jawAxis(jaw_labels, touches_neck, roi, f, neck, c0, width, jaw_px, tan_open)) {
+      f = AxisFrame{f.at(neck, c0), *dir, cv::Vec2d(-(*dir)[1], (*dir)[0])};
+      neck = 0;
+      c0 = 0;
+    }
+  }
   struct Extreme {
     double a = -1e9, c = 0;
     bool found = false;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <functional>
 #include <opencv2/core.hpp>
@@ -195,6 +196,62 @@ TEST(ShaftDetector, OneBladeOfOpenJawsIsFlagged) {
 
 // Only the jaws in the view (the shaft has left it through the border): found from the
 // blades, the tip where they would close.
+// One thin blade of open jaws entering through the top border, its partner and shaft past it:
+// a line through the blade's own pixels, 6 degrees off it, is not its partner (synth tilt
+// frame 62 and seed 6 frame 27 took one for closed jaws pointing 14 degrees off the axis).
+TEST(ShaftDetector, AThinBladeIsNotItsOwnPartner) {
+  ShaftDetector detector;
+  for (const double opening_deg : {18.0, 24.0})
+    for (const double blade_deg : {20.0, 25.0}) {
+      cv::Mat frame = test::tissue(kFrame, 81);
+      test::DrawnTool tool;
+      tool.jaw_px = 44;
+      tool.width_px = 30;
+      tool.opening_deg = opening_deg;
+      // The pivot just above the top border: the lower blade runs down into the view, the
+      // upper one and the shaft stay above it.
+      const cv::Point2d neck(150, -3);
+      const double a = (blade_deg - opening_deg) * 3.14159265358979323846 / 180;
+      const cv::Point2d axis(std::cos(a), std::sin(a));
+      tool.tip = neck + axis * tool.jaw_px;
+      tool.trocar = neck - axis * 600.0;
+      test::drawTool(frame, tool);
+      const auto found = detector.detect(frame);
+      const std::string what =
+          "blade " + std::to_string(blade_deg) + " deg, opening " + std::to_string(opening_deg);
+      ASSERT_EQ(found.size(), 1u) << what;
+      EXPECT_TRUE(found[0].one_blade) << what << ": tip " << found[0].tip_px;
+    }
+}
+
+// A short stub of shaft at the border, cut at a slant, with long closed jaws: the stub's own
+// blob points several degrees off the axis (synth seed 9 frame 85: 19 degrees for 10, the tip
+// 21 px off), its jaws along it.
+TEST(ShaftDetector, AStubsTipLiesAlongItsJaws) {
+  ShaftDetector detector;
+  for (const double axis_deg : {16.0, 20.0, 25.0, 30.0, 35.0, 40.0}) {
+    cv::Mat frame = test::tissue(kFrame, 82);
+    test::DrawnTool tool;
+    tool.width_px = 30;
+    tool.jaw_px = 75;
+    const double a = axis_deg * 3.14159265358979323846 / 180;
+    const cv::Point2d back(std::cos(a), std::sin(a));  // towards the trocar, right and down
+    const cv::Point2d neck(kFrame.width - 45.0, 150);
+    tool.tip = neck - back * tool.jaw_px;
+    tool.trocar = neck + back * 600.0;
+    test::drawTool(frame, tool);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << axis_deg << " deg";
+    const ToolCandidate& c = found[0];
+    EXPECT_LT(std::acos(std::clamp(c.shaft_dir.dot(cv::Vec2d(back.x, back.y)), -1.0, 1.0)),
+              2 * 3.14159265358979323846 / 180)
+        << axis_deg << " deg: " << c.shaft_dir;
+    // The jaw length is measured from the neck, found on a short stub: a few pixels along.
+    EXPECT_LT(cv::norm(c.tip_px - tool.tip), 0.15 * tool.width_px)
+        << axis_deg << " deg: " << c.tip_px << " for " << tool.tip;
+  }
+}
+
 TEST(ShaftDetector, JawsWithoutTheirShaftAreFound) {
   ShaftDetector detector;
   for (int k = 0; k < 4; ++k) {
