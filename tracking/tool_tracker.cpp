@@ -545,13 +545,18 @@ bool ToolTracker::uncertain(const Track& t) const {
   return params_.max_carried_sigma_px > 0 && std::sqrt(largest) > params_.max_carried_sigma_px;
 }
 
-// A tip placed from one blade of its jaws: held off it (its first frame, the prediction), or a
-// lone blade's end on a track that never had another axis. Like a carried tip, it is not
-// reported while the tool moves fast (uncertain): the blurred blade's end and direction drift
-// (a withdrawal started with one blade in view, 27-32 px off).
-bool ToolTracker::inferredFromOneBlade(const Track& t) const {
-  return t.candidate >= 0 && (t.held || t.axis_from_blade);
-}
+// A tip held off one blade of its jaws (its first frame, the prediction; then the kept
+// offset). Like a carried tip, it is not reported while the tool moves fast (uncertain): the
+// blurred blade's end and direction drift (a withdrawal started with one blade in view, 27-32
+// px off).
+bool ToolTracker::heldOffOneBlade(const Track& t) const { return t.candidate >= 0 && t.held; }
+
+// A track that has seen nothing of its instrument but one blade does not know where the tip
+// is: the blade's end, if the jaws are closed; up to 2 L sin(opening / 2) from it, if they
+// are open with the other blade past the border (synth seed 16: wide-open jaws entering with
+// their tip still outside, 330 px from any tip in view; seed 20: 10-26 px). It is shown once
+// the whole jaws or the shaft are seen (they take it over, bladeOnlyBefore).
+bool ToolTracker::onlyOneBladeSeen(const Track& t) const { return t.axis_from_blade; }
 
 std::vector<ToolState> ToolTracker::states() const {
   std::vector<ToolState> out;
@@ -562,7 +567,7 @@ std::vector<ToolState> ToolTracker::states() const {
     switch (t.status) {
       case TrackStatus::kVisible:
         s.visibility = t.candidate >= 0 ? ToolVisibility::kVisible : ToolVisibility::kOccluded;
-        if (inferredFromOneBlade(t) && uncertain(t)) s.visibility = ToolVisibility::kOutOfView;
+        if (heldOffOneBlade(t) && uncertain(t)) s.visibility = ToolVisibility::kOutOfView;
         break;
       case TrackStatus::kOccluded:
         s.visibility = uncertain(t) ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;
@@ -570,6 +575,7 @@ std::vector<ToolState> ToolTracker::states() const {
       case TrackStatus::kTentative:
       case TrackStatus::kLost: s.visibility = ToolVisibility::kOutOfView; break;
     }
+    if (t.active() && onlyOneBladeSeen(t)) s.visibility = ToolVisibility::kOutOfView;
     if (s.visibility != ToolVisibility::kOutOfView) {
       const cv::Vec2d v = t.kalman.velocityPxS();
       s.velocity_px_s = {v[0], v[1]};

@@ -118,7 +118,8 @@ class ToolTracker {
   std::vector<ToolState> states() const;
   cv::Point2d reportedTip(const Track& t) const;
   bool uncertain(const Track& t) const;
-  bool inferredFromOneBlade(const Track& t) const;
+  bool heldOffOneBlade(const Track& t) const;
+  bool onlyOneBladeSeen(const Track& t) const;
 
   std::unique_ptr<ToolDetector> detector_;
   ToolTrackerParams params_;

@@ -711,13 +711,27 @@ TEST(ToolTracker, OneBladeOnAFastToolIsNotReported) {
       EXPECT_EQ(states[i].visibility,
                 hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
           << "held, frame " << i << ", " << v.x << " px a frame";
-    auto lone = std::make_unique<ScriptedDetector>();
-    ScriptedJaws blades{lone.get()};
-    for (int i = 0; i < 8; ++i) blades.blade(neckAt(i, v) - cv::Point2d(60, 0), 20);
-    const auto alone = runScripted(std::move(lone), 8);
-    for (int i = 4; i < 8; ++i)
-      EXPECT_EQ(alone[i].visibility, hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
-          << "started from a blade, frame " << i << ", " << v.x << " px a frame";
+  }
+}
+
+// A track that has seen only one blade of its instrument does not know where the tip is (open
+// jaws, the other blade past the border: up to 2 L sin(opening / 2) from the blade's end), and
+// is not shown, however slowly it moves, until the whole jaws are seen; then it is.
+TEST(ToolTracker, ATrackThatHasSeenOnlyOneBladeIsNotShown) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  const cv::Point2d slow(1.8, 0);
+  for (int i = 0; i < 8; ++i) jaws.blade(neckAt(i, slow) - cv::Point2d(60, 0), 20);
+  for (int i = 8; i < 12; ++i) jaws.whole(neckAt(i, slow) - cv::Point2d(60, 0));
+  const auto states = runScripted(std::move(owned), 12);
+  for (int i = 0; i < 8; ++i)
+    EXPECT_EQ(states[i].visibility, ToolVisibility::kOutOfView) << "one blade, frame " << i;
+  for (int i = 8; i < 12; ++i) {
+    EXPECT_EQ(states[i].visibility, ToolVisibility::kVisible) << "whole jaws, frame " << i;
+    EXPECT_LT(
+        cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i, slow) - cv::Point2d(60, 0), 60)),
+        1e-9)
+        << "frame " << i;
   }
 }
 
