@@ -67,6 +67,7 @@ struct ToolTracker::Track {
   double confidence = 0;
   double seen_score = 0;  // the score of its last detection
   cv::Point2d seen_tip;   // where it was last detected
+  cv::Point2d seen_velocity;  // px/s between its last two detections
   double unseen_s = 0;    // time since then
   int candidate = -1;     // assigned this frame
   cv::Point2d last_tip;   // posterior after the previous frame (optical flow starts here)
@@ -236,7 +237,9 @@ void ToolTracker::assign(int track, int candidate, bool second_look) {
   t.confidence = c.score;
   // A second look's weak score does not lower the bar for a takeover (see staleFor).
   if (!second_look) t.seen_score = c.score;
-  t.seen_tip = t.held ? t.held_tip : c.tip_px;
+  const cv::Point2d seen = t.held ? t.held_tip : c.tip_px;
+  if (t.hits > 1 && t.unseen_s > 0) t.seen_velocity = (seen - t.seen_tip) * (1.0 / t.unseen_s);
+  t.seen_tip = seen;
   t.unseen_s = 0;
   if (t.status == TrackStatus::kOccluded ||
       (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_frames))
@@ -501,6 +504,7 @@ void ToolTracker::startTracks(cv::Size size) {
     free->confidence = c.score;
     free->seen_score = c.score;
     free->seen_tip = c.tip_px;
+    free->seen_velocity = {0, 0};
     free->unseen_s = 0;
     free->candidate = static_cast<int>(ci);
     free->status = params_.confirm_frames <= 1 || taken_over ? TrackStatus::kVisible
@@ -558,6 +562,18 @@ bool ToolTracker::heldOffOneBlade(const Track& t) const { return t.candidate >= 
 // the whole jaws or the shaft are seen (they take it over, bladeOnlyBefore).
 bool ToolTracker::onlyOneBladeSeen(const Track& t) const { return t.axis_from_blade; }
 
+// An undetected tip whose instrument was sliding in or out along its own axis when last seen
+// (between its last two detections): the flow cannot see that motion on a uniform shaft (the
+// aperture problem), and a hand pulling an instrument out accelerates past the prediction
+// (synth seeds 18 and 21, the first frames of a withdrawal: 31-134 px off).
+bool ToolTracker::lostSlidingAlongItsAxis(const Track& t) const {
+  const double n = cv::norm(t.shaft_dir);
+  if (n <= 0 || params_.max_carried_axial_speed_mm_s <= 0) return false;
+  const double along =
+      std::abs(t.seen_velocity.x * t.shaft_dir[0] + t.seen_velocity.y * t.shaft_dir[1]) / n;
+  return along > params_.max_carried_axial_speed_mm_s * px_per_mm_;
+}
+
 std::vector<ToolState> ToolTracker::states() const {
   std::vector<ToolState> out;
   for (const Track& t : tracks_) {
@@ -570,7 +586,8 @@ std::vector<ToolState> ToolTracker::states() const {
         if (heldOffOneBlade(t) && uncertain(t)) s.visibility = ToolVisibility::kOutOfView;
         break;
       case TrackStatus::kOccluded:
-        s.visibility = uncertain(t) ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;
+        s.visibility = uncertain(t) || lostSlidingAlongItsAxis(t) ? ToolVisibility::kOutOfView
+                                                                  : ToolVisibility::kOccluded;
         break;
       case TrackStatus::kTentative:
       case TrackStatus::kLost: s.visibility = ToolVisibility::kOutOfView; break;

@@ -17,14 +17,16 @@
 //     the offset from that blade's end it had when the blade was first seen alone, turned as
 //     the blade turns (the jaws opening or closing); a blade does not turn an axis the track
 //     had from more than a blade, and a tip placed from a blade is not reported while the
-//     tool moves as fast as max_carried_speed_mm_s;
+//     tool moves as fast as max_carried_speed_mm_s; a track that has seen nothing of its
+//     instrument but one blade is not reported at all (its tip is not known);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid, on the frame halved to at most flow_width_px; trusted
-//     across the shaft's axis only) for up to
-//     max_occluded_s (state "occluded"), and not reported while the filter is unsure of
-//     it (max_carried_sigma_px) or it moves faster than max_carried_speed_mm_s, then
-//     declared out of view; one whose prediction leaves the frame (or enters its letterbox
-//     bars) is out of view at once;
+//     across the shaft's axis only) for up to max_occluded_s (state "occluded"), and not
+//     reported while the filter is unsure of it (max_carried_sigma_px), it moves faster than
+//     max_carried_speed_mm_s, or its instrument was sliding along its axis faster than
+//     max_carried_axial_speed_mm_s when last seen (the flow cannot see that), then declared
+//     out of view; one whose prediction leaves the frame (or enters its letterbox bars) is
+//     out of view at once;
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
 //     for a while, or one that just lost its tip and has its jaws detected back along its own
@@ -75,6 +77,8 @@ struct ToolTrackerParams {
                                     // (0: at full size)
   double max_carried_sigma_px = 8;  // a carried tip less sure than this is not reported
   double max_carried_speed_mm_s = 100;  // nor one carried faster than this (0: any speed)
+  double max_carried_axial_speed_mm_s = 70;  // nor one whose instrument was sliding along its
+                                             // axis this fast when last seen (0: any speed)
   bool report_detections = true;    // a detected tip is reported as detected, not filtered
   double out_of_view_margin_px = 2; // a prediction this far outside the frame has left it
 };
@@ -120,6 +124,7 @@ class ToolTracker {
   bool uncertain(const Track& t) const;
   bool heldOffOneBlade(const Track& t) const;
   bool onlyOneBladeSeen(const Track& t) const;
+  bool lostSlidingAlongItsAxis(const Track& t) const;
 
   std::unique_ptr<ToolDetector> detector_;
   ToolTrackerParams params_;

@@ -508,6 +508,7 @@ int framesReportedOccluded(double max_carried_sigma_px, double px_per_frame = 6,
   params.optical_flow = false;
   params.max_carried_sigma_px = max_carried_sigma_px;
   params.max_carried_speed_mm_s = max_carried_speed_mm_s;
+  if (max_carried_speed_mm_s == 0) params.max_carried_axial_speed_mm_s = 0;  // any speed
   ToolTracker tracker(std::move(owned), params);
   const cv::Mat frame = test::tissue(kFrame, 3);
   int occluded = 0;
@@ -711,6 +712,30 @@ TEST(ToolTracker, OneBladeOnAFastToolIsNotReported) {
       EXPECT_EQ(states[i].visibility,
                 hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
           << "held, frame " << i << ", " << v.x << " px a frame";
+  }
+}
+
+// An instrument lost while sliding along its own axis faster than max_carried_axial_speed_mm_s
+// (90 mm/s; 70 by default) is not shown carried: the flow cannot see that motion, and a
+// withdrawal accelerates past the prediction. One lost while sliding at 40 mm/s is.
+TEST(ToolTracker, ATipLostWhileSlidingAlongItsAxisIsNotCarried) {
+  for (const double mm_s : {90.0, 40.0}) {
+    auto owned = std::make_unique<CandidateScript>();
+    const double px_frame = mm_s * kFrame.width / 120.0 / 30;  // view_width_mm 120, 30 fps
+    for (int i = 0; i < 10; ++i)
+      owned->frames.push_back({candidateAt({200.0 - px_frame * i, 140}, {-1, 0})});
+    ToolTrackerParams params;
+    params.optical_flow = false;
+    ToolTracker tracker(std::move(owned), params);
+    const cv::Mat frame = test::tissue(kFrame, 3);
+    for (int i = 0; i < 13; ++i) {
+      const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+      if (i < 2) continue;
+      const ToolVisibility carried =
+          mm_s > 70 ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;
+      EXPECT_EQ(s.visibility, i < 10 ? ToolVisibility::kVisible : carried)
+          << mm_s << " mm/s, frame " << i;
+    }
   }
 }
 
