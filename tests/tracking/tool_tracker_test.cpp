@@ -721,7 +721,7 @@ TEST(ToolTracker, OneBladeOnAFastToolIsNotReported) {
 TEST(ToolTracker, ATipLostWhileSlidingAlongItsAxisIsNotCarried) {
   for (const double mm_s : {90.0, 40.0}) {
     auto owned = std::make_unique<CandidateScript>();
-    const double px_frame = mm_s * kFrame.width / 120.0 / 30;  // view_width_mm 120, 30 fps
+    const double px_frame = mm_s * kFrame.width / 120.0 / kFps;  // view_width_mm 120
     for (int i = 0; i < 10; ++i)
       owned->frames.push_back({candidateAt({200.0 - px_frame * i, 140}, {-1, 0})});
     ToolTrackerParams params;
