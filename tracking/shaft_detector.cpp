@@ -82,24 +82,38 @@ struct AxisFrame {
   }
 };
 
-// The principal direction of the jaw pixels (labels in `keep`, inside the opening cone of `f`
-// from the pivot at (neck, c0)), if they form an elongated blob within kMaxJawTurnDeg of f's
-// axis: closed or slightly open jaws lie along the instrument's axis, and so does a V opened
-// symmetrically about it.
-std::optional<cv::Vec2d> jawAxis(const cv::Mat& jaw_labels, const std::vector<char>& keep,
-                                 const cv::Rect& roi, const AxisFrame& f, double neck, double c0,
-                                 double width, double jaw_px, double tan_open) {
+// The jaw pixels inside the opening cone of `f` from the pivot at (neck, c0): those of
+// `labels` marked in `keep`, each visited as fn(x, y, a, c) in frame pixels, with a its
+// distance from the neck along the axis and c across it.
+struct JawCone {
+  const cv::Mat& labels;
+  const std::vector<char>& keep;
+  cv::Rect roi;
+  AxisFrame f;
+  double neck, c0, width, jaw_px, tan_open;
+  template <typename Fn>
+  void forEach(Fn&& fn) const {
+    for (int y = 0; y < roi.height; ++y)
+      for (int x = 0; x < roi.width; ++x) {
+        const int l = labels.at<int>(y, x);
+        if (l == 0 || !keep[l]) continue;
+        const double px = x + roi.x, py = y + roi.y;
+        const double a = f.along(px, py) - neck, c = f.across(px, py);
+        if (a < -0.5 || a > 1.3 * jaw_px || std::abs(c - c0) > 0.6 * width + a * tan_open) continue;
+        fn(px, py, a, c);
+      }
+  }
+};
+
+// The principal direction of the jaw pixels in `cone`, if they form an elongated blob within
+// kMaxJawTurnDeg of its axis: closed or slightly open jaws lie along the instrument's axis,
+// and so does a V opened symmetrically about it.
+std::optional<cv::Vec2d> jawAxis(const JawCone& cone) {
   constexpr double kMaxJawTurnDeg = 20, kMinElongation = 2.5;
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-  for (int y = 0; y < roi.height; ++y)
-    for (int x = 0; x < roi.width; ++x) {
-      const int l = jaw_labels.at<int>(y, x);
-      if (l == 0 || !keep[l]) continue;
-      const double px = x + roi.x, py = y + roi.y;
-      const double a = f.along(px, py) - neck, c = f.across(px, py);
-      if (a < -0.5 || a > 1.3 * jaw_px || std::abs(c - c0) > 0.6 * width + a * tan_open) continue;
-      n += 1, sx += px, sy += py, sxx += px * px, syy += py * py, sxy += px * py;
-    }
+  cone.forEach([&](double px, double py, double, double) {
+    n += 1, sx += px, sy += py, sxx += px * px, syy += py * py, sxy += px * py;
+  });
   if (n < 10) return std::nullopt;
   const double mx = sx / n, my = sy / n;
   const double cxx = sxx / n - mx * mx, cyy = syy / n - my * my, cxy = sxy / n - mx * my;
@@ -110,8 +124,8 @@ std::optional<cv::Vec2d> jawAxis(const cv::Mat& jaw_labels, const std::vector<ch
   cv::Vec2d dir =
       std::abs(cxy) > 1e-12 ? cv::Vec2d(major - cyy, cxy) : cv::Vec2d(cxx >= cyy, cxx < cyy);
   dir /= cv::norm(dir);
-  if (dir.dot(f.out) < 0) dir = -dir;
-  if (dir.dot(f.out) < std::cos(kMaxJawTurnDeg * kPi / 180)) return std::nullopt;
+  if (dir.dot(cone.f.out) < 0) dir = -dir;
+  if (dir.dot(cone.f.out) < std::cos(kMaxJawTurnDeg * kPi / 180)) return std::nullopt;
   return dir;
 }
 
@@ -510,10 +524,13 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
       const double a = f.along(x + roi.x, y + roi.y), c = f.across(x + roi.x, y + roi.y);
       if (std::abs(a - neck) < 0.3 * width && std::abs(c) < 0.6 * width) touches_neck[l] = 1;
     }
+  const auto jawCone = [&] {
+    return JawCone{jaw_labels, touches_neck, roi, f, neck, c0, width, jaw_px, tan_open};
+  };
   // A stub's direction, from a short blob cut by the border, can be ten degrees off (mixed
   // seed 9 frame 85: 19 degrees, the axis 10): its jaws, longer than it, give the axis.
   if (shaft.stub) {
-    if (auto dir = jawAxis(jaw_labels, touches_neck, roi, f, neck, c0, width, jaw_px, tan_open)) {
+    if (auto dir = jawAxis(jawCone())) {
       f = AxisFrame{f.at(neck, c0), *dir, cv::Vec2d(-(*dir)[1], (*dir)[0])};
       neck = 0;
       c0 = 0;
@@ -524,17 +541,11 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     bool found = false;
   } side[2];
   cv::Rect2d jaw_box(f.at(neck, 0), cv::Size2d(0, 0));
-  for (int y = 0; y < roi.height; ++y)
-    for (int x = 0; x < roi.width; ++x) {
-      const int l = jaw_labels.at<int>(y, x);
-      if (l == 0 || !touches_neck[l]) continue;
-      const double px = x + roi.x, py = y + roi.y;
-      const double a = f.along(px, py) - neck, c = f.across(px, py);
-      if (a < -0.5 || a > 1.3 * jaw_px || std::abs(c - c0) > 0.6 * width + a * tan_open) continue;
-      Extreme& e = side[c >= c0 ? 1 : 0];
-      if (a > e.a) e = {a, c, true};
-      jaw_box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
-    }
+  jawCone().forEach([&](double px, double py, double a, double c) {
+    Extreme& e = side[c >= c0 ? 1 : 0];
+    if (a > e.a) e = {a, c, true};
+    jaw_box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
+  });
 
   ToolCandidate cand;
   cand.shaft_dir = -f.out;

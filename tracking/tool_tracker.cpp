@@ -4,7 +4,6 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <utility>
 
@@ -132,17 +131,16 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
 
 // The frame in grey for optical flow, halved until at most flow_width_px wide: the flow's
 // cost grows with the frame's area, and a carried tip needs no finer motion than that.
-// (Halving averages 2x2 pixels fast; other ratios cost OpenCV several times more.)
 cv::Mat ToolTracker::flowGrey(const cv::Mat& bgr) {
-  cv::Mat grey = greyImage(bgr);
+  const cv::Mat grey = greyImage(bgr);
   flow_scale_ = 1;
-  while (params_.flow_width_px > 0 && grey.cols > params_.flow_width_px && grey.rows >= 2) {
-    cv::Mat half;
-    cv::resize(grey, half, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
+  while (params_.flow_width_px > 0 && grey.cols * flow_scale_ > params_.flow_width_px &&
+         grey.rows * flow_scale_ >= 2)
     flow_scale_ *= 0.5;
-    grey = half;
-  }
-  return grey;
+  if (flow_scale_ == 1) return grey;
+  cv::Mat small;
+  areaDownscale(grey, small, flow_scale_);
+  return small;
 }
 
 void ToolTracker::predictAll(double dt_s) {
