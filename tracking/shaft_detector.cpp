@@ -147,6 +147,129 @@ double findNeck(const std::vector<int>& dark, const std::vector<int>& total, dou
   return a0 + static_cast<double>(dark.size());
 }
 
+// A dark run across the shaft: its edges across the axis, and whether the frame cut it there.
+struct DarkRun {
+  double lo = 0, hi = 0;
+  bool lo_cut = false, hi_cut = false;
+};
+
+// max(B, G, R) at a sub-pixel point, bilinear (the point at least a pixel inside the frame).
+double brightnessAt(const cv::Mat& bgr, cv::Point2d p) {
+  const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y));
+  const double fx = p.x - x, fy = p.y - y;
+  const auto at = [&](int xx, int yy) {
+    const uchar* q = bgr.ptr<uchar>(yy) + 3 * xx;
+    return static_cast<double>(std::max({q[0], q[1], q[2]}));
+  };
+  return (1 - fy) * ((1 - fx) * at(x, y) + fx * at(x + 1, y)) +
+         fy * ((1 - fx) * at(x, y + 1) + fx * at(x + 1, y + 1));
+}
+
+// The dark run across the shaft at `a` along `f`: from the axis outwards, on either side, to
+// the last dark sample before a gap wider than a specular stripe. Dark things beside the shaft
+// (printed rings, vessels) do not pull its centre as a mean over the cross-section would. A side
+// is cut where the frame ends before the run does (a shaft entering along the border).
+// nullopt where the run reaches 1.5 `w` from the axis (something dark joins it) or both sides
+// are cut.
+std::optional<DarkRun> darkRun(const cv::Mat& bgr, const AxisFrame& f, double a, double w,
+                               double step, const ShaftDetectorParams& params) {
+  const double max_gap = 0.2 * w, reach = 1.5 * w;
+  const cv::Rect2d inner(0, 0, bgr.cols - 1, bgr.rows - 1);
+  DarkRun run;
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? -1 : 1;
+    double last = 0, gap = 0;
+    bool ended = false, cut = false;
+    for (double c = 0; c <= reach; c += step) {
+      const cv::Point2d p = f.at(a, sign * c);
+      const int x = cvRound(p.x), y = cvRound(p.y);
+      if (x < 0 || y < 0 || x >= bgr.cols || y >= bgr.rows) {
+        cut = true;
+        break;
+      }
+      if (classify(bgr.ptr<uchar>(y) + 3 * x, params).dark) {
+        last = c, gap = 0;
+      } else if ((gap += step) > max_gap) {
+        ended = true;
+        break;
+      }
+    }
+    if (!ended && !cut) return std::nullopt;
+    // The edge between the last dark sample and the next, where the brightness crosses the
+    // dark threshold: nearest-pixel samples alone put it on whole pixels, and a centre line
+    // fitted to them over a short stretch of shaft tilts by a degree or two.
+    double edge = last;
+    const cv::Point2d in = f.at(a, sign * last), out = f.at(a, sign * (last + step));
+    if (!cut && inner.contains(in) && inner.contains(out)) {
+      const double v0 = brightnessAt(bgr, in), v1 = brightnessAt(bgr, out);
+      const double t = params.dark_max;
+      edge += v1 > v0 ? step * std::clamp((t - v0) / (v1 - v0), 0.0, 1.0) : 0.5 * step;
+    }
+    (side == 0 ? run.lo : run.hi) = sign * edge;
+    (side == 0 ? run.lo_cut : run.hi_cut) = cut;
+  }
+  if (run.lo_cut && run.hi_cut) return std::nullopt;
+  return run;
+}
+
+// The shaft's centre line behind the neck, c = p + q (a - neck) in `f`, fitted to the centres of
+// the dark runs across it (twice, the second time without those off by more than 1.5 px): from
+// the neck back to `a_lo` a pixel apart, then on to `back` on a sparser grid (far enough to see
+// the tilt the coarse axis may have where something dark crossed the blob at the working
+// resolution; it is only a line). A mean over the cross-section was pulled by dark rings
+// crossing beside the shaft (synth seed 9 frame 146: 8 degrees) and, along a border that cuts
+// the shaft, towards the frame's inside (seed 27 frame 76: 9). Runs cut by the frame on one side
+// are centred half the shaft's width inside their other edge: half the width of the runs seen
+// whole, or with none, of `width`.
+struct CentreLine {
+  double p = 0, q = 0;
+};
+std::optional<CentreLine> fitCentreLine(const cv::Mat& bgr, const AxisFrame& f, double neck,
+                                        double w, double width, double a_lo, double back,
+                                        const ShaftDetectorParams& params) {
+  std::vector<std::pair<double, DarkRun>> runs;
+  const auto sampleRun = [&](double a, double step) {
+    if (auto r = darkRun(bgr, f, a, w, step, params)) runs.emplace_back(a, *r);
+  };
+  for (double a = neck - 0.5 * w - 0.5; a >= a_lo; a -= 1) sampleRun(a, 1.0);
+  const double step = std::max(1.0, w / 10);
+  for (double a = a_lo - step / 2; a > -back; a -= step) sampleRun(a, step);
+  const auto seenWhole = [&](const DarkRun& r) {
+    return !r.lo_cut && !r.hi_cut && r.hi - r.lo >= 0.5 * w;
+  };
+  // Something dark that touches the shaft only widens its runs: the typical width is one of
+  // the narrower.
+  std::vector<double> whole;
+  for (const auto& [a, r] : runs)
+    if (seenWhole(r)) whole.push_back(r.hi - r.lo);
+  double typical = width;
+  if (!whole.empty()) {
+    std::nth_element(whole.begin(), whole.begin() + whole.size() / 5, whole.end());
+    typical = whole[whole.size() / 5];
+  }
+  std::vector<cv::Point2d> centres;
+  for (const auto& [a, r] : runs) {
+    if (seenWhole(r) && r.hi - r.lo <= typical + std::max(2.0, 0.1 * typical))
+      centres.emplace_back(a - neck, (r.lo + r.hi) / 2);
+    else if (r.lo_cut != r.hi_cut)
+      centres.emplace_back(a - neck, r.lo_cut ? r.hi - typical / 2 : r.lo + typical / 2);
+  }
+  std::optional<CentreLine> line;
+  for (int pass = 0; pass < 2; ++pass) {
+    double sa = 0, sc = 0, saa = 0, sac = 0;
+    int n = 0;
+    for (const cv::Point2d& m : centres) {
+      if (line && std::abs(m.y - (line->p + line->q * m.x)) > 1.5) continue;
+      sa += m.x, sc += m.y, saa += m.x * m.x, sac += m.x * m.y, ++n;
+    }
+    const double det = n * saa - sa * sa;
+    if (n < 5 || det <= 1e-9) break;
+    const double q = (n * sac - sa * sc) / det;
+    line = CentreLine{(sc - q * sa) / n, q};
+  }
+  return line;
+}
+
 // A tip the detector sees lies in the picture.
 bool inView(const cv::Point2d& p, cv::Size size) { return distanceToBorder(p, size) > -1.0; }
 
@@ -463,53 +586,15 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   }
   const double width = behind.size() >= 3 ? median(behind) : w;
   double c0 = c_count > 0 ? std::clamp(c_sum / c_count, -0.5 * w, 0.5 * w) : 0.0;
-  // The centre line behind the neck, c = p + q (a - neck), fitted to each bin's mean across
-  // position (twice, the second time without bins off by more than 1.5 px): the frame is then
-  // re-centred on it, with the neck at its origin.
-  {
-    std::vector<cv::Point2d> centres;
-    for (int i = 0; i < bins; ++i) {
-      const double a = a_lo + i + 0.5;
-      if (a < neck - 0.5 * w && centre_count[i] >= 0.5 * w)
-        centres.emplace_back(a - neck, centre_sum[i] / centre_count[i]);
-    }
-    // Further back (far enough to see the tilt the coarse axis may have where something dark
-    // crossed the blob at the working resolution), on a sparser grid: it is only a line.
-    const double back = std::clamp(0.8 * shaft.length_px, 2.5 * w, 6.0 * w);
-    const double step = std::max(1.0, w / 10);
-    for (double a = a_lo - step / 2; a > -back; a -= step) {
-      double sum = 0;
-      int count = 0;
-      for (double c = -w; c <= w; c += step) {
-        const cv::Point2d p = f.at(a, c);
-        const int x = cvRound(p.x), y = cvRound(p.y);
-        if (x < 0 || y < 0 || x >= bgr.cols || y >= bgr.rows) continue;
-        if (classify(bgr.ptr<uchar>(y) + 3 * x, params_).dark) sum += c, ++count;
-      }
-      if (count * step >= 0.5 * w) centres.emplace_back(a - neck, sum / count);
-    }
-    double p = 0, q = 0;
-    bool fitted = false;
-    for (int pass = 0; pass < 2; ++pass) {
-      double sa = 0, sc = 0, saa = 0, sac = 0;
-      int n = 0;
-      for (const cv::Point2d& m : centres) {
-        if (fitted && std::abs(m.y - (p + q * m.x)) > 1.5) continue;
-        sa += m.x, sc += m.y, saa += m.x * m.x, sac += m.x * m.y, ++n;
-      }
-      const double det = n * saa - sa * sa;
-      if (n < 5 || det <= 1e-9) break;
-      q = (n * sac - sa * sc) / det;
-      p = (sc - q * sa) / n;
-      fitted = true;
-    }
-    if (fitted && std::abs(q) < 0.2 && std::abs(p) < 0.5 * w) {
-      cv::Vec2d out = f.out + q * f.perp;
-      out /= cv::norm(out);
-      f = AxisFrame{f.at(neck, p), out, cv::Vec2d(-out[1], out[0])};
-      neck = 0;
-      c0 = 0;
-    }
+  // The centre line behind the neck: the frame is re-centred on it, with the neck at its origin.
+  const double back = std::clamp(0.8 * shaft.length_px, 2.5 * w, 6.0 * w);
+  if (const auto line = fitCentreLine(bgr, f, neck, w, width, a_lo, back, params_);
+      line && std::abs(line->q) < 0.2 && std::abs(line->p) < 0.8 * w) {
+    cv::Vec2d out = f.out + line->q * f.perp;
+    out /= cv::norm(out);
+    f = AxisFrame{f.at(neck, line->p), out, cv::Vec2d(-out[1], out[0])};
+    neck = 0;
+    c0 = 0;
   }
   const double jaw_px = params_.jaw_length_diameters * width;
 
@@ -546,6 +631,18 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     if (a > e.a) e = {a, c, true};
     jaw_box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
   });
+  // Across, each far end is the mean of the pixels within a pixel of it: the one farthest
+  // pixel moves across by whole pixels as the jaws move, and the tip with it.
+  {
+    double sum[2] = {0, 0};
+    int count[2] = {0, 0};
+    jawCone().forEach([&](double, double, double a, double c) {
+      const int s = c >= c0 ? 1 : 0;
+      if (a >= side[s].a - 1.0) sum[s] += c, ++count[s];
+    });
+    for (int s = 0; s < 2; ++s)
+      if (count[s] > 0) side[s].c = sum[s] / count[s];
+  }
 
   ToolCandidate cand;
   cand.shaft_dir = -f.out;

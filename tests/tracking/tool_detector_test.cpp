@@ -117,6 +117,29 @@ TEST(ShaftDetector, CloseUpShaftsAreRefinedInTheFramesPixels) {
   }
 }
 
+// Moved across its axis a fifth of a pixel at a time, a tool's tip is found where it is to a
+// fraction of a pixel, not on whole pixels: a tracker takes its velocity from the differences.
+TEST(ShaftDetector, TipsFollowMotionFinerThanAPixel) {
+  ShaftDetector detector;
+  for (const bool open : {false, true}) {
+    double worst = 0;
+    for (int k = 0; k <= 10; ++k) {
+      cv::Mat frame = test::tissue(kFrame, 12);
+      test::DrawnTool tool;
+      tool.width_px = 16;
+      tool.jaw_px = 40;
+      tool.opening_deg = open ? 15 : 0;
+      tool.tip = {200, 140 + 0.2 * k};
+      tool.trocar = tool.tip + cv::Point2d(-500, 0);
+      test::drawTool(frame, tool);
+      const auto found = detector.detect(frame);
+      ASSERT_EQ(found.size(), 1u) << "step " << k;
+      worst = std::max(worst, std::abs(found[0].tip_px.y - tool.tip.y));
+    }
+    EXPECT_LT(worst, 0.7) << (open ? "open" : "closed") << " jaws";
+  }
+}
+
 // Open jaws: the tip is where the closed jaws would end, on the shaft's centre line, from
 // either blade (regression: the old model took the midpoint of the blades' far ends).
 // Both drawn tools found, each within 2 px of its tip; `what` says which pose failed.
@@ -249,6 +272,65 @@ TEST(ShaftDetector, AStubsTipLiesAlongItsJaws) {
     // The jaw length is measured from the neck, found on a short stub: a few pixels along.
     EXPECT_LT(cv::norm(c.tip_px - tool.tip), 0.15 * tool.width_px)
         << axis_deg << " deg: " << c.tip_px << " for " << tool.tip;
+  }
+}
+
+// The axis angle between a candidate's shaft direction and the drawn tool's, in degrees.
+double axisErrorDeg(const ToolCandidate& c, const test::DrawnTool& t) {
+  const cv::Point2d back = (t.trocar - t.tip) * (1 / cv::norm(t.trocar - t.tip));
+  return std::acos(std::clamp(c.shaft_dir.dot(cv::Vec2d(back.x, back.y)), -1.0, 1.0)) * 180 /
+         3.14159265358979323846;
+}
+
+// A shaft entering along the top border at a shallow angle, its upper edge cut by the frame
+// soon behind the neck: the centre of what is seen of it drifts into the picture, and its
+// centre line tilted with it (synth seed 27 frame 76: 9 degrees, the tip 17 px off).
+TEST(ShaftDetector, AShaftCutAlongTheBorderKeepsItsAxis) {
+  ShaftDetector detector;
+  for (const double axis_deg : {20.0, 25.0, 30.0, 35.0}) {
+    cv::Mat frame = test::tissue(kFrame, 91);
+    test::DrawnTool tool;
+    tool.width_px = 24;
+    tool.jaw_px = 60;
+    const double a = axis_deg * 3.14159265358979323846 / 180;
+    const cv::Point2d back(std::cos(a), -std::sin(a));  // towards the trocar, right and up
+    const cv::Point2d neck(kFrame.width - 150.0, 32);
+    tool.tip = neck - back * tool.jaw_px;
+    tool.trocar = neck + back * 600.0;
+    test::drawTool(frame, tool);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << axis_deg << " deg";
+    EXPECT_LT(axisErrorDeg(found[0], tool), 2.0) << axis_deg << " deg: " << found[0].shaft_dir;
+    EXPECT_LT(cv::norm(found[0].tip_px - tool.tip), 2.0)
+        << axis_deg << " deg: " << found[0].tip_px << " for " << tool.tip;
+  }
+}
+
+// The printed rings of a target crossing a short stretch of shaft at the border: their dark
+// pixels beside the shaft are not the shaft's (synth seed 9 frame 146: a mean across the shaft
+// tilted its axis 8 degrees).
+TEST(ShaftDetector, DarkRingsAcrossTheShaftDoNotTiltIt) {
+  ShaftDetector detector;
+  for (const double behind : {25.0, 40.0}) {
+    cv::Mat frame = test::tissue(kFrame, 93);
+    test::DrawnTool tool;
+    tool.width_px = 26;
+    tool.jaw_px = 65;
+    const cv::Point2d neck(kFrame.width - 85.0, 150);
+    tool.tip = neck - cv::Point2d(tool.jaw_px, 0);
+    tool.trocar = neck + cv::Point2d(600, 0);
+    test::drawTool(frame, tool);
+    // Two rings whose arcs cross the shaft `behind` the neck at a slant, below it more than above.
+    const cv::Point centre(cvRound(neck.x + behind) - 100, 230);
+    for (const int radius : {120, 130})
+      cv::circle(frame, centre, radius, cv::Scalar(20, 20, 22), 3, cv::LINE_AA);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << "rings " << behind << " px behind";
+    EXPECT_LT(axisErrorDeg(found[0], tool), 2.0)
+        << "rings " << behind << " px behind: " << found[0].shaft_dir;
+    // Closed jaws' far ends on speckled tissue put the tip up to 2.6 px across the axis.
+    EXPECT_LT(cv::norm(found[0].tip_px - tool.tip), 3.0)
+        << "rings " << behind << " px behind: " << found[0].tip_px << " for " << tool.tip;
   }
 }
 
