@@ -825,6 +825,7 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
         c.jaw_length_px = cv::norm(pair->tip - pair->pivot);
       } else {
         c.one_blade = true;
+        c.thin_blade = a.width < kOneBladeMaxWidth * a.length;
       }
     }
     c.box_px = cv::Rect2d(c.tip_px - cv::Point2d(a.length, a.length) * 0.5,

@@ -33,6 +33,8 @@ struct ToolCandidate {
   // true: the far end of one blade of open jaws whose partner was not seen (past the border);
   // the tip lies off it by up to the opening, and shaft_dir is the blade's own direction.
   bool one_blade = false;
+  // one_blade, and thinner than closed jaws seen as one blob: it cannot be the whole jaws.
+  bool thin_blade = false;
   // How far the closed-jaw tip lies past the jaws' pivot (the blades' length), when the
   // detector saw where they pivot; 0 when unknown.
   double jaw_length_px = 0;

@@ -19,6 +19,9 @@ constexpr int kMinFlowPoints = 4;
 constexpr double kFlowBackErrorPx = 1.0;
 constexpr double kAlongAxisFlowScale = 25.0;
 constexpr int kJustLostFrames = 3;
+// A track's axis last seen longer ago than this no longer tells one blade from closed jaws
+// that have turned with the instrument since.
+constexpr double kStaleAxisS = 0.25;
 constexpr double kTimeSlackS = 1e-3;  // frame times summed in floating point
 constexpr double kMergeMinPx = 30;  // tips nearer than this merge, whatever their widths
 constexpr double kAxisAngleRad = 25 * 3.14159265358979323846 / 180;
@@ -422,10 +425,17 @@ bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
 // One blade of open jaws, its partner past the border, pointing off the axis its track had
 // from its last detection of more than a blade (at most max_occluded_s ago): its end is not
 // the tip, which lies on the axis, up to the opening away (see assign). Closed jaws seen as
-// one blade point along the axis and are taken as they are.
+// one blade point along the axis and are taken as they are. A blade already held stays held
+// while it is too thin to be closed jaws, however close to that axis it turns: the axis is
+// the one the instrument had when last seen whole, and the instrument turns too (synth seed 9
+// frames 116-126, seed 23 16-33: the blade's end taken as the tip, 15-22 px off). A blade is
+// not first held by a track unseen for longer than kStaleAxisS: held where its prediction put
+// it, a tip carried that long stayed there (seed 29 frames 147-150, 22-27 px off).
 bool ToolTracker::oneBladeOffAxis(const Track& t, const ToolCandidate& c) const {
+  if (!t.held_before && t.unseen_s > kStaleAxisS) return false;
   return c.one_blade && !t.axis_from_blade && cv::norm(t.shaft_dir) > 0 &&
-         angleBetween(t.shaft_dir, c.shaft_dir) > kOneBladeOffAxisRad;
+         (angleBetween(t.shaft_dir, c.shaft_dir) > kOneBladeOffAxisRad ||
+          (t.held_before && c.thin_blade));
 }
 
 // Where a candidate puts a track's tip. One blade of open jaws (oneBladeOffAxis): in the first

@@ -15,10 +15,13 @@
 //     except one blade of open jaws whose partner is past the border (ToolCandidate::one_blade)
 //     pointing off the track's axis: gated where the jaw length puts the tip, which then keeps
 //     the offset from that blade's end it had when the blade was first seen alone, turned as
-//     the blade turns (the jaws opening or closing); a blade does not turn an axis the track
-//     had from more than a blade, and a tip placed from a blade is not reported while the
-//     tool moves as fast as max_carried_speed_mm_s; a track that has seen nothing of its
-//     instrument but one blade is not reported at all (its tip is not known);
+//     the blade turns (the jaws opening or closing), and held so while the blade is too thin
+//     to be closed jaws (ToolCandidate::thin_blade) however close to that axis it turns; a
+//     track unseen for a quarter of a second does not start holding a blade (its axis is
+//     stale); a blade does not turn an axis the track had from more than a blade, and a tip
+//     placed from a blade is not reported while the tool moves as fast as
+//     max_carried_speed_mm_s; a track that has seen nothing of its instrument but one blade
+//     is not reported at all (its tip is not known);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid, on the frame halved to at most flow_width_px; trusted
 //     across the shaft's axis only) for up to max_occluded_s (state "occluded"), and not

@@ -207,6 +207,7 @@ TEST(ShaftDetector, OneBladeOfOpenJawsIsFlagged) {
     ASSERT_EQ(found.size(), 1u) << "tip at y " << y;
     const bool one_blade = y < 20;
     EXPECT_EQ(found[0].one_blade, one_blade) << "tip at y " << y;
+    EXPECT_EQ(found[0].thin_blade, one_blade) << "tip at y " << y;  // too thin to be closed jaws
     if (one_blade) {
       EXPECT_GT(cv::norm(found[0].tip_px - tool.tip), 15.0) << found[0].tip_px;
       EXPECT_EQ(found[0].jaw_length_px, 0);  // the blade may be cut short by the border
@@ -214,6 +215,25 @@ TEST(ShaftDetector, OneBladeOfOpenJawsIsFlagged) {
       EXPECT_LT(cv::norm(found[0].tip_px - tool.tip), 2.5) << found[0].tip_px;
       EXPECT_NEAR(found[0].jaw_length_px, 60, 6);
     }
+  }
+}
+
+// Closed jaws entering through the border with their shaft past it: one blob as long as a
+// blade but about twice as wide, never taken for a blade too thin to be the whole jaws.
+TEST(ShaftDetector, ClosedJawsSeenAsOneBlobAreNotAThinBlade) {
+  ShaftDetector detector;
+  for (const double x : {150.0, 200.0, 250.0}) {
+    cv::Mat frame = test::tissue(kFrame, 81);
+    test::DrawnTool tool;
+    tool.tip = {x, 40.0};
+    tool.trocar = tool.tip + cv::Point2d(100, -600);
+    tool.jaw_px = 60;
+    tool.width_px = 24;
+    test::drawTool(frame, tool);
+    const auto found = detector.detect(frame);
+    ASSERT_EQ(found.size(), 1u) << "tip at x " << x;
+    EXPECT_FALSE(found[0].thin_blade) << "tip at x " << x;
+    EXPECT_LT(cv::norm(found[0].tip_px - tool.tip), 3.0) << found[0].tip_px;
   }
 }
 

@@ -257,6 +257,7 @@ class ScriptedDetector : public ToolDetector {
   std::vector<double> scores;                  // per frame (0.8 past its end)
   std::vector<cv::Vec2d> dirs;                 // per frame ({-1, 0} past its end)
   std::vector<char> one_blade;                 // per frame (false past its end)
+  std::vector<char> thin_blade;                // per frame (false past its end)
   std::vector<double> jaw_lengths;             // per frame (0 past its end)
   std::vector<ToolCandidate> detect(const cv::Mat&, const cv::Rect&) override {
     std::vector<ToolCandidate> out;
@@ -268,6 +269,7 @@ class ScriptedDetector : public ToolDetector {
         c.width_px = 10;
         c.score = frame_ < scores.size() ? scores[frame_] : 0.8;
         c.one_blade = frame_ < one_blade.size() && one_blade[frame_];
+        c.thin_blade = frame_ < thin_blade.size() && thin_blade[frame_];
         c.jaw_length_px = frame_ < jaw_lengths.size() ? jaw_lengths[frame_] : 0.0;
         out.push_back(c);
       }
@@ -604,16 +606,20 @@ struct ScriptedJaws {
     return neck + cv::Point2d(jaw_px, 0);
   }
   void whole(cv::Point2d neck) { add(tipOf(neck, jaw_px), {-1, 0}, false, jaw_px); }
-  void blade(cv::Point2d neck, double half_deg, double bias_deg = 0) {
+  // One blade `half_deg` off the axis, its direction measured `bias_deg` further; `thin`: the
+  // detector saw it thinner than closed jaws.
+  void blade(cv::Point2d neck, double half_deg, double bias_deg = 0, bool thin = false) {
     const double h = half_deg * CV_PI / 180, m = (half_deg + bias_deg) * CV_PI / 180;
     add(neck + jaw_px * cv::Point2d(std::cos(h), std::sin(h)), {-std::cos(m), -std::sin(m)}, true,
-        0);
+        0, true, thin);
   }
   void none() { add({}, {-1, 0}, false, 0, false); }
-  void add(cv::Point2d tip, cv::Vec2d dir, bool one, double length, bool seen = true) {
+  void add(cv::Point2d tip, cv::Vec2d dir, bool one, double length, bool seen = true,
+           bool thin = false) {
     detector->tips.push_back(seen ? std::vector<cv::Point2d>{tip} : std::vector<cv::Point2d>{});
     detector->dirs.push_back(dir);
     detector->one_blade.push_back(one);
+    detector->thin_blade.push_back(thin);
     detector->jaw_lengths.push_back(length);
   }
 };
@@ -670,6 +676,24 @@ TEST(ToolTracker, OneBladeAfterAFewMissedFramesIsJudgedAgainstTheAxisBeforeThem)
   expectShownAtTheTip(states, 15, 25, 1.5);
 }
 
+// Ten frames unseen (0.4 s), then closed jaws seen as one blade, 12 degrees off the axis from
+// before the gap (the instrument turned meanwhile): the axis is too old to tell them from one
+// blade of open jaws, and their end is the tip (regression: held where the carried prediction
+// was, 12 px off, and kept there).
+TEST(ToolTracker, OneBladeAfterALongGapIsNotJudgedAgainstTheOldAxis) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  for (int i = 0; i < 10; ++i) jaws.whole(neckAt(i));
+  for (int i = 10; i < 20; ++i) jaws.none();
+  const double turn = 12 * CV_PI / 180;
+  const cv::Point2d along(std::cos(turn), std::sin(turn));
+  for (int i = 20; i < 30; ++i) jaws.add(neckAt(i) + 60 * along, {-along.x, -along.y}, true, 0);
+  const auto states = runScripted(std::move(owned), 30);
+  for (int i = 21; i < 30; ++i)
+    EXPECT_LT(cv::norm(states[i].tip_px - (neckAt(i) + 60 * along)), 1.5)
+        << "frame " << i << ": " << states[i].tip_px;
+}
+
 // Jaws opening a degree a frame while one blade is seen: each frame's blade lies within 6
 // degrees of the last, and the axis is not turned by them, so once the blade lies 6 degrees off
 // the axis it is not the tip (regression: the axis followed the blade to 19 degrees, 20 px).
@@ -683,6 +707,20 @@ TEST(ToolTracker, JawsOpeningALittleAtATimeDoNotTurnTheAxis) {
   for (int i = 10; i < 30; ++i)
     EXPECT_LT(cv::norm(states[i].tip_px - ScriptedJaws::tipOf(neckAt(i), 60)), 8.0)
         << "frame " << i << ": " << states[i].tip_px;
+}
+
+// Jaws closing back towards the axis while one blade too thin to be the whole jaws is seen:
+// the tip stays held off it as the blade turns, within 6 degrees of the axis too (regression:
+// there the blade's end was taken as the tip, up to 6 px off; on synth seed 9, where the axis
+// was stale, 22 px).
+TEST(ToolTracker, AThinBladeTurningBackTowardsTheAxisStaysHeld) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  for (int i = 0; i < 10; ++i) jaws.whole(neckAt(i));
+  for (int i = 10; i < 15; ++i) jaws.blade(neckAt(i), 20, 0, true);
+  for (int i = 15; i < 25; ++i) jaws.blade(neckAt(i), 20 - 2 * (i - 14), 0, true);
+  const auto states = runScripted(std::move(owned), 25);
+  expectShownAtTheTip(states, 10, 25, 1.5);
 }
 
 // A track started from one blade alone (open jaws entering with the other blade past the
