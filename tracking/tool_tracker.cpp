@@ -575,11 +575,24 @@ bool ToolTracker::onlyOneBladeSeen(const Track& t) const { return t.axis_from_bl
 // aperture problem), and a hand pulling an instrument out accelerates past the prediction
 // (synth seeds 18 and 21, the first frames of a withdrawal: 31-134 px off).
 bool ToolTracker::lostSlidingAlongItsAxis(const Track& t) const {
+  return params_.max_carried_axial_speed_mm_s > 0 &&
+         axialSpeedPxS(t) > params_.max_carried_axial_speed_mm_s * px_per_mm_;
+}
+
+// A detected tip whose instrument slides along its own axis fast (a withdrawal): its jaws blur
+// along the axis, and the detection lags or leads them (synth withdrawals at 25-60 px a frame:
+// 7-17 px RMS, against 2 px below 15 px a frame; roll frame 155, seed 6 154: 29-31 px off).
+bool ToolTracker::blurredAlongItsAxis(const Track& t) const {
+  return params_.max_shown_axial_speed_mm_s > 0 && t.candidate >= 0 &&
+         axialSpeedPxS(t) > params_.max_shown_axial_speed_mm_s * px_per_mm_;
+}
+
+// How fast the instrument moved along its own axis between its last two detections (0 with
+// no axis).
+double ToolTracker::axialSpeedPxS(const Track& t) const {
   const double n = cv::norm(t.shaft_dir);
-  if (n <= 0 || params_.max_carried_axial_speed_mm_s <= 0) return false;
-  const double along =
-      std::abs(t.seen_velocity.x * t.shaft_dir[0] + t.seen_velocity.y * t.shaft_dir[1]) / n;
-  return along > params_.max_carried_axial_speed_mm_s * px_per_mm_;
+  if (n <= 0) return 0;
+  return std::abs(t.seen_velocity.x * t.shaft_dir[0] + t.seen_velocity.y * t.shaft_dir[1]) / n;
 }
 
 std::vector<ToolState> ToolTracker::states() const {
@@ -600,7 +613,8 @@ std::vector<ToolState> ToolTracker::states() const {
       case TrackStatus::kTentative:
       case TrackStatus::kLost: s.visibility = ToolVisibility::kOutOfView; break;
     }
-    if (t.active() && onlyOneBladeSeen(t)) s.visibility = ToolVisibility::kOutOfView;
+    if (t.active() && (onlyOneBladeSeen(t) || blurredAlongItsAxis(t)))
+      s.visibility = ToolVisibility::kOutOfView;
     if (s.visibility != ToolVisibility::kOutOfView) {
       const cv::Vec2d v = t.kalman.velocityPxS();
       s.velocity_px_s = {v[0], v[1]};

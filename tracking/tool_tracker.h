@@ -29,7 +29,8 @@
 //     max_carried_speed_mm_s, or its instrument was sliding along its axis faster than
 //     max_carried_axial_speed_mm_s when last seen (the flow cannot see that), then declared
 //     out of view; one whose prediction leaves the frame (or enters its letterbox bars) is
-//     out of view at once;
+//     out of view at once; a detected tip whose instrument slides along its axis faster than
+//     max_shown_axial_speed_mm_s is not reported (the jaws blur; withdrawals);
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
 //     for a while, or one that just lost its tip and has its jaws detected back along its own
@@ -82,6 +83,9 @@ struct ToolTrackerParams {
   double max_carried_speed_mm_s = 100;  // nor one carried faster than this (0: any speed)
   double max_carried_axial_speed_mm_s = 70;  // nor one whose instrument was sliding along its
                                              // axis this fast when last seen (0: any speed)
+  // A detected tip whose instrument slides along its own axis faster than this between its
+  // last two detections is not reported either: its jaws blur along the axis (0: any speed).
+  double max_shown_axial_speed_mm_s = 105;
   bool report_detections = true;    // a detected tip is reported as detected, not filtered
   double out_of_view_margin_px = 2; // a prediction this far outside the frame has left it
 };
@@ -127,7 +131,9 @@ class ToolTracker {
   bool uncertain(const Track& t) const;
   bool heldOffOneBlade(const Track& t) const;
   bool onlyOneBladeSeen(const Track& t) const;
+  double axialSpeedPxS(const Track& t) const;
   bool lostSlidingAlongItsAxis(const Track& t) const;
+  bool blurredAlongItsAxis(const Track& t) const;
 
   std::unique_ptr<ToolDetector> detector_;
   ToolTrackerParams params_;

@@ -287,7 +287,9 @@ TEST(ToolTracker, ADetectedTipIsReportedWhereItWasDetected) {
   auto owned = std::make_unique<ScriptedDetector>();
   for (int i = 0; i < 20; ++i) owned->tips.push_back({{100 + 0.4 * i * i, 140 + 0.3 * (i % 2)}});
   const auto truth = owned->tips;
-  ToolTracker tracker(std::move(owned));
+  ToolTrackerParams params;
+  params.max_shown_axial_speed_mm_s = 0;  // it ends sliding along its axis at 125 mm/s
+  ToolTracker tracker(std::move(owned), params);
   const cv::Mat frame = test::tissue(kFrame, 3);
   for (int i = 0; i < 20; ++i) {
     const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
@@ -303,7 +305,10 @@ TEST(ToolTracker, AFastWithdrawalPastTheGateIsFollowedAfterOneMiss) {
   for (int i = 0; i < 10; ++i) owned->tips.push_back({{200, 140}});
   owned->tips.push_back({});
   for (int i = 0; i < 5; ++i) owned->tips.push_back({{175.0 - 25 * i, 140}});
-  ToolTracker tracker(std::move(owned));
+  // Followed, and shown (a tip sliding this fast is not shown by default: the jaws blur).
+  ToolTrackerParams params;
+  params.max_shown_axial_speed_mm_s = 0;
+  ToolTracker tracker(std::move(owned), params);
   const cv::Mat frame = test::tissue(kFrame, 3);
   for (int i = 0; i < 15; ++i) {
     const auto states = tracker.update(frame, pts(i));
@@ -329,7 +334,9 @@ int withdrawalFramesFollowed(double dir_deg, double step_px = -25) {
   owned->dirs.assign(11, cv::Vec2d(-1, 0));
   owned->dirs.resize(owned->tips.size(), cv::Vec2d(-std::cos(a), std::sin(a)));
   const auto truth = owned->tips;
-  ToolTracker tracker(std::move(owned));
+  ToolTrackerParams params;
+  params.max_shown_axial_speed_mm_s = 0;  // followed, and shown
+  ToolTracker tracker(std::move(owned), params);
   const cv::Mat frame = test::tissue(kFrame, 3);
   int followed = 0;
   for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
@@ -630,8 +637,8 @@ cv::Point2d neckAt(int i, cv::Point2d velocity = {2, 1}) {
 
 // Runs a scripted tracker without flow (the prediction carries a missed tip) and returns the
 // left tool's states.
-std::vector<ToolState> runScripted(std::unique_ptr<ScriptedDetector> detector, int frames) {
-  ToolTrackerParams params;
+std::vector<ToolState> runScripted(std::unique_ptr<ScriptedDetector> detector, int frames,
+                                   ToolTrackerParams params = {}) {
   params.optical_flow = false;
   ToolTracker tracker(std::move(detector), params);
   const cv::Mat frame = test::tissue(kFrame, 6);
@@ -745,7 +752,10 @@ TEST(ToolTracker, OneBladeOnAFastToolIsNotReported) {
     ScriptedJaws jaws{owned.get()};
     for (int i = 0; i < 8; ++i) jaws.whole(neckAt(i, v) - cv::Point2d(60, 0));
     for (int i = 8; i < 11; ++i) jaws.blade(neckAt(i, v) - cv::Point2d(60, 0), 20);
-    const auto states = runScripted(std::move(owned), 11);
+    // Along its own axis: shown at any axial speed here, to see the held blade's own rule.
+    ToolTrackerParams params;
+    params.max_shown_axial_speed_mm_s = 0;
+    const auto states = runScripted(std::move(owned), 11, params);
     const bool hidden = v == fast;
     EXPECT_EQ(states[7].visibility, ToolVisibility::kVisible);
     for (int i = 8; i < 11; ++i)
@@ -775,6 +785,33 @@ TEST(ToolTracker, ATipLostWhileSlidingAlongItsAxisIsNotCarried) {
           mm_s > 70 ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;
       EXPECT_EQ(s.visibility, i < 10 ? ToolVisibility::kVisible : carried)
           << mm_s << " mm/s, frame " << i;
+    }
+  }
+}
+
+// Detected while it slides along its own axis faster than max_shown_axial_speed_mm_s (105 mm/s),
+// an instrument's tip is not shown (its jaws blur along the axis: a withdrawal); at 60 mm/s,
+// or at 150 mm/s across its axis, it is.
+TEST(ToolTracker, ATipDetectedWhileSlidingFastAlongItsAxisIsNotShown) {
+  for (const auto& [mm_s, along] : {std::pair{150.0, true}, {60.0, true}, {150.0, false}}) {
+    auto owned = std::make_unique<CandidateScript>();
+    const double px_frame = mm_s * kFrame.width / 120.0 / kFps;  // view_width_mm 120
+    const cv::Point2d step = along ? cv::Point2d(-px_frame, 0) : cv::Point2d(0, px_frame);
+    for (int i = 0; i < 8; ++i) owned->frames.push_back({candidateAt({250, 60}, {-1, 0})});
+    for (int i = 0; i < 5; ++i)
+      owned->frames.push_back({candidateAt(cv::Point2d(250, 60) + step * (i + 1.0), {-1, 0})});
+    ToolTrackerParams params;
+    params.optical_flow = false;
+    params.max_carried_speed_mm_s = 0;
+    params.gate_chi2 = 1e6;  // the jumps are not what is tested
+    ToolTracker tracker(std::move(owned), params);
+    const cv::Mat frame = test::tissue(kFrame, 3);
+    for (int i = 0; i < 13; ++i) {
+      const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
+      if (i < 2) continue;
+      const bool hidden = along && mm_s > 105 && i >= 8;
+      EXPECT_EQ(s.visibility, hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
+          << mm_s << " mm/s " << (along ? "along" : "across") << ", frame " << i;
     }
   }
 }
