@@ -580,8 +580,8 @@ bool ToolTracker::lostSlidingAlongItsAxis(const Track& t) const {
 }
 
 // A detected tip whose instrument slides along its own axis fast (a withdrawal): its jaws blur
-// along the axis, and the detection lags or leads them (synth withdrawals at 25-60 px a frame:
-// 7-17 px RMS, against 2 px below 15 px a frame; roll frame 155, seed 6 154: 29-31 px off).
+// along the axis, and the detection lags or leads them (synth pairs above 25 px a frame: 2.8-17
+// px RMS, mostly 5-10, against 1.9-3.1 below 20; roll frame 155, seed 6 154: 29-31 px off).
 bool ToolTracker::blurredAlongItsAxis(const Track& t) const {
   return params_.max_shown_axial_speed_mm_s > 0 && t.candidate >= 0 &&
          axialSpeedPxS(t) > params_.max_shown_axial_speed_mm_s * px_per_mm_;
