@@ -457,8 +457,9 @@ TEST(AuthorCommand, ACrashWhileSavingNeverLeavesABrokenLesson) {
     EXPECT_EQ(problemsOf(dir / "lesson"), "");
     const Lesson l = readLesson(dir / "lesson");
     EXPECT_EQ(l.steps.size(), stage == "replaced" ? 2u : 1u);
-    if (stage == "backup" || stage == "replaced")
+    if (stage == "backup" || stage == "replaced") {
       EXPECT_EQ(test::readText(dir / "lesson" / kLessonBackupName), before);
+    }
     fs::remove(dir / "lesson" / kLessonBackupName);
   }
 }
