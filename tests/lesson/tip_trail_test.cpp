@@ -43,7 +43,9 @@ TEST(TipTrail, FadesTheLastSecondsAndRingsTheTip) {
     EXPECT_FALSE(lines[i]->closed);
     EXPECT_GT(lines[i]->color.a, previous_alpha) << "piece " << i;  // newer is more opaque
     previous_alpha = lines[i]->color.a;
-    if (i > 0) EXPECT_EQ(lines[i]->points.front(), lines[i - 1]->points.back());  // no gaps
+    if (i > 0) {
+      EXPECT_EQ(lines[i]->points.front(), lines[i - 1]->points.back());  // no gaps
+    }
     EXPECT_FLOAT_EQ(lines[i]->width_px, 4.0f * 720 / 1080);
   }
   // Only the last 2 s: 60 frames back from the tip, 10 px each.
@@ -103,9 +105,12 @@ TEST(TipTrail, DropsSamplesOlderThanTheTrail) {
     trail.add(pts(i), {tool("third", {10.0 * i, 50}, ToolVisibility::kVisible)});
   DrawList list;
   trail.append(pts(59), k720p, list);
-  for (const PolylineItem* p : polylines(list))
-    if (!p->closed)
-      for (const auto& q : p->points) EXPECT_GE(q.x, 10 * (59 - 15) - 1e-3);
+  for (const PolylineItem* p : polylines(list)) {
+    if (p->closed) continue;
+    for (const auto& q : p->points) {
+      EXPECT_GE(q.x, 10 * (59 - 15) - 1e-3);
+    }
+  }
   EXPECT_FLOAT_EQ(polylines(list).back()->color.r, style.other.r);  // no colour of its own
 }
 
