@@ -219,8 +219,8 @@ std::optional<DarkRun> darkRun(const cv::Mat& bgr, const AxisFrame& f, double a,
 // resolution; it is only a line). A mean over the cross-section was pulled by dark rings
 // crossing beside the shaft (synth seed 9 frame 146: 8 degrees) and, along a border that cuts
 // the shaft, towards the frame's inside (seed 27 frame 76: 9). Runs cut by the frame on one side
-// are centred half the shaft's width inside their other edge: half the width of the runs seen
-// whole, or with none, of `width`.
+// are centred half the shaft's typical width inside their other edge: the 20th percentile of
+// the runs seen whole, or with none, `width`.
 struct CentreLine {
   double p = 0, q = 0;
 };
