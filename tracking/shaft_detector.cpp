@@ -626,20 +626,22 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
     bool found = false;
   } side[2];
   cv::Rect2d jaw_box(f.at(neck, 0), cv::Size2d(0, 0));
+  std::vector<cv::Point2d> cone;  // (a, c) of each jaw pixel in the cone
   jawCone().forEach([&](double px, double py, double a, double c) {
     Extreme& e = side[c >= c0 ? 1 : 0];
     if (a > e.a) e = {a, c, true};
     jaw_box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
+    cone.emplace_back(a, c);
   });
   // Across, each far end is the mean of the pixels within a pixel of it: the one farthest
   // pixel moves across by whole pixels as the jaws move, and the tip with it.
   {
     double sum[2] = {0, 0};
     int count[2] = {0, 0};
-    jawCone().forEach([&](double, double, double a, double c) {
-      const int s = c >= c0 ? 1 : 0;
-      if (a >= side[s].a - 1.0) sum[s] += c, ++count[s];
-    });
+    for (const cv::Point2d& p : cone) {
+      const int s = p.y >= c0 ? 1 : 0;
+      if (p.x >= side[s].a - 1.0) sum[s] += p.y, ++count[s];
+    }
     for (int s = 0; s < 2; ++s)
       if (count[s] > 0) side[s].c = sum[s] / count[s];
   }

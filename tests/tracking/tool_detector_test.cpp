@@ -267,6 +267,26 @@ TEST(ShaftDetector, AThinBladeIsNotItsOwnPartner) {
     }
 }
 
+// The axis angle between a candidate's shaft direction and the drawn tool's, in degrees.
+double axisErrorDeg(const ToolCandidate& c, const test::DrawnTool& t) {
+  const cv::Point2d back = (t.trocar - t.tip) * (1 / cv::norm(t.trocar - t.tip));
+  return std::acos(std::clamp(c.shaft_dir.dot(cv::Vec2d(back.x, back.y)), -1.0, 1.0)) * 180 /
+         3.14159265358979323846;
+}
+
+// Closed jaws `jaw_px` long ending at `neck`, their shaft (`width_px` wide) running from it
+// `axis_deg` below the x axis towards its trocar (negative: above).
+test::DrawnTool toolFromNeck(cv::Point2d neck, double axis_deg, double width_px, double jaw_px) {
+  const double a = axis_deg * 3.14159265358979323846 / 180;
+  const cv::Point2d back(std::cos(a), std::sin(a));
+  test::DrawnTool tool;
+  tool.width_px = width_px;
+  tool.jaw_px = jaw_px;
+  tool.tip = neck - back * jaw_px;
+  tool.trocar = neck + back * 600.0;
+  return tool;
+}
+
 // A short stub of shaft at the border, cut at a slant, with long closed jaws: the stub's own
 // blob points several degrees off the axis (synth seed 9 frame 85: 19 degrees for 10, the tip
 // 21 px off), its jaws along it.
@@ -274,32 +294,17 @@ TEST(ShaftDetector, AStubsTipLiesAlongItsJaws) {
   ShaftDetector detector;
   for (const double axis_deg : {16.0, 20.0, 25.0, 30.0, 35.0, 40.0}) {
     cv::Mat frame = test::tissue(kFrame, 82);
-    test::DrawnTool tool;
-    tool.width_px = 30;
-    tool.jaw_px = 75;
-    const double a = axis_deg * 3.14159265358979323846 / 180;
-    const cv::Point2d back(std::cos(a), std::sin(a));  // towards the trocar, right and down
-    const cv::Point2d neck(kFrame.width - 45.0, 150);
-    tool.tip = neck - back * tool.jaw_px;
-    tool.trocar = neck + back * 600.0;
+    // The trocar right and down.
+    const test::DrawnTool tool = toolFromNeck({kFrame.width - 45.0, 150}, axis_deg, 30, 75);
     test::drawTool(frame, tool);
     const auto found = detector.detect(frame);
     ASSERT_EQ(found.size(), 1u) << axis_deg << " deg";
     const ToolCandidate& c = found[0];
-    EXPECT_LT(std::acos(std::clamp(c.shaft_dir.dot(cv::Vec2d(back.x, back.y)), -1.0, 1.0)),
-              2 * 3.14159265358979323846 / 180)
-        << axis_deg << " deg: " << c.shaft_dir;
+    EXPECT_LT(axisErrorDeg(c, tool), 2.0) << axis_deg << " deg: " << c.shaft_dir;
     // The jaw length is measured from the neck, found on a short stub: a few pixels along.
     EXPECT_LT(cv::norm(c.tip_px - tool.tip), 0.15 * tool.width_px)
         << axis_deg << " deg: " << c.tip_px << " for " << tool.tip;
   }
-}
-
-// The axis angle between a candidate's shaft direction and the drawn tool's, in degrees.
-double axisErrorDeg(const ToolCandidate& c, const test::DrawnTool& t) {
-  const cv::Point2d back = (t.trocar - t.tip) * (1 / cv::norm(t.trocar - t.tip));
-  return std::acos(std::clamp(c.shaft_dir.dot(cv::Vec2d(back.x, back.y)), -1.0, 1.0)) * 180 /
-         3.14159265358979323846;
 }
 
 // A shaft entering along the top border at a shallow angle, its upper edge cut by the frame
@@ -309,14 +314,8 @@ TEST(ShaftDetector, AShaftCutAlongTheBorderKeepsItsAxis) {
   ShaftDetector detector;
   for (const double axis_deg : {20.0, 25.0, 30.0, 35.0}) {
     cv::Mat frame = test::tissue(kFrame, 91);
-    test::DrawnTool tool;
-    tool.width_px = 24;
-    tool.jaw_px = 60;
-    const double a = axis_deg * 3.14159265358979323846 / 180;
-    const cv::Point2d back(std::cos(a), -std::sin(a));  // towards the trocar, right and up
-    const cv::Point2d neck(kFrame.width - 150.0, 32);
-    tool.tip = neck - back * tool.jaw_px;
-    tool.trocar = neck + back * 600.0;
+    // The trocar right and up.
+    const test::DrawnTool tool = toolFromNeck({kFrame.width - 150.0, 32}, -axis_deg, 24, 60);
     test::drawTool(frame, tool);
     const auto found = detector.detect(frame);
     ASSERT_EQ(found.size(), 1u) << axis_deg << " deg";
@@ -333,12 +332,8 @@ TEST(ShaftDetector, DarkRingsAcrossTheShaftDoNotTiltIt) {
   ShaftDetector detector;
   for (const double behind : {25.0, 40.0}) {
     cv::Mat frame = test::tissue(kFrame, 93);
-    test::DrawnTool tool;
-    tool.width_px = 26;
-    tool.jaw_px = 65;
     const cv::Point2d neck(kFrame.width - 85.0, 150);
-    tool.tip = neck - cv::Point2d(tool.jaw_px, 0);
-    tool.trocar = neck + cv::Point2d(600, 0);
+    const test::DrawnTool tool = toolFromNeck(neck, 0, 26, 65);
     test::drawTool(frame, tool);
     // Two rings whose arcs cross the shaft `behind` the neck at a slant, below it more than above.
     const cv::Point centre(cvRound(neck.x + behind) - 100, 230);

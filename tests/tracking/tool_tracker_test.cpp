@@ -376,6 +376,18 @@ ToolCandidate candidateAt(cv::Point2d tip, cv::Vec2d dir) {
   return c;
 }
 
+// Runs a scripted tracker without flow (the prediction carries a missed tip) and returns the
+// left tool's states.
+std::vector<ToolState> runScripted(std::unique_ptr<ToolDetector> detector, int frames,
+                                   ToolTrackerParams params = {}) {
+  params.optical_flow = false;
+  ToolTracker tracker(std::move(detector), params);
+  const cv::Mat frame = test::tissue(kFrame, 6);
+  std::vector<ToolState> out;
+  for (int i = 0; i < frames; ++i) out.push_back(stateOf(tracker.update(frame, pts(i)), "left"));
+  return out;
+}
+
 // Two tips meet 12 px apart; for two frames the detector sees only their merged shafts' ends,
 // 16 px ahead of each tip, inside a gate widened by a large process noise. Returns the largest
 // error of a reported tip in those frames.
@@ -588,13 +600,9 @@ TEST(ToolTracker, OneBladeOfOpenJawsAtTheBorderIsNotTheTip) {
       owned->dirs.push_back(one ? blade : axis);
       owned->one_blade.push_back(one);
     }
-    ToolTrackerParams params;
-    params.optical_flow = false;
-    ToolTracker tracker(std::move(owned), params);
-    const cv::Mat frame = test::tissue(kFrame, 6);
-    for (int i = 0; i < 24; ++i) {
-      const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
-      if (i < 10) continue;
+    const auto states = runScripted(std::move(owned), 24);
+    for (int i = 10; i < 24; ++i) {
+      const ToolState& s = states[i];
       EXPECT_EQ(s.visibility, ToolVisibility::kVisible) << "frame " << i;
       EXPECT_LT(cv::norm(s.tip_px - cv::Point2d(200.0 - 3 * i, 100.0 - 2 * i)), open ? 1.5 : 0.1)
           << (open ? "open" : "closed") << " jaws, frame " << i << ": " << s.tip_px;
@@ -633,18 +641,6 @@ struct ScriptedJaws {
 
 cv::Point2d neckAt(int i, cv::Point2d velocity = {2, 1}) {
   return cv::Point2d(120, 140) + velocity * static_cast<double>(i);
-}
-
-// Runs a scripted tracker without flow (the prediction carries a missed tip) and returns the
-// left tool's states.
-std::vector<ToolState> runScripted(std::unique_ptr<ScriptedDetector> detector, int frames,
-                                   ToolTrackerParams params = {}) {
-  params.optical_flow = false;
-  ToolTracker tracker(std::move(detector), params);
-  const cv::Mat frame = test::tissue(kFrame, 6);
-  std::vector<ToolState> out;
-  for (int i = 0; i < frames; ++i) out.push_back(stateOf(tracker.update(frame, pts(i)), "left"));
-  return out;
 }
 
 // Frames [from, to) of runScripted's states show the tip within max_px of the scripted jaws'
@@ -774,16 +770,11 @@ TEST(ToolTracker, ATipLostWhileSlidingAlongItsAxisIsNotCarried) {
     const double px_frame = mm_s * kFrame.width / 120.0 / kFps;  // view_width_mm 120
     for (int i = 0; i < 10; ++i)
       owned->frames.push_back({candidateAt({200.0 - px_frame * i, 140}, {-1, 0})});
-    ToolTrackerParams params;
-    params.optical_flow = false;
-    ToolTracker tracker(std::move(owned), params);
-    const cv::Mat frame = test::tissue(kFrame, 3);
-    for (int i = 0; i < 13; ++i) {
-      const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
-      if (i < 2) continue;
+    const auto states = runScripted(std::move(owned), 13);
+    for (int i = 2; i < 13; ++i) {
       const ToolVisibility carried =
           mm_s > 70 ? ToolVisibility::kOutOfView : ToolVisibility::kOccluded;
-      EXPECT_EQ(s.visibility, i < 10 ? ToolVisibility::kVisible : carried)
+      EXPECT_EQ(states[i].visibility, i < 10 ? ToolVisibility::kVisible : carried)
           << mm_s << " mm/s, frame " << i;
     }
   }
@@ -801,16 +792,13 @@ TEST(ToolTracker, ATipDetectedWhileSlidingFastAlongItsAxisIsNotShown) {
     for (int i = 0; i < 5; ++i)
       owned->frames.push_back({candidateAt(cv::Point2d(250, 60) + step * (i + 1.0), {-1, 0})});
     ToolTrackerParams params;
-    params.optical_flow = false;
     params.max_carried_speed_mm_s = 0;
     params.gate_chi2 = 1e6;  // the jumps are not what is tested
-    ToolTracker tracker(std::move(owned), params);
-    const cv::Mat frame = test::tissue(kFrame, 3);
-    for (int i = 0; i < 13; ++i) {
-      const ToolState s = stateOf(tracker.update(frame, pts(i)), "left");
-      if (i < 2) continue;
+    const auto states = runScripted(std::move(owned), 13, params);
+    for (int i = 2; i < 13; ++i) {
       const bool hidden = along && mm_s > 105 && i >= 8;
-      EXPECT_EQ(s.visibility, hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
+      EXPECT_EQ(states[i].visibility,
+                hidden ? ToolVisibility::kOutOfView : ToolVisibility::kVisible)
           << mm_s << " mm/s " << (along ? "along" : "across") << ", frame " << i;
     }
   }
