@@ -500,9 +500,13 @@ void ToolTracker::startTracks(cv::Size size) {
     const bool taken_over = free->active();
     free->kalman = TipKalman(params_.kalman, px_per_mm_);
     free->kalman.init(c.tip_px);
-    // A track taken over moved fast: it starts with the speed that took it there.
-    if (taken_over && free->unseen_s > 0)
-      free->kalman.setVelocity((c.tip_px - free->seen_tip) * (1.0 / free->unseen_s));
+    // A track taken over moved fast: it starts with the speed that took it there (which also
+    // says whether its jaws are blurred, blurredAlongItsAxis).
+    free->seen_velocity = {0, 0};
+    if (taken_over && free->unseen_s > 0) {
+      free->seen_velocity = (c.tip_px - free->seen_tip) * (1.0 / free->unseen_s);
+      free->kalman.setVelocity(free->seen_velocity);
+    }
     free->hits = 1;
     free->misses = 0;
     free->shaft_dir = c.shaft_dir;
@@ -512,7 +516,6 @@ void ToolTracker::startTracks(cv::Size size) {
     free->confidence = c.score;
     free->seen_score = c.score;
     free->seen_tip = c.tip_px;
-    free->seen_velocity = {0, 0};
     free->unseen_s = 0;
     free->candidate = static_cast<int>(ci);
     free->status = params_.confirm_frames <= 1 || taken_over ? TrackStatus::kVisible

@@ -388,6 +388,26 @@ std::vector<ToolState> runScripted(std::unique_ptr<ToolDetector> detector, int f
   return out;
 }
 
+// A withdrawal past the gate (as above) at step_px a frame: whether each frame from the miss on
+// shows the tip, with the default max_shown_axial_speed_mm_s.
+std::vector<bool> withdrawalShown(double step_px) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  for (int i = 0; i < 10; ++i) owned->tips.push_back({{300, 140}});
+  owned->tips.push_back({});
+  for (int i = 0; i < 3; ++i) owned->tips.push_back({{300 - step_px * (i + 2), 140}});
+  const auto states = runScripted(std::move(owned), 14);
+  std::vector<bool> shown;
+  for (int i = 11; i < 14; ++i) shown.push_back(states[i].visibility == ToolVisibility::kVisible);
+  return shown;
+}
+
+// The detection that takes a withdrawal over has moved as fast as the jaws blur: not shown
+// (synth seeds 13 and 33, the frame after a miss: 34 px off). At 94 mm/s it is.
+TEST(ToolTracker, AWithdrawalTakenOverPastTheGateIsNotShownWhileItsJawsBlur) {
+  EXPECT_EQ(withdrawalShown(40), std::vector<bool>({false, false, false}));  // 312 mm/s
+  EXPECT_EQ(withdrawalShown(12), std::vector<bool>({true, true, true}));
+}
+
 // Two tips meet 12 px apart; for two frames the detector sees only their merged shafts' ends,
 // 16 px ahead of each tip, inside a gate widened by a large process noise. Returns the largest
 // error of a reported tip in those frames.
