@@ -57,6 +57,12 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The speed along an axis (0 with none).
+double axialSpeed(const cv::Vec2d& axis, const cv::Point2d& velocity) {
+  const double n = cv::norm(axis);
+  return n > 0 ? std::abs(velocity.x * axis[0] + velocity.y * axis[1]) / n : 0.0;
+}
+
 }  // namespace
 
 struct ToolTracker::Track {
@@ -81,6 +87,8 @@ struct ToolTracker::Track {
   cv::Vec2d blade_dir;
   double jaw_length_px = 0;      // from its last detection that saw where the jaws pivot
   bool axis_from_blade = false;  // its axis is a lone blade's (all it was started from)
+  bool flow_slid =
+      false;  // carried, the flow saw it slide along its axis (lostSlidingAlongItsAxis)
   bool active() const { return status != TrackStatus::kLost; }
   void lose() {
     status = TrackStatus::kLost;
@@ -123,7 +131,7 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
   associate(bgr.size());
   researchGates(bgr);
   const cv::Mat grey = params_.optical_flow ? flowGrey(bgr) : cv::Mat();
-  carryUnseen(bgr, grey);
+  carryUnseen(bgr, grey, dt_s);
   startTracks(bgr.size());
   for (Track& t : tracks_)
     if (t.active()) t.last_tip = t.kalman.position();
@@ -214,6 +222,7 @@ void ToolTracker::assign(int track, int candidate, bool second_look) {
   const ToolCandidate& c = candidates_[candidate];
   assigned_[candidate] = track;
   t.candidate = candidate;
+  t.flow_slid = false;
   // One blade of open jaws: the tip keeps the offset from the blade's end that it had when the
   // blade was first seen alone (the instrument moves as one piece; its tip is not seen),
   // turned as the blade turns (tipFor).
@@ -277,7 +286,7 @@ void ToolTracker::researchGates(const cv::Mat& bgr) {
 // while; a track whose prediction leaves the picture (the frame, or the inside of its
 // letterbox bars, where nothing can be seen and the flow has nothing to follow), or that
 // stays unseen too long, is lost.
-void ToolTracker::carryUnseen(const cv::Mat& bgr, const cv::Mat& grey) {
+void ToolTracker::carryUnseen(const cv::Mat& bgr, const cv::Mat& grey, double dt_s) {
   bool pyramids_built = false;
   std::optional<cv::Rect> picture;  // found when a track needs it
   for (Track& t : tracks_) {
@@ -303,7 +312,15 @@ void ToolTracker::carryUnseen(const cv::Mat& bgr, const cv::Mat& grey) {
       pyramid_.build(grey, 0, frame_count_, pp);
       pyramids_built = true;
     }
-    if (const auto motion = flowMotion(t)) t.kalman.update(t.last_tip + *motion, flowNoise(t));
+    const auto motion = flowMotion(t);
+    if (!motion) continue;
+    t.kalman.update(t.last_tip + *motion, flowNoise(t));
+    // Where the flow does see the instrument slide (rings, the jaws), it is being withdrawn:
+    // the prediction lags it from here on, and the flow soon loses it.
+    if (params_.max_carried_axial_speed_mm_s > 0 && dt_s > 0 &&
+        axialSpeed(t.shaft_dir, *motion * (1 / dt_s)) >
+            params_.max_carried_axial_speed_mm_s * px_per_mm_)
+      t.flow_slid = true;
   }
 }
 
@@ -508,6 +525,7 @@ void ToolTracker::startTracks(cv::Size size) {
       free->kalman.setVelocity(free->seen_velocity);
     }
     free->hits = 1;
+    free->flow_slid = false;
     free->misses = 0;
     free->shaft_dir = c.shaft_dir;
     free->width_px = c.width_px;
@@ -576,10 +594,12 @@ bool ToolTracker::onlyOneBladeSeen(const Track& t) const { return t.axis_from_bl
 // An undetected tip whose instrument was sliding in or out along its own axis when last seen
 // (between its last two detections): the flow cannot see that motion on a uniform shaft (the
 // aperture problem), and a hand pulling an instrument out accelerates past the prediction
-// (synth seeds 18 and 21, the first frames of a withdrawal: 31-134 px off).
+// (synth seeds 18 and 21, the first frames of a withdrawal: 31-134 px off); or one the flow
+// has seen slide that fast since (where it can: rings, a band, the jaws; seed 22, a withdrawal
+// that starts as the detection is lost: 34-72 px off).
 bool ToolTracker::lostSlidingAlongItsAxis(const Track& t) const {
   return params_.max_carried_axial_speed_mm_s > 0 &&
-         axialSpeedPxS(t) > params_.max_carried_axial_speed_mm_s * px_per_mm_;
+         (axialSpeedPxS(t) > params_.max_carried_axial_speed_mm_s * px_per_mm_ || t.flow_slid);
 }
 
 // A detected tip whose instrument slides along its own axis fast (a withdrawal): its jaws blur
@@ -593,9 +613,7 @@ bool ToolTracker::blurredAlongItsAxis(const Track& t) const {
 // How fast the instrument moved along its own axis between its last two detections (0 with
 // no axis).
 double ToolTracker::axialSpeedPxS(const Track& t) const {
-  const double n = cv::norm(t.shaft_dir);
-  if (n <= 0) return 0;
-  return std::abs(t.seen_velocity.x * t.shaft_dir[0] + t.seen_velocity.y * t.shaft_dir[1]) / n;
+  return axialSpeed(t.shaft_dir, t.seen_velocity);
 }
 
 std::vector<ToolState> ToolTracker::states() const {

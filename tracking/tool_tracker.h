@@ -27,10 +27,11 @@
 //     across the shaft's axis only) for up to max_occluded_s (state "occluded"), and not
 //     reported while the filter is unsure of it (max_carried_sigma_px), it moves faster than
 //     max_carried_speed_mm_s, or its instrument was sliding along its axis faster than
-//     max_carried_axial_speed_mm_s when last seen (the flow cannot see that), then declared
-//     out of view; one whose prediction leaves the frame (or enters its letterbox bars) is
-//     out of view at once; a detected tip whose instrument slides along its axis faster than
-//     max_shown_axial_speed_mm_s is not reported (the jaws blur; withdrawals);
+//     max_carried_axial_speed_mm_s when last seen (the flow cannot see that on a plain shaft)
+//     or the flow saw it slide that fast since (it can on rings or a band: a withdrawal the
+//     prediction lags), then declared out of view; one whose prediction leaves the frame (or enters
+//     its letterbox bars) is out of view at once; a detected tip whose instrument slides along its
+//     axis faster than max_shown_axial_speed_mm_s is not reported (the jaws blur; withdrawals);
 //   - new tracks take the hand their shaft comes from (the trocar side), or the marker's
 //     label, and become visible after confirm_frames consecutive detections; a track unseen
 //     for a while, or one that just lost its tip and has its jaws detected back along its own
@@ -112,7 +113,7 @@ class ToolTracker {
   void associate(cv::Size frame_size);
   void assign(int track, int candidate, bool second_look);
   void researchGates(const cv::Mat& bgr);
-  void carryUnseen(const cv::Mat& bgr, const cv::Mat& grey);
+  void carryUnseen(const cv::Mat& bgr, const cv::Mat& grey, double dt_s);
   cv::Mat flowGrey(const cv::Mat& bgr);
   std::optional<cv::Point2d> flowMotion(const Track& t);
   cv::Matx22d flowNoise(const Track& t) const;

@@ -800,6 +800,50 @@ TEST(ToolTracker, ATipLostWhileSlidingAlongItsAxisIsNotCarried) {
   }
 }
 
+// The shaft detector until frame `from`, then nothing (the jaws blurred beyond recognition).
+class BlindFrom : public ToolDetector {
+ public:
+  explicit BlindFrom(int from) : from_(from) {}
+  std::vector<ToolCandidate> detect(const cv::Mat& bgr, const cv::Rect& search_px) override {
+    return frame_++ < from_ ? shaft_.detect(bgr, search_px) : std::vector<ToolCandidate>{};
+  }
+  std::string name() const override { return "blind"; }
+
+ private:
+  ShaftDetector shaft_;
+  int from_, frame_ = 0;
+};
+
+// An instrument held still, then withdrawn along its axis at `mm_s` from the frame its
+// detection is lost: the states of the 5 frames after that.
+std::vector<ToolState> withdrawnUnseen(double mm_s) {
+  ToolTrackerParams params;
+  params.tools = {"left"};
+  ToolTracker tracker(std::make_unique<BlindFrom>(10), params);
+  const double px_frame = mm_s * kFrame.width / 120.0 / kFps;  // view_width_mm 120
+  std::vector<ToolState> out;
+  for (int i = 0; i < 15; ++i) {
+    test::DrawnTool tool;
+    tool.tip = {250.0 - px_frame * std::max(0, i - 9), 140};
+    tool.trocar = {-400, 150};
+    tool.band = cv::Scalar(200, 200, 200);  // something on the shaft the flow can see slide
+    const ToolState s = stateOf(tracker.update(render(i, {tool}), pts(i)), "left");
+    if (i >= 10) out.push_back(s);
+  }
+  return out;
+}
+
+// Lost as it starts to slide back along its axis, an instrument is not shown carried once the
+// flow sees it slide faster than max_carried_axial_speed_mm_s (70 mm/s): the prediction lags
+// the withdrawal (synth seed 22 frames 152-153, 34-72 px). At 30 mm/s it is carried and shown.
+TEST(ToolTracker, ATipTheFlowSeesSlidingAlongItsAxisIsNotShownCarried) {
+  const auto fast = withdrawnUnseen(150), slow = withdrawnUnseen(30);
+  for (size_t i = 0; i < fast.size(); ++i) {
+    EXPECT_EQ(fast[i].visibility, ToolVisibility::kOutOfView) << "150 mm/s, frame " << i + 10;
+    EXPECT_EQ(slow[i].visibility, ToolVisibility::kOccluded) << "30 mm/s, frame " << i + 10;
+  }
+}
+
 // Detected while it slides along its own axis faster than max_shown_axial_speed_mm_s (105 mm/s),
 // an instrument's tip is not shown (its jaws blur along the axis: a withdrawal); at 60 mm/s,
 // or at 150 mm/s across its axis, it is.
