@@ -87,8 +87,9 @@ struct ToolTracker::Track {
   cv::Vec2d blade_dir;
   double jaw_length_px = 0;      // from its last detection that saw where the jaws pivot
   bool axis_from_blade = false;  // its axis is a lone blade's (all it was started from)
-  bool flow_slid =
-      false;  // carried, the flow saw it slide along its axis (lostSlidingAlongItsAxis)
+  // Carried, the flow saw it slide along its axis (lostSlidingAlongItsAxis).
+  bool flow_slid = false;
+  bool held_outside = false;  // held_tip lies outside the picture (outsidePicture)
   bool active() const { return status != TrackStatus::kLost; }
   void lose() {
     status = TrackStatus::kLost;
@@ -125,11 +126,13 @@ std::vector<ToolState> ToolTracker::update(const cv::Mat& bgr, int64_t pts_us) {
   const double dt_s = last_pts_us_ < 0 ? 0.0 : (pts_us - last_pts_us_) / 1e6;
   last_pts_us_ = pts_us;
   predictAll(dt_s);
+  picture_.reset();
   candidates_.clear();
   for (ToolCandidate& c : detector_->detect(bgr))
     if (c.score >= params_.min_score) candidates_.push_back(std::move(c));
   associate(bgr.size());
   researchGates(bgr);
+  for (Track& t : tracks_) t.held_outside = t.held && outsidePicture(bgr, t.held_tip);
   const cv::Mat grey = params_.optical_flow ? flowGrey(bgr) : cv::Mat();
   carryUnseen(bgr, grey, dt_s);
   startTracks(bgr.size());
@@ -288,14 +291,11 @@ void ToolTracker::researchGates(const cv::Mat& bgr) {
 // stays unseen too long, is lost.
 void ToolTracker::carryUnseen(const cv::Mat& bgr, const cv::Mat& grey, double dt_s) {
   bool pyramids_built = false;
-  std::optional<cv::Rect> picture;  // found when a track needs it
   for (Track& t : tracks_) {
     if (!t.active() || t.candidate >= 0) continue;
     ++t.misses;
-    if (t.status != TrackStatus::kTentative && !picture) picture = pictureInside(bgr);
     if (t.status == TrackStatus::kTentative || t.unseen_s > params_.max_occluded_s + kTimeSlackS ||
-        distanceToBorder(t.kalman.position() - cv::Point2d(picture->tl()), picture->size()) <
-            -params_.out_of_view_margin_px) {
+        outsidePicture(bgr, t.kalman.position())) {
       t.lose();
       continue;
     }
@@ -370,6 +370,14 @@ std::optional<cv::Point2d> ToolTracker::flowMotion(const Track& t) {
     }
   if (dx.size() < kMinFlowPoints) return std::nullopt;
   return cv::Point2d(median(dx), median(dy)) * (1 / s);
+}
+
+// Whether a point lies outside the picture (the frame, or the inside of its letterbox bars) by
+// more than out_of_view_margin_px. The picture is found once a frame, when first asked.
+bool ToolTracker::outsidePicture(const cv::Mat& bgr, const cv::Point2d& p) {
+  if (!picture_) picture_ = pictureInside(bgr);
+  return distanceToBorder(p - cv::Point2d(picture_->tl()), picture_->size()) <
+         -params_.out_of_view_margin_px;
 }
 
 // Whether a detection could take over a track that got none this frame: the track is being
@@ -625,7 +633,8 @@ std::vector<ToolState> ToolTracker::states() const {
     switch (t.status) {
       case TrackStatus::kVisible:
         s.visibility = t.candidate >= 0 ? ToolVisibility::kVisible : ToolVisibility::kOccluded;
-        if (heldOffOneBlade(t) && uncertain(t)) s.visibility = ToolVisibility::kOutOfView;
+        if (heldOffOneBlade(t) && (uncertain(t) || t.held_outside))
+          s.visibility = ToolVisibility::kOutOfView;
         break;
       case TrackStatus::kOccluded:
         s.visibility = uncertain(t) || lostSlidingAlongItsAxis(t) ? ToolVisibility::kOutOfView

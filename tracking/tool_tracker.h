@@ -20,8 +20,9 @@
 //     track unseen for a quarter of a second does not start holding a blade (its axis is
 //     stale); a blade does not turn an axis the track had from more than a blade, and a tip
 //     placed from a blade is not reported while the tool moves as fast as
-//     max_carried_speed_mm_s; a track that has seen nothing of its instrument but one blade
-//     is not reported at all (its tip is not known);
+//     max_carried_speed_mm_s, nor where it lies outside the picture (the jaws leaving it); a track
+//     that has seen nothing of its instrument but one blade is not reported at all (its tip is not
+//     known);
 //   - a tip that is not detected is carried by pyramidal Lucas-Kanade flow on the instrument
 //     near its last tip (FramePyramid, on the frame halved to at most flow_width_px; trusted
 //     across the shaft's axis only) for up to max_occluded_s (state "occluded"), and not
@@ -118,6 +119,7 @@ class ToolTracker {
   std::optional<cv::Point2d> flowMotion(const Track& t);
   cv::Matx22d flowNoise(const Track& t) const;
   void startTracks(cv::Size frame_size);
+  bool outsidePicture(const cv::Mat& bgr, const cv::Point2d& p);
   bool couldTakeOver(const Track& t, const ToolCandidate& c, double min_score) const;
   bool crossing(const Track& t) const;
   bool seenApart(const Track& a, const Track& b) const;
@@ -141,6 +143,7 @@ class ToolTracker {
   std::vector<Track> tracks_;
   std::vector<ToolCandidate> candidates_;
   std::vector<int> assigned_;  // per candidate: track index or -1
+  std::optional<cv::Rect> picture_;  // this frame's, once asked for (outsidePicture)
   cv::Mat previous_grey_;      // the last frame, as flowGrey made it
   FramePyramid previous_pyramid_, pyramid_;
   double flow_scale_ = 1;  // flowGrey's width over the frame's

@@ -732,6 +732,28 @@ TEST(ToolTracker, JawsOpeningALittleAtATimeDoNotTurnTheAxis) {
         << "frame " << i << ": " << states[i].tip_px;
 }
 
+// Open jaws moving out through the bottom border, their upper blade seen alone: the tip held
+// off it is shown while it is in the frame, and not once it lies past the border (regression:
+// synth seed 42 frames 116-117, held 5-7 px below the frame and paired with the other tool).
+TEST(ToolTracker, ATipHeldOffOneBladeIsNotShownPastTheBorder) {
+  auto owned = std::make_unique<ScriptedDetector>();
+  ScriptedJaws jaws{owned.get()};
+  const cv::Point2d down(0, 7);
+  for (int i = 0; i < 10; ++i) jaws.whole(neckAt(i, down));
+  for (int i = 10; i < 30; ++i) jaws.blade(neckAt(i, down), -15);
+  const auto states = runScripted(std::move(owned), 30);
+  for (int i = 10; i < 30; ++i) {
+    const cv::Point2d tip = ScriptedJaws::tipOf(neckAt(i, down), 60);
+    const bool in_frame = tip.y < kFrame.height;  // past it by 6 px and more, or inside
+    EXPECT_EQ(states[i].visibility,
+              in_frame ? ToolVisibility::kVisible : ToolVisibility::kOutOfView)
+        << "frame " << i << ", tip at " << tip;
+    if (in_frame) {
+      EXPECT_LT(cv::norm(states[i].tip_px - tip), 1.5) << "frame " << i;
+    }
+  }
+}
+
 // Jaws closing back towards the axis while one blade too thin to be the whole jaws is seen:
 // the tip stays held off it as the blade turns, within 6 degrees of the axis too (regression:
 // there the blade's end was taken as the tip, up to 6 px off; on synth seed 9, where the axis
