@@ -56,6 +56,9 @@ void printCamera(const char* name, const MonoCalibration& c) {
 }
 
 int runCalibrate(const CalibrateArgs& args) {
+  // Not CLI11-required: `calibrate marker` has options of its own.
+  if (args.images.empty()) throw UsageError("--images is required (or `lapar calibrate marker`)");
+  if (args.output.empty()) throw UsageError("--output is required");
   const ChessboardSpec board{parseBoard(args.board), args.square_mm};
   if (!(board.square_mm > 0)) throw UsageError("--square-mm: expected a size above 0 mm");
   const auto left = expand("--images", args.images);
@@ -89,16 +92,19 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
       "calibrate", "Camera or stereo-pair calibration from chessboard images (OpenCV YAML out)");
   cmd->add_option("--images", args->images,
                   "Chessboard images (left camera for a pair): a file pattern such as "
-                  "'left*.jpg', taken in name order")
-      ->required();
+                  "'left*.jpg', taken in name order (required)");
   cmd->add_option("--right", args->right,
                   "The right camera's images, paired with --images in name order: calibrates "
                   "the stereo pair (M1 D1 M2 D2 R T E F R1 R2 P1 P2 Q)");
-  cmd->add_option("--board", args->board, "Inner corners per row x per column, e.g. 9x6")
-      ->required();
-  cmd->add_option("--square-mm", args->square_mm, "Side of one square in mm")->required();
-  cmd->add_option("--output,-o", args->output, "Calibration file (.yml, or .xml)")->required();
-  return [args] { return runCalibrate(*args); };
+  cmd->add_option("--board", args->board,
+                  "Inner corners per row x per column, e.g. 9x6 (required)");
+  cmd->add_option("--square-mm", args->square_mm, "Side of one square in mm (required)");
+  cmd->add_option("--output,-o", args->output, "Calibration file (.yml, or .xml) (required)");
+  const CommandRunner marker = addCalibrateMarkerCommand(*cmd);
+  return [args, marker] {
+    const int rc = marker();
+    return rc >= 0 ? rc : runCalibrate(*args);
+  };
 }
 
 }  // namespace lapar

@@ -14,6 +14,8 @@ using CommandRunner = std::function<int()>;
 
 CommandRunner addAuthorCommand(CLI::App& app);
 CommandRunner addCalibrateCommand(CLI::App& app);
+// `calibrate marker`, under `calibrate`: runs it and returns its exit code, or -1 when not given.
+CommandRunner addCalibrateMarkerCommand(CLI::App& calibrate);
 CommandRunner addInfoCommand(CLI::App& app);
 CommandRunner addLessonCommand(CLI::App& app);
 CommandRunner addMetricsCommand(CLI::App& app);

@@ -1,0 +1,184 @@
+// `lapar calibrate marker`: the colour-marker detector's calibration step (thesis ch. IV). One
+// instrument's band colour (an H-S range) is sampled from a rectangle on the band in one frame,
+// and the tip's offset beyond the band from where the tip is in that frame. The result is
+// checked by finding the band with it, then merged into a marker file for `lapar track
+// --detector FILE` (the other instruments' entries are kept), written beside it and renamed
+// over it, so a failed run never leaves a half-written file.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include "app/cli_util.h"
+#include "app/commands.h"
+#include "media/error.h"
+#include "media/frame_source.h"
+#include "tracking/marker_detector.h"
+
+namespace lapar {
+namespace {
+
+struct MarkerArgs {
+  std::string input, tool, band, tip, output;
+  int64_t frame = 0;
+  double width_mm = 0;
+};
+
+// A band this much larger than the rectangle marked on it is more than the band: the colour
+// also covers tissue or the background.
+constexpr double kMaxBandToRegion = 20;
+
+std::string rectText(const cv::Rect& r) {
+  return std::to_string(r.x) + "," + std::to_string(r.y) + "," + std::to_string(r.width) + "," +
+         std::to_string(r.height);
+}
+std::string rectText(const cv::Rect2d& r) { return rectText(cv::Rect(r)); }
+
+cv::Mat readFrame(const std::string& input, int64_t index) {
+  auto source = openFrameSource(input);
+  int64_t last = -1;
+  while (auto frame = source->read()) {
+    if (frame->index == index) return frame->image.clone();
+    last = frame->index;
+  }
+  throw Error(input + ": --frame " + std::to_string(index) +
+              " is past its end (its last frame is " + std::to_string(last) + ")");
+}
+
+// The marker file to update: the one at `path`, or a new one. A file there that is not a
+// marker file is not overwritten.
+MarkerDetectorParams existingOrNew(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) return {};
+  try {
+    return readMarkerFile(path);
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) +
+                " (--output is updated in place: give a marker file or a new name; nothing was "
+                "written)");
+  }
+}
+
+// The band that `params` finds for `tool` in the frame, which must be the one under `region`.
+ToolCandidate findBand(const MarkerDetectorParams& params, const cv::Mat& frame,
+                       const MarkerColour& colour, const cv::Rect& region, int64_t index) {
+  ColourMarkerDetector detector(params);
+  const std::string sampled = "the colour sampled from --band " + rectText(region) + " (hue " +
+                              std::to_string(colour.hue_lo) + "-" + std::to_string(colour.hue_hi) +
+                              ", saturation " + std::to_string(colour.sat_lo) + "-255)";
+  for (const ToolCandidate& c : detector.detect(frame)) {
+    if (c.label != colour.tool) continue;
+    const cv::Point2d centre(region.x + region.width / 2.0, region.y + region.height / 2.0);
+    if (!c.box_px.contains(centre))
+      throw Error(sampled + " finds its largest patch in frame " + std::to_string(index) + " at " +
+                  rectText(c.box_px) +
+                  ", away from the band: it is not the band's "
+                  "colour alone (tissue, another instrument's band?)");
+    if (c.box_px.area() > kMaxBandToRegion * region.area())
+      throw Error(sampled + " covers " + rectText(c.box_px) + " in frame " + std::to_string(index) +
+                  ", far more than the band: it is not the band's colour "
+                  "alone (mark more of the band, or the band is too like the tissue)");
+    return c;
+  }
+  throw Error(sampled + " finds no band of at least " + std::to_string(int(params.min_area_px)) +
+              " px in frame " + std::to_string(index) + ": mark a rectangle inside the band");
+}
+
+void replaceMarker(MarkerDetectorParams& params, const MarkerColour& colour) {
+  for (MarkerColour& m : params.markers)
+    if (m.tool == colour.tool) {
+      m = colour;
+      return;
+    }
+  params.markers.push_back(colour);
+}
+
+void writeBeside(const std::filesystem::path& path, const MarkerDetectorParams& params) {
+  // The same extension: it chooses YAML or XML.
+  const auto tmp = path.parent_path() / (path.stem().string() + ".tmp" + path.extension().string());
+  writeMarkerFile(tmp, params);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw Error(path.string() + ": cannot replace the file (" + ec.message() + ")");
+  }
+}
+
+int runMarker(const MarkerArgs& args) {
+  const cv::Rect region = parseRect("--band", args.band);
+  std::optional<cv::Point2d> tip;
+  if (!args.tip.empty()) {
+    const auto xy = parseNumbers("--tip", args.tip, 2, 2);
+    tip = cv::Point2d(xy[0], xy[1]);
+  }
+  if (args.frame < 0) throw UsageError("--frame: expected a frame index from 0");
+  if (!(args.width_mm >= 0)) throw UsageError("--width-mm: expected a width in mm (0: unknown)");
+  const cv::Mat frame = readFrame(args.input, args.frame);
+  const std::string size = std::to_string(frame.cols) + "x" + std::to_string(frame.rows);
+  if ((region & cv::Rect(0, 0, frame.cols, frame.rows)) != region)
+    throw Error("--band " + args.band + " is not inside the " + size + " frame");
+  if (tip && !cv::Rect2d(0, 0, frame.cols, frame.rows).contains(*tip))
+    throw Error("--tip " + args.tip + " is not inside the " + size + " frame");
+
+  MarkerDetectorParams params = existingOrNew(args.output);
+  MarkerColour colour = sampleMarkerColour(frame, region, args.tool);
+  bool had_entry = false;
+  for (const MarkerColour& old : params.markers)
+    if (old.tool == args.tool) {  // what this run does not measure is kept
+      colour.tip_offset_widths = old.tip_offset_widths;
+      colour.width_mm = old.width_mm;
+      had_entry = true;
+    }
+  if (args.width_mm > 0) colour.width_mm = args.width_mm;
+  // Found with no offset, the band's tip is its distal end.
+  const double kept_offset = colour.tip_offset_widths;
+  colour.tip_offset_widths = 0;
+  replaceMarker(params, colour);
+  const ToolCandidate band = findBand(params, frame, colour, region, args.frame);
+  colour.tip_offset_widths = tip ? tipOffsetWidths(band, *tip) : kept_offset;
+  replaceMarker(params, colour);
+  writeBeside(args.output, params);
+
+  std::printf("%s: hue %d-%d, saturation %d-%d, value from %d; band %s px, %.1f px wide\n",
+              colour.tool.c_str(), colour.hue_lo, colour.hue_hi, colour.sat_lo, colour.sat_hi,
+              colour.val_lo, rectText(band.box_px).c_str(), band.width_px);
+  const cv::Point2d at = band.tip_px - cv::Point2d(band.shaft_dir[0], band.shaft_dir[1]) *
+                                           (colour.tip_offset_widths * band.width_px);
+  std::printf("tip %.2f band widths beyond its distal end, at %.1f,%.1f%s\n",
+              colour.tip_offset_widths, at.x, at.y,
+              tip         ? ""
+              : had_entry ? " (no --tip: the offset it had)"
+                          : " (no --tip: the band's end; give --tip to place the tip)");
+  std::string tools;
+  for (const MarkerColour& m : params.markers) tools += (tools.empty() ? "" : ", ") + m.tool;
+  std::fprintf(stderr, "wrote %s (%s)\n", args.output.c_str(), tools.c_str());
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner addCalibrateMarkerCommand(CLI::App& calibrate) {
+  auto args = std::make_shared<MarkerArgs>();
+  CLI::App* cmd = calibrate.add_subcommand(
+      "marker",
+      "Colour-marker calibration: sample an instrument's band colour from a rectangle on the "
+      "band and the tip's offset beyond it, into a marker file for `lapar track --detector`");
+  cmd->add_option("--input,-i", args->input, "Video, image sequence or camera")->required();
+  cmd->add_option("--frame", args->frame, "The frame to sample (index from 0; default 0)");
+  cmd->add_option("--tool", args->tool, "The instrument that wears the band: left, right, ...")
+      ->required();
+  cmd->add_option("--band", args->band,
+                  "x,y,w,h: a rectangle inside the band in that frame (its pixels)")
+      ->required();
+  cmd->add_option("--tip", args->tip,
+                  "x,y: where the tip is in that frame; sets how far beyond the band it lies "
+                  "(without it, the file's offset for this instrument is kept, or 0)");
+  cmd->add_option("--width-mm", args->width_mm,
+                  "The band's true width across the shaft, for monocular depth (0: unknown)");
+  cmd->add_option("--output,-o", args->output,
+                  "Marker file (.yml or .xml); an existing one keeps its other instruments")
+      ->required();
+  return [cmd, args]() -> int { return cmd->parsed() ? runMarker(*args) : -1; };
+}
+
+}  // namespace lapar
