@@ -11,6 +11,7 @@
 
 #include "app/cli_util.h"
 #include "app/commands.h"
+#include "app/marker_picker.h"
 #include "media/error.h"
 #include "media/frame_source.h"
 #include "tracking/marker_detector.h"
@@ -19,7 +20,7 @@ namespace lapar {
 namespace {
 
 struct MarkerArgs {
-  std::string input, tool, band, tip, output;
+  std::string input, tool, band, tip, output, ui_map;
   int64_t frame = 0;
   double width_mm = 0;
 };
@@ -62,7 +63,7 @@ MarkerDetectorParams existingOrNew(const std::filesystem::path& path) {
 ToolCandidate findBand(const MarkerDetectorParams& params, const cv::Mat& frame,
                        const MarkerColour& colour, const cv::Rect& region, int64_t index) {
   ColourMarkerDetector detector(params);
-  const std::string sampled = "the colour sampled from --band " + rectText(region) + " (hue " +
+  const std::string sampled = "the colour sampled from " + rectText(region) + " (hue " +
                               std::to_string(colour.hue_lo) + "-" + std::to_string(colour.hue_hi) +
                               ", saturation " + std::to_string(colour.sat_lo) + "-255)";
   for (const ToolCandidate& c : detector.detect(frame)) {
@@ -104,53 +105,101 @@ void writeBeside(const std::filesystem::path& path, const MarkerDetectorParams& 
   }
 }
 
-int runMarker(const MarkerArgs& args) {
-  const cv::Rect region = parseRect("--band", args.band);
-  std::optional<cv::Point2d> tip;
-  if (!args.tip.empty()) {
-    const auto xy = parseNumbers("--tip", args.tip, 2, 2);
-    tip = cv::Point2d(xy[0], xy[1]);
+// One calibration: the colour sampled from `region` of the frame, merged into `params` (this
+// instrument's entry replaced; what this run does not measure kept from it), checked by finding
+// the band, and the tip's offset from `tip`. Throws lapar::Error saying what is wrong.
+struct Calibration {
+  MarkerDetectorParams params;
+  MarkerColour colour;
+  ToolCandidate band;  // found with no offset: its tip_px is the band's distal end
+  bool had_entry = false;
+  cv::Point2d tipAt() const {
+    return band.tip_px - cv::Point2d(band.shaft_dir[0], band.shaft_dir[1]) *
+                             (colour.tip_offset_widths * band.width_px);
   }
+  std::string summary() const {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "hue %d-%d, saturation %d-%d, value from %d; band %s px, %.1f px wide; tip %.2f "
+                  "band widths beyond it, at %.1f,%.1f",
+                  colour.hue_lo, colour.hue_hi, colour.sat_lo, colour.sat_hi, colour.val_lo,
+                  rectText(band.box_px).c_str(), band.width_px, colour.tip_offset_widths, tipAt().x,
+                  tipAt().y);
+    return text;
+  }
+};
+
+Calibration calibrate(const cv::Mat& frame, int64_t index, const cv::Rect& region,
+                      const std::optional<cv::Point2d>& tip, const MarkerArgs& args,
+                      MarkerDetectorParams params) {
+  const std::string size = std::to_string(frame.cols) + "x" + std::to_string(frame.rows);
+  if ((region & cv::Rect(0, 0, frame.cols, frame.rows)) != region || region.area() <= 0)
+    throw Error("the band rectangle " + rectText(region) + " is not inside the " + size + " frame");
+  if (tip && !cv::Rect2d(0, 0, frame.cols, frame.rows).contains(*tip))
+    throw Error("the tip " + std::to_string(tip->x) + "," + std::to_string(tip->y) +
+                " is not inside the " + size + " frame");
+  Calibration c;
+  c.colour = sampleMarkerColour(frame, region, args.tool);
+  for (const MarkerColour& old : params.markers)
+    if (old.tool == args.tool) {
+      c.colour.tip_offset_widths = old.tip_offset_widths;
+      c.colour.width_mm = old.width_mm;
+      c.had_entry = true;
+    }
+  if (args.width_mm > 0) c.colour.width_mm = args.width_mm;
+  const double kept_offset = c.colour.tip_offset_widths;
+  c.colour.tip_offset_widths = 0;
+  replaceMarker(params, c.colour);
+  c.band = findBand(params, frame, c.colour, region, index);
+  c.colour.tip_offset_widths = tip ? tipOffsetWidths(c.band, *tip) : kept_offset;
+  replaceMarker(params, c.colour);
+  c.params = std::move(params);
+  return c;
+}
+
+// The window (marker_picker.h): each pick is calibrated at once, and the result shown.
+Calibration pickInWindow(const MarkerArgs& args, const MarkerDetectorParams& params) {
+  auto source = openFrameSource(args.input);
+  const PickCheck check = [&](const MarkerPick& p) {
+    try {
+      const Calibration c = calibrate(p.image, p.frame, p.band, p.tip, args, params);
+      return PickCheckResult{true, c.summary(), c.band.box_px, c.tipAt()};
+    } catch (const Error& e) {
+      return PickCheckResult{false, e.what(), {}, {}};
+    }
+  };
+  const auto pick = pickMarker(*source, args.frame, args.tool, check, {.ui_map = args.ui_map});
+  if (!pick) throw Error("cancelled in the window: nothing was written");
+  return calibrate(pick->image, pick->frame, pick->band, pick->tip, args, params);
+}
+
+int runMarker(const MarkerArgs& args) {
   if (args.frame < 0) throw UsageError("--frame: expected a frame index from 0");
   if (!(args.width_mm >= 0)) throw UsageError("--width-mm: expected a width in mm (0: unknown)");
-  const cv::Mat frame = readFrame(args.input, args.frame);
-  const std::string size = std::to_string(frame.cols) + "x" + std::to_string(frame.rows);
-  if ((region & cv::Rect(0, 0, frame.cols, frame.rows)) != region)
-    throw Error("--band " + args.band + " is not inside the " + size + " frame");
-  if (tip && !cv::Rect2d(0, 0, frame.cols, frame.rows).contains(*tip))
-    throw Error("--tip " + args.tip + " is not inside the " + size + " frame");
-
-  MarkerDetectorParams params = existingOrNew(args.output);
-  MarkerColour colour = sampleMarkerColour(frame, region, args.tool);
-  bool had_entry = false;
-  for (const MarkerColour& old : params.markers)
-    if (old.tool == args.tool) {  // what this run does not measure is kept
-      colour.tip_offset_widths = old.tip_offset_widths;
-      colour.width_mm = old.width_mm;
-      had_entry = true;
+  if (!args.tip.empty() && args.band.empty())
+    throw UsageError("--tip needs --band (without both, a window asks for them)");
+  // Before any window: a file that would not be updated is refused at once.
+  const MarkerDetectorParams params = existingOrNew(args.output);
+  Calibration c;
+  if (args.band.empty()) {
+    c = pickInWindow(args, params);
+  } else {
+    const cv::Rect region = parseRect("--band", args.band);
+    std::optional<cv::Point2d> tip;
+    if (!args.tip.empty()) {
+      const auto xy = parseNumbers("--tip", args.tip, 2, 2);
+      tip = cv::Point2d(xy[0], xy[1]);
     }
-  if (args.width_mm > 0) colour.width_mm = args.width_mm;
-  // Found with no offset, the band's tip is its distal end.
-  const double kept_offset = colour.tip_offset_widths;
-  colour.tip_offset_widths = 0;
-  replaceMarker(params, colour);
-  const ToolCandidate band = findBand(params, frame, colour, region, args.frame);
-  colour.tip_offset_widths = tip ? tipOffsetWidths(band, *tip) : kept_offset;
-  replaceMarker(params, colour);
-  writeBeside(args.output, params);
-
-  std::printf("%s: hue %d-%d, saturation %d-%d, value from %d; band %s px, %.1f px wide\n",
-              colour.tool.c_str(), colour.hue_lo, colour.hue_hi, colour.sat_lo, colour.sat_hi,
-              colour.val_lo, rectText(band.box_px).c_str(), band.width_px);
-  const cv::Point2d at = band.tip_px - cv::Point2d(band.shaft_dir[0], band.shaft_dir[1]) *
-                                           (colour.tip_offset_widths * band.width_px);
-  std::printf("tip %.2f band widths beyond its distal end, at %.1f,%.1f%s\n",
-              colour.tip_offset_widths, at.x, at.y,
-              tip         ? ""
-              : had_entry ? " (no --tip: the offset it had)"
-                          : " (no --tip: the band's end; give --tip to place the tip)");
+    c = calibrate(readFrame(args.input, args.frame), args.frame, region, tip, args, params);
+  }
+  writeBeside(args.output, c.params);
+  const bool tip_given = !args.tip.empty() || args.band.empty();
+  std::printf("%s: %s%s\n", c.colour.tool.c_str(), c.summary().c_str(),
+              tip_given     ? ""
+              : c.had_entry ? " (no --tip: the offset it had)"
+                            : " (no --tip: the band's end; give --tip to place the tip)");
   std::string tools;
-  for (const MarkerColour& m : params.markers) tools += (tools.empty() ? "" : ", ") + m.tool;
+  for (const MarkerColour& m : c.params.markers) tools += (tools.empty() ? "" : ", ") + m.tool;
   std::fprintf(stderr, "wrote %s (%s)\n", args.output.c_str(), tools.c_str());
   return 0;
 }
@@ -168,8 +217,8 @@ CommandRunner addCalibrateMarkerCommand(CLI::App& calibrate) {
   cmd->add_option("--tool", args->tool, "The instrument that wears the band: left, right, ...")
       ->required();
   cmd->add_option("--band", args->band,
-                  "x,y,w,h: a rectangle inside the band in that frame (its pixels)")
-      ->required();
+                  "x,y,w,h: a rectangle inside the band in that frame (its pixels); without it, "
+                  "a window shows the video to drag the rectangle and click the tip in");
   cmd->add_option("--tip", args->tip,
                   "x,y: where the tip is in that frame; sets how far beyond the band it lies "
                   "(without it, the file's offset for this instrument is kept, or 0)");
@@ -178,6 +227,8 @@ CommandRunner addCalibrateMarkerCommand(CLI::App& calibrate) {
   cmd->add_option("--output,-o", args->output,
                   "Marker file (.yml or .xml); an existing one keeps its other instruments")
       ->required();
+  cmd->add_option("--ui-map", args->ui_map,
+                  "Tests: the window writes where the frame lies and the pick's state here (JSON)");
   return [cmd, args]() -> int { return cmd->parsed() ? runMarker(*args) : -1; };
 }
 

@@ -145,7 +145,8 @@ TEST_F(MarkerCalibration, BadInputSaysWhatAndWhereAndWritesNothing) {
       << r.output;
   r = calibrate(out, "left", "380,10,20,20", {});
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("--band 380,10,20,20 is not inside the 384x288 frame"), std::string::npos)
+  EXPECT_NE(r.output.find("the band rectangle 380,10,20,20 is not inside the 384x288 frame"),
+            std::string::npos)
       << r.output;
   r = calibrate(out, "left", "1,2,3", {});
   EXPECT_EQ(r.exit_code, 2) << r.output;
