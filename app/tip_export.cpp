@@ -10,6 +10,7 @@
 #include "media/frame_source.h"
 #include "media/stereo_source.h"
 #include "tracking/calibration.h"
+#include "tracking/marker_detector.h"
 #include "tracking/stereo_tips.h"
 #include "tracking/tool_tracker.h"
 
@@ -77,6 +78,18 @@ void checkTipOptions(const TipTrackOptions& o) {
     throw UsageError("--marker-width-mm needs --calibration (the camera's focal length)");
 }
 
+// The band widths a marker file holds (`lapar calibrate marker --width-mm`), per instrument;
+// none for other detectors.
+std::map<std::string, double> markerWidthsMm(const std::string& detector) {
+  std::map<std::string, double> widths;
+  if (detector == "shaft" || detector == "marker") return widths;
+  const auto d = createToolDetector(detector);
+  if (const auto* m = dynamic_cast<const ColourMarkerDetector*>(d.get()))
+    for (const MarkerColour& c : m->params().markers)
+      if (c.width_mm > 0) widths[c.tool] = c.width_mm;
+  return widths;
+}
+
 // The locator for the calibration, checked against the views' size; nullopt when uncalibrated.
 std::optional<StereoTips> makeLocator(const TipTrackOptions& o, cv::Size view,
                                       const std::string& detector) {
@@ -91,14 +104,18 @@ std::optional<StereoTips> makeLocator(const TipTrackOptions& o, cv::Size view,
       const StereoRig rig = loadStereoCalibration(o.calibration);
       return StereoTips(TipLocator(rig, view, settings), createToolDetector(detector));
     }
-    if (isStereoCalibration(o.calibration) && o.marker_width_mm <= 0)
+    if (o.marker_width_mm <= 0) settings.marker_width_mm_by_tool = markerWidthsMm(detector);
+    const bool widths = o.marker_width_mm > 0 || !settings.marker_width_mm_by_tool.empty();
+    if (isStereoCalibration(o.calibration) && !widths)
       throw UsageError(where + "a stereo calibration, but the input is one view: give the right "
                        "view (--stereo side-by-side or --right VIDEO), or --marker-width-mm for "
                        "monocular depth from the left camera");
-    if (o.marker_width_mm <= 0)
-      throw UsageError(where + "one camera gives millimetres only from the apparent width of "
+    if (!widths)
+      throw UsageError(where +
+                       "one camera gives millimetres only from the apparent width of "
                        "something of known width: give --marker-width-mm (the marker band's, "
-                       "or the shaft's diameter with --detector shaft)");
+                       "or the shaft's diameter with --detector shaft), or a marker file with "
+                       "the bands' widths (`lapar calibrate marker --width-mm`)");
     const CameraIntrinsics camera = loadCameraCalibration(o.calibration);
     if (camera.width > 0 && (camera.width != view.width || camera.height != view.height))
       throw Error(where + "the calibration is for " + sizeText(camera.width, camera.height) +

@@ -226,8 +226,10 @@ std::optional<cv::Point3d> TipLocator::locate(const TipObservation& tip) const {
     }
   }
   if (!tip.marker_width_px) return std::nullopt;
-  const auto z = depthFromWidthMm(left_.camera_matrix(0, 0), settings_.marker_width_mm,
-                                  *tip.marker_width_px);
+  const auto own = settings_.marker_width_mm_by_tool.find(tip.tool);
+  const double width_mm =
+      own != settings_.marker_width_mm_by_tool.end() ? own->second : settings_.marker_width_mm;
+  const auto z = depthFromWidthMm(left_.camera_matrix(0, 0), width_mm, *tip.marker_width_px);
   if (!z) return std::nullopt;
   const cv::Point3d p = backProject(left_, tip.left_px, *z);
   return plausible(p) ? std::optional(p) : std::nullopt;

@@ -14,11 +14,12 @@
 // Points are matched between the views only along a rectified row (matchAlongRow), for a tip
 // the detector found in the left view alone.
 
-#include <optional>
-#include <vector>
-
+#include <map>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "tracking/calibration.h"
 
@@ -81,6 +82,7 @@ struct TipObservation {
   cv::Point2d left_px;
   std::optional<cv::Point2d> right_px;
   std::optional<double> marker_width_px;  // apparent marker width (monocular fallback)
+  std::string tool;                       // whose tip (a per-instrument marker width)
 };
 
 // Fills ToolState::tip_mm: triangulates when the right view matched (and the match lies
@@ -90,6 +92,9 @@ class TipLocator {
  public:
   struct Settings {
     double marker_width_mm = 0;       // 0: no monocular fallback
+    // Per instrument (a marker file's width_mm, `lapar calibrate marker --width-mm`); tools
+    // not named use marker_width_mm.
+    std::map<std::string, double> marker_width_mm_by_tool;
     double max_row_error_px = 4.0;    // epipolar gate on rectified rows
     double min_depth_mm = 1.0;        // points behind or on the lens are rejected
     double max_depth_mm = 5000.0;

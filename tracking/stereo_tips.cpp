@@ -82,7 +82,7 @@ void StereoTips::locate(std::vector<ToolState>& states, const ToolTracker& track
     }
     // 3. Monocular: the apparent width of the detection (marker band or shaft).
     if (seen && seen->width_px > 0) {
-      s.tip_mm = locator_.locate(TipObservation{s.tip_px, std::nullopt, seen->width_px});
+      s.tip_mm = locator_.locate(TipObservation{s.tip_px, std::nullopt, seen->width_px, s.id});
       if (s.tip_mm) {
         ++stats_.located_mono;
         continue;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <opencv2/core/persistence.hpp>
 #include <sstream>
 
 #include "media/video_writer.h"
@@ -116,6 +117,52 @@ TEST_F(MarkerCalibration, TwoRunsMakeOneFileThatTrackFindsBothTipsWith) {
     ++checked;
   }
   EXPECT_GE(checked, 2 * (kFrames - 2));  // tracks are shown from their second detection
+}
+
+// With a one-camera calibration, the band width the file holds gives each instrument's depth
+// (left: 5 mm; right: none, so no millimetres); a file with no widths asks for one.
+TEST_F(MarkerCalibration, TheFilesBandWidthGivesMonocularDepth) {
+  constexpr double kFocal = 400;
+  {
+    cv::FileStorage fs(path("mono.yml"), cv::FileStorage::WRITE);
+    fs << "image_width" << kSize.width << "image_height" << kSize.height;
+    fs << "camera_matrix" << cv::Mat(cv::Matx33d(kFocal, 0, 192, 0, kFocal, 144, 0, 0, 1));
+    fs << "distortion_coefficients" << cv::Mat::zeros(1, 5, CV_64F);
+  }
+  const std::string out = path("widths.yml");
+  std::filesystem::remove(out);
+  ASSERT_EQ(calibrate(out, "left", bandRect(leftTool(0)),
+                      {"--tip", point(leftTool(0).tip), "--width-mm", "5"})
+                .exit_code,
+            0);
+  ASSERT_EQ(
+      calibrate(out, "right", bandRect(rightTool(0)), {"--tip", point(rightTool(0).tip)}).exit_code,
+      0);
+  auto r = test::runLapar({"track", "--input", path("bands.mkv"), "--detector", out,
+                           "--calibration", path("mono.yml"), "--tips", path("mm.csv")});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int left_mm = 0;
+  for (const auto& row : test::readCsv(path("mm.csv"))) {
+    if (row[8] != "visible") continue;
+    if (row[2] == "right") {
+      EXPECT_TRUE(row[7].empty()) << "right frame " << row[0];
+      continue;
+    }
+    ASSERT_FALSE(row[7].empty()) << "left frame " << row[0];
+    // The band is drawn 12 px wide (the detector measures 12-14): z = f * 5 mm / width.
+    EXPECT_GT(std::stod(row[7]), kFocal * 5 / 14);
+    EXPECT_LT(std::stod(row[7]), kFocal * 5 / 11);
+    ++left_mm;
+  }
+  EXPECT_GE(left_mm, kFrames - 2);
+
+  const std::string no_widths = path("no_widths.yml");
+  std::filesystem::remove(no_widths);
+  ASSERT_EQ(calibrate(no_widths, "left", bandRect(leftTool(0)), {}).exit_code, 0);
+  r = test::runLapar({"track", "--input", path("bands.mkv"), "--detector", no_widths,
+                      "--calibration", path("mono.yml"), "--tips", path("none.csv")});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("`lapar calibrate marker --width-mm`"), std::string::npos) << r.output;
 }
 
 TEST_F(MarkerCalibration, ARunWithoutATipKeepsTheOffsetItHad) {

@@ -157,6 +157,27 @@ TEST(MonocularDepth, MarkerOfKnownWidth) {
   EXPECT_FALSE(depthFromWidthMm(1000, 4, 0).has_value());
 }
 
+// Each instrument's own band width (a marker file's width_mm) gives its depth; one not named
+// takes the common width, and with none there is no depth.
+TEST(MonocularDepth, EachInstrumentsOwnBandWidth) {
+  const StereoRig rig = syntheticRig();
+  const double f = rig.left.camera_matrix(0, 0);
+  TipLocator::Settings settings;
+  settings.marker_width_mm_by_tool = {{"left", 4.0}, {"right", 6.0}};
+  const cv::Point2d centre(rig.left.camera_matrix(0, 2), rig.left.camera_matrix(1, 2));
+  const double width_px = f * 4.0 / 100;  // a 4 mm band at 100 mm
+  for (const auto& [tool, z] : {std::pair{"left", 100.0}, {"right", 150.0}}) {
+    const auto p = TipLocator(rig.left, settings).locate({centre, std::nullopt, width_px, tool});
+    ASSERT_TRUE(p.has_value()) << tool;
+    EXPECT_NEAR(p->z, z, 1e-6) << tool;
+  }
+  EXPECT_FALSE(TipLocator(rig.left, settings).locate({centre, std::nullopt, width_px, "third"}));
+  settings.marker_width_mm = 2.0;
+  const auto p = TipLocator(rig.left, settings).locate({centre, std::nullopt, width_px, "third"});
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->z, 50.0, 1e-6);
+}
+
 TEST(TipLocator, TriangulatesGatesAndFallsBack) {
   const StereoRig rig = syntheticRig();
   TipLocator stereo(rig, {1280, 1024}, {.marker_width_mm = 4.0});
