@@ -198,6 +198,13 @@ int runMarker(const MarkerArgs& args) {
               tip_given     ? ""
               : c.had_entry ? " (no --tip: the offset it had)"
                             : " (no --tip: the band's end; give --tip to place the tip)");
+  // The same settings in a lesson's units (docs/LESSONS.md, an instrument's "detector").
+  const MarkerColour& m = c.colour;
+  std::printf(
+      "lesson detector: {\"type\": \"marker\", \"hue_deg\": [%d, %d], \"saturation\": "
+      "[%.4f, %.4f], \"min_value\": %.4f, \"tip_offset_widths\": %.4f}\n",
+      2 * m.hue_lo, 2 * m.hue_hi, m.sat_lo / 255.0, m.sat_hi / 255.0, m.val_lo / 255.0,
+      m.tip_offset_widths);
   std::string tools;
   for (const MarkerColour& m : c.params.markers) tools += (tools.empty() ? "" : ", ") + m.tool;
   std::fprintf(stderr, "wrote %s (%s)\n", args.output.c_str(), tools.c_str());

@@ -55,6 +55,8 @@ struct MarkerDetectorSettings {
   std::optional<std::array<double, 2>> saturation;
   std::optional<double> min_value;
   std::optional<double> min_area_px;
+  // The tip beyond the band's distal end, in band widths (`lapar calibrate marker --tip`).
+  std::optional<double> tip_offset_widths;
 };
 // Marker-free shaft geometry: dark, low-saturation shafts.
 struct ShaftDetectorSettings {

@@ -19,8 +19,11 @@ Instrument instrument(const std::string& id, Hand hand, std::optional<DetectorSe
 
 TEST(LessonDetectors, MarkerSettingsBecomeItsColours) {
   Lesson lesson;
-  MarkerDetectorSettings red{.hue_deg = {340, 20}, .saturation = std::array<double, 2>{0.5, 1.0},
-                             .min_value = 0.2, .min_area_px = 30};
+  MarkerDetectorSettings red{.hue_deg = {340, 20},
+                             .saturation = std::array<double, 2>{0.5, 1.0},
+                             .min_value = 0.2,
+                             .min_area_px = 30,
+                             .tip_offset_widths = 1.5};
   MarkerDetectorSettings yellow{.hue_deg = {45, 70}};
   lesson.instruments = {instrument("grasper", Hand::kLeft, red),
                         instrument("scissors", Hand::kRight, yellow)};
@@ -33,10 +36,12 @@ TEST(LessonDetectors, MarkerSettingsBecomeItsColours) {
   EXPECT_EQ(p.markers[0].sat_hi, 255);
   EXPECT_EQ(p.markers[0].val_lo, 51);
   EXPECT_EQ(p.min_area_px, 30);
+  EXPECT_EQ(p.markers[0].tip_offset_widths, 1.5);
   EXPECT_EQ(p.markers[1].tool, "right");
   EXPECT_EQ(p.markers[1].hue_lo, 23);
   EXPECT_EQ(p.markers[1].hue_hi, 35);
   EXPECT_EQ(p.markers[1].sat_lo, defaultMarkerParams().markers[0].sat_lo);  // unset: default
+  EXPECT_EQ(p.markers[1].tip_offset_widths, 0);
   auto detector = lessonToolDetector(lesson, {640, 480});
   EXPECT_EQ(detector->name(), "marker");
   EXPECT_EQ(detector->tools(), (std::vector<std::string>{"left", "right"}));

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <sstream>
 
@@ -91,6 +92,16 @@ TEST_F(MarkerCalibration, TwoRunsMakeOneFileThatTrackFindsBothTipsWith) {
   const MarkerColour left = readMarkerFile(out).markers.at(0);
   EXPECT_GT(left.tip_offset_widths, 0.5);  // the jaws lie beyond the band
   EXPECT_EQ(left.width_mm, 5);
+  // The same settings for a lesson, in its units.
+  const size_t at = r.output.find("lesson detector: ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const auto lesson =
+      nlohmann::json::parse(r.output.substr(at + 17, r.output.find('\n', at) - at - 17));
+  EXPECT_EQ(lesson["type"], "marker");
+  EXPECT_EQ(lesson["hue_deg"][0], 2 * left.hue_lo);
+  EXPECT_EQ(lesson["hue_deg"][1], 2 * left.hue_hi);
+  EXPECT_EQ(std::lround(lesson["saturation"][0].get<double>() * 255), left.sat_lo);
+  EXPECT_NEAR(lesson["tip_offset_widths"].get<double>(), left.tip_offset_widths, 1e-4);
 
   r = calibrate(out, "right", bandRect(rightTool(0)), {"--tip", point(rightTool(0).tip)});
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -87,8 +87,8 @@ TEST_F(LessonProblems, UnknownKeysWithDidYouMean) {
               ElementsAre("lesson.json:/titel: unknown key \"titel\" in a lesson; did you mean "
                           "\"title\"?",
                           "lesson.json:/instruments/0/detector/hue: unknown key \"hue\" in a "
-                          "marker detector; expected type, hue_deg, saturation, min_value or "
-                          "min_area_px",
+                          "marker detector; expected type, hue_deg, saturation, min_value, "
+                          "min_area_px or tip_offset_widths",
                           "lesson.json:/steps/0/instruction: unknown key \"instruction\" in a "
                           "step; did you mean \"instructions\"?",
                           "lesson.json:/steps/0/overlays/1/colour: unknown key \"colour\" in a "
