@@ -111,8 +111,9 @@ void writeBeside(const std::filesystem::path& path, const MarkerDetectorParams& 
 struct Calibration {
   MarkerDetectorParams params;
   MarkerColour colour;
-  ToolCandidate band;  // found with no offset: its tip_px is the band's distal end
-  bool had_entry = false;
+  ToolCandidate band;      // found with no offset: its tip_px is the band's distal end
+  bool had_entry = false;  // the file had this instrument
+  bool tip_set = false;    // the offset is this run's, from a tip it was shown
   cv::Point2d tipAt() const {
     return band.tip_px - cv::Point2d(band.shaft_dir[0], band.shaft_dir[1]) *
                              (colour.tip_offset_widths * band.width_px);
@@ -152,6 +153,7 @@ Calibration calibrate(const cv::Mat& frame, int64_t index, const cv::Rect& regio
   replaceMarker(params, c.colour);
   c.band = findBand(params, frame, c.colour, region, index);
   c.colour.tip_offset_widths = tip ? tipOffsetWidths(c.band, *tip) : kept_offset;
+  c.tip_set = tip.has_value();
   replaceMarker(params, c.colour);
   c.params = std::move(params);
   return c;
@@ -193,18 +195,17 @@ int runMarker(const MarkerArgs& args) {
     c = calibrate(readFrame(args.input, args.frame), args.frame, region, tip, args, params);
   }
   writeBeside(args.output, c.params);
-  const bool tip_given = !args.tip.empty() || args.band.empty();
   std::printf("%s: %s%s\n", c.colour.tool.c_str(), c.summary().c_str(),
-              tip_given     ? ""
-              : c.had_entry ? " (no --tip: the offset it had)"
-                            : " (no --tip: the band's end; give --tip to place the tip)");
+              c.tip_set     ? ""
+              : c.had_entry ? " (no tip given: the offset it had)"
+                            : " (no tip given: the band's end; give one to place the tip)");
   // The same settings in a lesson's units (docs/LESSONS.md, an instrument's "detector").
-  const MarkerColour& m = c.colour;
+  const MarkerColour& own = c.colour;
   std::printf(
       "lesson detector: {\"type\": \"marker\", \"hue_deg\": [%d, %d], \"saturation\": "
       "[%.4f, %.4f], \"min_value\": %.4f, \"tip_offset_widths\": %.4f}\n",
-      2 * m.hue_lo, 2 * m.hue_hi, m.sat_lo / 255.0, m.sat_hi / 255.0, m.val_lo / 255.0,
-      m.tip_offset_widths);
+      2 * own.hue_lo, 2 * own.hue_hi, own.sat_lo / 255.0, own.sat_hi / 255.0, own.val_lo / 255.0,
+      own.tip_offset_widths);
   std::string tools;
   for (const MarkerColour& m : c.params.markers) tools += (tools.empty() ? "" : ", ") + m.tool;
   std::fprintf(stderr, "wrote %s (%s)\n", args.output.c_str(), tools.c_str());
