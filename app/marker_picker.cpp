@@ -110,7 +110,13 @@ class Picker {
     wo.height = static_cast<int>(size.height * s);
     wo.vsync = false;
     wo.resizable = false;
-    window_ = GlfwWindow::open(wo);
+    try {
+      window_ = GlfwWindow::open(wo);
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) +
+                  " (the window needs a display; --band X,Y,W,H and --tip X,Y calibrate "
+                  "without one)");
+    }
     CompositorOptions co;
     co.width = size.width & ~1;
     co.height = size.height & ~1;

@@ -219,6 +219,16 @@ TEST_F(MarkerCalibration, BadInputSaysWhatAndWhereAndWritesNothing) {
   EXPECT_EQ(readText(notes), "%YAML:1.0\n---\ndetector: trained\n");
 }
 
+TEST_F(MarkerCalibration, WithoutADisplayTheWindowSaysHowToDoWithoutIt) {
+  const auto r = test::runCommand({"env", "-u", "DISPLAY", test::laparBinary().string(),
+                                   "calibrate", "marker", "--input", path("bands.mkv"), "--tool",
+                                   "left", "--output", path("nodisplay.yml")});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--band X,Y,W,H and --tip X,Y calibrate without one"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(path("nodisplay.yml")));
+}
+
 TEST_F(MarkerCalibration, ChessboardCalibrationStillNeedsItsOptions) {
   const auto r = test::runLapar({"calibrate", "--board", "9x6", "--square-mm", "25"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
