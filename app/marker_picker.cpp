@@ -126,16 +126,35 @@ class Picker {
   // Window coordinates (the cursor's) -> frame pixels: window -> framebuffer -> composite ->
   // frame, each step the fit the compositor draws with.
   cv::Point2d toFrame(const cv::Point2d& cursor) const {
-    int ww = 0, wh = 0, fw = 0, fh = 0;
-    glfwGetWindowSize(window_->handle(), &ww, &wh);
-    window_->framebufferSize(&fw, &fh);
-    const cv::Point2d fb(cursor.x * fw / std::max(ww, 1), cursor.y * fh / std::max(wh, 1));
+    const Presentation p = presentation();
+    const cv::Point2d fb(cursor.x * p.framebuffer_per_window.width,
+                         cursor.y * p.framebuffer_per_window.height);
     const auto unfit = [](const FrameFit& f, const cv::Point2d& out) {
       return cv::Point2d((out.x + 0.5 - f.offset.x) / f.scale - 0.5,
                          (out.y + 0.5 - f.offset.y) / f.scale - 0.5);
     };
-    const cv::Size composite = compositor_->outputSize();
-    return unfit(compositor_->fit(), unfit(fitFrame(composite, {fw, fh}), fb));
+    return unfit(compositor_->fit(), unfit(p.composite_in_framebuffer, fb));
+  }
+  // Frame pixels -> window coordinates (toFrame's inverse), for the map.
+  cv::Point2d toWindow(const cv::Point2d& frame_px) const {
+    const Presentation p = presentation();
+    const cv::Point2f c = compositor_->fit().toOutput(cv::Point2f(frame_px.x, frame_px.y));
+    const cv::Point2f fb = p.composite_in_framebuffer.toOutput(c);
+    return {fb.x / p.framebuffer_per_window.width, fb.y / p.framebuffer_per_window.height};
+  }
+  // How the composite is shown: its fit into the framebuffer (Compositor::present), and the
+  // framebuffer's pixels per window coordinate (HiDPI).
+  struct Presentation {
+    FrameFit composite_in_framebuffer;
+    cv::Size2d framebuffer_per_window;
+  };
+  Presentation presentation() const {
+    int ww = 0, wh = 0, fw = 0, fh = 0;
+    glfwGetWindowSize(window_->handle(), &ww, &wh);
+    window_->framebufferSize(&fw, &fh);
+    return {fitFrame(compositor_->outputSize(), {fw, fh}),
+            {static_cast<double>(std::max(fw, 1)) / std::max(ww, 1),
+             static_cast<double>(std::max(fh, 1)) / std::max(wh, 1)}};
   }
 
   void handle(const WindowEvent& e) {
@@ -239,17 +258,6 @@ class Picker {
     std::ofstream(temp) << text;
     std::filesystem::rename(temp, options_.ui_map);
   }
-  // Frame pixels -> window coordinates (toFrame's inverse), for the map.
-  cv::Point2d toWindow(const cv::Point2d& p) const {
-    int ww = 0, wh = 0, fw = 0, fh = 0;
-    glfwGetWindowSize(window_->handle(), &ww, &wh);
-    window_->framebufferSize(&fw, &fh);
-    const cv::Size composite = compositor_->outputSize();
-    const cv::Point2f c = compositor_->fit().toOutput(cv::Point2f(p.x, p.y));
-    const cv::Point2f fb = fitFrame(composite, {fw, fh}).toOutput(c);
-    return {fb.x * ww / std::max(fw, 1), fb.y * wh / std::max(fh, 1)};
-  }
-
   FrameSource& source_;
   std::string tool_;
   const PickCheck& check_;

@@ -78,21 +78,21 @@ void checkTipOptions(const TipTrackOptions& o) {
     throw UsageError("--marker-width-mm needs --calibration (the camera's focal length)");
 }
 
-// The band widths a marker file holds (`lapar calibrate marker --width-mm`), per instrument;
-// none for other detectors.
-std::map<std::string, double> markerWidthsMm(const std::string& detector) {
+// The band widths a marker detector's file holds (`lapar calibrate marker --width-mm`), per
+// instrument; none for other detectors.
+std::map<std::string, double> markerWidthsMm(const ToolDetector& detector) {
   std::map<std::string, double> widths;
-  if (detector == "shaft" || detector == "marker") return widths;
-  const auto d = createToolDetector(detector);
-  if (const auto* m = dynamic_cast<const ColourMarkerDetector*>(d.get()))
+  if (const auto* m = dynamic_cast<const ColourMarkerDetector*>(&detector))
     for (const MarkerColour& c : m->params().markers)
       if (c.width_mm > 0) widths[c.tool] = c.width_mm;
   return widths;
 }
 
 // The locator for the calibration, checked against the views' size; nullopt when uncalibrated.
+// `tracking` is the tracker's own detector (its marker widths); stereo makes one more for the
+// right view.
 std::optional<StereoTips> makeLocator(const TipTrackOptions& o, cv::Size view,
-                                      const std::string& detector) {
+                                      const ToolDetector& tracking) {
   if (o.calibration.empty()) return std::nullopt;
   const bool stereo_input = !o.stereo.empty() || !o.right.empty();
   TipLocator::Settings settings;
@@ -102,9 +102,9 @@ std::optional<StereoTips> makeLocator(const TipTrackOptions& o, cv::Size view,
     if (stereo_input) {
       // Loads M1 D1 M2 D2 R T; a missing key is named with its file and line.
       const StereoRig rig = loadStereoCalibration(o.calibration);
-      return StereoTips(TipLocator(rig, view, settings), createToolDetector(detector));
+      return StereoTips(TipLocator(rig, view, settings), createToolDetector(o.detector));
     }
-    if (o.marker_width_mm <= 0) settings.marker_width_mm_by_tool = markerWidthsMm(detector);
+    if (o.marker_width_mm <= 0) settings.marker_width_mm_by_tool = markerWidthsMm(tracking);
     const bool widths = o.marker_width_mm > 0 || !settings.marker_width_mm_by_tool.empty();
     if (isStereoCalibration(o.calibration) && !widths)
       throw UsageError(where + "a stereo calibration, but the input is one view: give the right "
@@ -174,8 +174,8 @@ int trackTips(const TipTrackOptions& o) {
   checkTipOptions(o);
   installInterruptHandler();
   TipInput input(o);
-  std::optional<StereoTips> mm = makeLocator(o, input.viewSize(), o.detector);
   ToolTracker tracker(createToolDetector(o.detector));
+  std::optional<StereoTips> mm = makeLocator(o, input.viewSize(), tracker.detector());
   TipCsvWriter out(o.tips_csv);
   const int64_t total = o.max_frames >= 0 ? o.max_frames : input.frameCount();
   ProgressReporter progress("track tips", total);

@@ -21,27 +21,17 @@ namespace {
 const cv::Size kSize(384, 288);
 constexpr int kFrames = 4;
 
-test::DrawnTool bandedTool(const cv::Point2d& tip, const cv::Point2d& trocar, cv::Scalar band) {
-  test::DrawnTool t;
-  t.tip = tip;
-  t.trocar = trocar;
-  t.band = band;
-  t.band_px = 36;
-  return t;
-}
-
 // Frame i's instruments: the left one moves right and down, the right one left.
 test::DrawnTool leftTool(int i) {
-  return bandedTool({140.0 + 4 * i, 130.0 + 2 * i}, {-300, 40}, {60, 190, 50});
+  return test::bandedTool({140.0 + 4 * i, 130.0 + 2 * i}, {-300, 40}, {60, 190, 50});
 }
 test::DrawnTool rightTool(int i) {
-  return bandedTool({260.0 - 4 * i, 150.0}, {700, 60}, {200, 90, 30});
+  return test::bandedTool({260.0 - 4 * i, 150.0}, {700, 60}, {200, 90, 30});
 }
 
 // A rectangle inside the tool's band, in its middle.
 std::string bandRect(const test::DrawnTool& t) {
-  const cv::Point2d c =
-      test::neckOf(t) + (t.trocar - t.tip) * (t.band_px / 2 / cv::norm(t.trocar - t.tip));
+  const cv::Point2d c = test::bandCentre(t);
   return std::to_string(cvRound(c.x) - 3) + "," + std::to_string(cvRound(c.y) - 3) + ",7,7";
 }
 

@@ -531,29 +531,17 @@ TEST(ShaftDetector, ShaftsEnteringThroughAThinLetterboxAreFound) {
     EXPECT_LT(cv::norm(nearest(found, t.tip)->tip_px - t.tip), 2.0) << t.tip;
 }
 
-test::DrawnTool bandedTool(const cv::Point2d& tip, const cv::Point2d& trocar, cv::Scalar band) {
-  test::DrawnTool t;
-  t.tip = tip;
-  t.trocar = trocar;
-  t.band = band;
-  // Three shaft widths: the axis of a shorter band, extrapolated over the jaws, errs by > 2 px.
-  t.band_px = 36;
-  return t;
-}
-
 TEST(ColourMarkerDetector, CalibratedBandsGiveTheTips) {
   const cv::Scalar green(60, 190, 50), blue(200, 90, 30);
   // Calibration: sample each band's colour where the user clicked, then the tip offset.
   cv::Mat first = test::tissue(kFrame, 20);
-  const auto l0 = bandedTool({140, 130}, {-300, 40}, green);
-  const auto r0 = bandedTool({260, 150}, {700, 60}, blue);
+  const auto l0 = test::bandedTool({140, 130}, {-300, 40}, green);
+  const auto r0 = test::bandedTool({260, 150}, {700, 60}, blue);
   test::drawTool(first, l0);
   test::drawTool(first, r0);
   MarkerDetectorParams params;
   for (const auto& [tool, name] : {std::pair{l0, "left"}, std::pair{r0, "right"}}) {
-    const cv::Point2d band_centre =
-        test::neckOf(tool) + (tool.trocar - tool.tip) * (tool.band_px / 2 /
-                                                         cv::norm(tool.trocar - tool.tip));
+    const cv::Point2d band_centre = test::bandCentre(tool);
     params.markers.push_back(sampleMarkerColour(
         first, cv::Rect(cvRound(band_centre.x) - 3, cvRound(band_centre.y) - 3, 7, 7), name));
   }
@@ -567,8 +555,8 @@ TEST(ColourMarkerDetector, CalibratedBandsGiveTheTips) {
   ColourMarkerDetector detector(params);
   for (int k = 0; k < 5; ++k) {
     cv::Mat frame = test::tissue(kFrame, 30 + k);
-    const auto l = bandedTool({120.0 + 9 * k, 110.0 + 6 * k}, {-300, 20.0 + 30 * k}, green);
-    const auto r = bandedTool({280.0 - 8 * k, 170.0 - 5 * k}, {700, 90.0 - 20 * k}, blue);
+    const auto l = test::bandedTool({120.0 + 9 * k, 110.0 + 6 * k}, {-300, 20.0 + 30 * k}, green);
+    const auto r = test::bandedTool({280.0 - 8 * k, 170.0 - 5 * k}, {700, 90.0 - 20 * k}, blue);
     test::drawTool(frame, l);
     test::drawTool(frame, r);
     const auto found = detector.detect(frame);

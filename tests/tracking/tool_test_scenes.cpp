@@ -1,9 +1,8 @@
 #include "tests/tracking/tool_test_scenes.h"
 
 #include <cmath>
-#include <random>
-
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 namespace lapar::test {
 namespace {
@@ -46,6 +45,19 @@ cv::Mat tissue(cv::Size size, uint64_t seed) {
 
 cv::Point2d neckOf(const DrawnTool& t) { return t.tip + unit(t.trocar - t.tip) * t.jaw_px; }
 
+DrawnTool bandedTool(const cv::Point2d& tip, const cv::Point2d& trocar, const cv::Scalar& band) {
+  DrawnTool t;
+  t.tip = tip;
+  t.trocar = trocar;
+  t.band = band;
+  t.band_px = 36;
+  return t;
+}
+
+cv::Point2d bandCentre(const DrawnTool& t) {
+  return neckOf(t) + unit(t.trocar - t.tip) * (t.band_px / 2);
+}
+
 void drawTool(cv::Mat& image, const DrawnTool& t) {
   const cv::Point2d along = unit(t.trocar - t.tip), across(-along.y, along.x);
   const cv::Point2d neck = neckOf(t);
@@ -61,8 +73,9 @@ void drawTool(cv::Mat& image, const DrawnTool& t) {
            cv::Scalar(38, 36, 34));
   if (t.opening_deg <= 0) {
     // Closed jaws: grey metal tapering from the shaft's width to a third of it.
-    fillQuad(image, {neck + across * (0.8 * r), t.tip + across * (0.3 * r),
-                     t.tip - across * (0.3 * r), neck - across * (0.8 * r)},
+    fillQuad(image,
+             {neck + across * (0.8 * r), t.tip + across * (0.3 * r), t.tip - across * (0.3 * r),
+              neck - across * (0.8 * r)},
              cv::Scalar(170, 168, 165));
   } else {
     // Open jaws: two blades pivoting at the neck, each jaw_px long, tapering to a point.
@@ -71,8 +84,9 @@ void drawTool(cv::Mat& image, const DrawnTool& t) {
       const cv::Point2d dir = -along * std::cos(a) + across * (sign * std::sin(a));
       const cv::Point2d side(-dir.y, dir.x);
       const cv::Point2d end = neck + dir * t.jaw_px;
-      fillQuad(image, {neck + side * (0.4 * r), end + side * (0.15 * r),
-                       end - side * (0.15 * r), neck - side * (0.4 * r)},
+      fillQuad(image,
+               {neck + side * (0.4 * r), end + side * (0.15 * r), end - side * (0.15 * r),
+                neck - side * (0.4 * r)},
                cv::Scalar(170, 168, 165));
     }
   }

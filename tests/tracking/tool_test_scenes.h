@@ -36,4 +36,10 @@ void drawTool(cv::Mat& image, const DrawnTool& tool);
 // Where the band's distal end lies (the jaws' base, the neck).
 cv::Point2d neckOf(const DrawnTool& tool);
 
+// A tool wearing a marker band of `band` (BGR) three shaft widths long: the axis of a shorter
+// band, extrapolated over the jaws, errs by more than 2 px.
+DrawnTool bandedTool(const cv::Point2d& tip, const cv::Point2d& trocar, const cv::Scalar& band);
+// The middle of its band (where a user marks it).
+cv::Point2d bandCentre(const DrawnTool& tool);
+
 }  // namespace lapar::test

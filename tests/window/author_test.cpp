@@ -21,6 +21,7 @@
 #include "lesson/lesson_loader.h"
 #include "lesson/lesson_writer.h"
 #include "tests/support/test_support.h"
+#include "tests/window/ui_map.h"
 #include "tests/window/x_input.h"
 
 namespace lapar {
@@ -50,13 +51,14 @@ class Editor {
  public:
   Editor(const fs::path& dir, const fs::path& video, const std::string& env = "")
       : map_(dir / "ui_map.json"), shots_(dir / "shots") {
-    fs::remove(map_);
+    fs::remove(map_.path());
     std::vector<std::string> argv = {"env"};
     if (!env.empty()) argv.push_back(env);
     for (const std::string& a :
          {test::laparBinary().string(), std::string("author"), std::string("--lesson"),
           (dir / "lesson").string(), std::string("--input"), video.string(),
-          std::string("--ui-map"), map_.string(), std::string("--screenshot-dir"), shots_.string()})
+          std::string("--ui-map"), map_.path().string(), std::string("--screenshot-dir"),
+          shots_.string()})
       argv.push_back(a);
     thread_ = std::thread([this, argv] {
       result_ = test::runCommand(argv, 240);
@@ -71,23 +73,12 @@ class Editor {
   }
 
   // The editor's current map (widgets, view, state); {} while it has none.
-  Json map() const {
-    try {
-      return Json::parse(test::readText(map_));
-    } catch (const std::exception&) {
-      return Json();
-    }
-  }
+  Json map() const { return map_.read(); }
   Json state() const { return map().value("state", Json()); }
   bool done() const { return done_; }
 
   void waitFor(const std::function<bool(const Json&)>& ready, const std::string& what) {
-    const auto until = std::chrono::steady_clock::now() + 30s;
-    while (std::chrono::steady_clock::now() < until && !done_) {
-      const Json m = map();
-      if (m.contains("state") && ready(m)) return;
-      std::this_thread::sleep_for(50ms);
-    }
+    if (map_.waitFor(ready, done_)) return;
     ADD_FAILURE() << "timed out waiting for " << what << "\n" << map().dump() << "\n" << result_.output;
   }
   void waitForState(const std::string& key, const Json& value) {
@@ -108,11 +99,7 @@ class Editor {
     return {w[0].get<double>() + w[2].get<double>() / 2, w[1].get<double>() + w[3].get<double>() / 2};
   }
   // Screen position of a point of the video frame (pixel centres at integers).
-  cv::Point2d onView(double x, double y) {
-    const Json v = map()["view"];
-    const double s = v["scale"];
-    return {v["x"].get<double>() + (x + 0.5) * s, v["y"].get<double>() + (y + 0.5) * s};
-  }
+  cv::Point2d onView(double x, double y) { return map_.onView(x, y); }
 
   // Until the editor has drawn `n` more frames (it samples keys and buttons once a frame, and a
   // loaded machine may take a while to draw one).
@@ -184,7 +171,8 @@ class Editor {
   }
 
  private:
-  fs::path map_, shots_;
+  test::UiMap map_;
+  fs::path shots_;
   test::XInput x_;
   std::thread thread_;
   std::atomic<bool> done_{false};

@@ -18,6 +18,7 @@
 #include "media/video_writer.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
+#include "tests/window/ui_map.h"
 #include "tests/window/x_input.h"
 #include "tracking/marker_detector.h"
 
@@ -31,17 +32,7 @@ using namespace std::chrono_literals;
 const cv::Size kSize(384, 288);
 
 test::DrawnTool leftTool(int i) {
-  test::DrawnTool t;
-  t.tip = {140.0 + 4 * i, 130.0 + 2 * i};
-  t.trocar = {-300, 40};
-  t.band = cv::Scalar(60, 190, 50);
-  t.band_px = 36;
-  return t;
-}
-
-// The band's middle, in frame pixels.
-cv::Point2d bandCentre(const test::DrawnTool& t) {
-  return test::neckOf(t) + (t.trocar - t.tip) * (t.band_px / 2 / cv::norm(t.trocar - t.tip));
+  return test::bandedTool({140.0 + 4 * i, 130.0 + 2 * i}, {-300, 40}, {60, 190, 50});
 }
 
 void writeVideo(const fs::path& path) {
@@ -61,7 +52,7 @@ void writeVideo(const fs::path& path) {
 class Picker {
  public:
   Picker(const fs::path& dir, const fs::path& out) : map_(dir / "ui_map.json") {
-    fs::remove(map_);
+    fs::remove(map_.path());
     const std::vector<std::string> argv = {test::laparBinary().string(),
                                            "calibrate",
                                            "marker",
@@ -72,7 +63,7 @@ class Picker {
                                            "--output",
                                            out.string(),
                                            "--ui-map",
-                                           map_.string()};
+                                           map_.path().string()};
     thread_ = std::thread([this, argv] {
       result_ = test::runCommand(argv, 120);
       done_ = true;
@@ -85,34 +76,16 @@ class Picker {
   ~Picker() {
     if (thread_.joinable()) thread_.join();
   }
-  Json map() const {
-    try {
-      return Json::parse(test::readText(map_));
-    } catch (const std::exception&) {
-      return Json();
-    }
-  }
+  Json map() const { return map_.read(); }
   void waitFor(const std::function<bool(const Json&)>& ready, const std::string& what) {
-    const auto until = std::chrono::steady_clock::now() + 30s;
-    while (std::chrono::steady_clock::now() < until && !done_) {
-      const Json m = map();
-      if (m.contains("state") && ready(m)) return;
-      std::this_thread::sleep_for(30ms);
-    }
+    if (map_.waitFor(ready, done_)) return;
     ADD_FAILURE() << "timed out waiting for " << what << "\n"
                   << map().dump() << "\n"
                   << result_.output;
   }
-  // Window coordinates of a frame pixel.
-  cv::Point onView(const cv::Point2d& p) {
-    const Json v = map()["view"];
-    const double s = v["scale"];
-    return {static_cast<int>(std::lround(v["x"].get<double>() + (p.x + 0.5) * s)),
-            static_cast<int>(std::lround(v["y"].get<double>() + (p.y + 0.5) * s))};
-  }
   void move(const cv::Point2d& frame_px) {
-    const cv::Point w = onView(frame_px);
-    x_.moveTo(w.x, w.y);
+    const cv::Point2d w = map_.onView(frame_px.x, frame_px.y);
+    x_.moveTo(static_cast<int>(std::lround(w.x)), static_cast<int>(std::lround(w.y)));
     x_.flush();
     std::this_thread::sleep_for(80ms);
   }
@@ -146,7 +119,7 @@ class Picker {
   }
 
  private:
-  fs::path map_;
+  test::UiMap map_;
   test::XInput x_;
   test::CommandResult result_;
   std::atomic<bool> done_{false};
@@ -183,7 +156,7 @@ TEST_F(MarkerPickerWindow, ADraggedBandAndAClickedTipMakeTheFile) {
     // Next frame, then the band and the tip there.
     picker.key("Right");
     picker.waitFor([](const Json& m) { return m["state"]["frame"] == 1; }, "frame 1");
-    const cv::Point2d c = bandCentre(leftTool(1));
+    const cv::Point2d c = test::bandCentre(leftTool(1));
     picker.drag(c - cv::Point2d(4, 3), c + cv::Point2d(4, 3));
     picker.click(leftTool(1).tip);
     picker.waitFor(
@@ -210,7 +183,7 @@ TEST_F(MarkerPickerWindow, EscapeCancelsAndWritesNothing) {
   const fs::path out = dir_ / "markers.yml";
   test::DisplayLock lock;
   Picker picker(dir_, out);
-  const cv::Point2d c = bandCentre(leftTool(0));
+  const cv::Point2d c = test::bandCentre(leftTool(0));
   picker.drag(c - cv::Point2d(4, 3), c + cv::Point2d(4, 3));
   picker.waitFor([](const Json& m) { return m["state"]["ok"] == true; }, "an accepted band");
   picker.key("Escape");
