@@ -145,8 +145,13 @@ TEST_F(MarkerPickerWindow, ADraggedBandAndAClickedTipMakeTheFile) {
     Picker picker(dir_, out);
     // Tissue first: refused in the window, and Enter does not accept it.
     picker.drag({30, 240}, {42, 252});
-    picker.waitFor([](const Json& m) { return m["state"]["band"][2].get<int>() > 0; },
-                   "the tissue rectangle");
+    // Until the whole rectangle is checked (while the button is down, the map shows the drag).
+    picker.waitFor(
+        [](const Json& m) {
+          return m["state"]["band"][2] == 12 &&
+                 m["state"]["message"].get<std::string>().find("30,240,12,12") != std::string::npos;
+        },
+        "the tissue rectangle checked");
     EXPECT_FALSE(picker.map()["state"]["ok"].get<bool>());
     EXPECT_NE(picker.map()["state"]["message"].get<std::string>().find("not the band's colour"),
               std::string::npos)
