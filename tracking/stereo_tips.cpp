@@ -21,8 +21,18 @@ StereoTips::StereoTips(TipLocator locator, std::unique_ptr<ToolDetector> right_d
       right_detector_(std::move(right_detector)),
       settings_(settings) {}
 
+double StereoTips::smoothedWidth(const std::string& tool, double width_px) {
+  // On the log: the mean of a ratio, as depth is f * W / w.
+  Width& w = widths_[tool];
+  const double now = std::log(width_px);
+  w.log_px = w.frame == frames_ - 1 ? w.log_px + settings_.width_smoothing * (now - w.log_px) : now;
+  w.frame = frames_;
+  return std::exp(w.log_px);
+}
+
 void StereoTips::locate(std::vector<ToolState>& states, const ToolTracker& tracker,
                         const cv::Mat& left, const cv::Mat& right) {
+  ++frames_;
   const Rectification* rect = locator_.rectification();
   // The right view's candidates, rectified once.
   std::vector<ToolCandidate> right_candidates;
@@ -82,7 +92,8 @@ void StereoTips::locate(std::vector<ToolState>& states, const ToolTracker& track
     }
     // 3. Monocular: the apparent width of the detection (marker band or shaft).
     if (seen && seen->width_px > 0) {
-      s.tip_mm = locator_.locate(TipObservation{s.tip_px, std::nullopt, seen->width_px, s.id});
+      const double width_px = smoothedWidth(s.id, seen->width_px);
+      s.tip_mm = locator_.locate(TipObservation{s.tip_px, std::nullopt, width_px, s.id});
       if (s.tip_mm) {
         ++stats_.located_mono;
         continue;

@@ -13,7 +13,9 @@
 //      the two raw detections is then applied to the exported (filtered) left tip, so the 3D
 //      point projects exactly onto x_px,y_px;
 //   2. otherwise NCC along the rectified row at the tip (matchAlongRow);
-//   3. otherwise, with a marker width, monocular depth from the candidate's width_px.
+//   3. otherwise, with a marker width, monocular depth from the candidate's width_px, smoothed
+//      over the instrument's consecutive detections: the width's jitter from frame to frame
+//      (a few per cent, the band's edges on the pixel grid) is as many per cent of depth.
 //
 // Expected usage:
 //   StereoTips mm(TipLocator::load("calib.yml", {1280, 1024}, {}), createToolDetector("shaft"));
@@ -22,10 +24,11 @@
 //
 // It does NOT track (ToolTracker does) or rectify whole frames.
 
+#include <map>
 #include <memory>
-#include <vector>
-
 #include <opencv2/core/mat.hpp>
+#include <string>
+#include <vector>
 
 #include "tracking/scene_state.h"
 #include "tracking/stereo.h"
@@ -40,6 +43,9 @@ struct StereoTipsSettings {
   double min_disparity_px = 0.5;
   double max_disparity_frac = 0.5;  // of the image width
   double max_angle_deg = 25;        // between the two views' shaft directions
+  // Weight of each new apparent width in its running mean (1: none). 0.25 averages about
+  // 7 frames, a quarter of a second at 25-30 fps: the metrics' own derivative window.
+  double width_smoothing = 0.25;
 };
 
 struct StereoTipsStats {
@@ -63,6 +69,14 @@ class StereoTips {
   const StereoTipsStats& stats() const { return stats_; }
 
  private:
+  // The instrument's apparent width, smoothed while it is detected in consecutive frames.
+  double smoothedWidth(const std::string& tool, double width_px);
+  struct Width {
+    double log_px = 0;
+    int64_t frame = -2;  // locate()'s count when last updated
+  };
+  std::map<std::string, Width> widths_;
+  int64_t frames_ = 0;
   TipLocator locator_;
   std::unique_ptr<ToolDetector> right_detector_;
   StereoTipsSettings settings_;

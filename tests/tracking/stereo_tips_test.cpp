@@ -2,16 +2,17 @@
 // known rig; the tracked tips get millimetres from the right view's detections (within 1 mm of
 // the truth), from row correlation without a right detector, and from the shaft's width with
 // one camera.
+#include "tracking/stereo_tips.h"
+
 #include <gtest/gtest.h>
 
 #include <map>
-
+#include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tests/tracking/tool_test_scenes.h"
 #include "tracking/shaft_detector.h"
-#include "tracking/stereo_tips.h"
 
 namespace lapar {
 namespace {
@@ -118,6 +119,54 @@ TEST(StereoTips, OneCameraUsesTheShaftsWidth) {
   states[0].visibility = ToolVisibility::kOutOfView;
   mm.locate(states, tracker, s.left, cv::Mat());
   EXPECT_FALSE(states[0].tip_mm);
+}
+
+// One camera: a shaft drifting by fractions of a pixel at a fixed depth has an apparent width
+// that jitters with its edges on the pixel grid; the running mean over its detections keeps
+// the depth steadier than each frame's width would, and follows the shaft when it moves away.
+TEST(StereoTips, OneCamerasDepthFromTheWidthIsSmoothedOverItsDetections) {
+  CameraIntrinsics camera;
+  camera.camera_matrix = {500, 0, 320, 0, 500, 240, 0, 0, 1};
+  camera.width = 640, camera.height = 480;
+  const cv::Mat plate = test::tissue({640, 480}, 3);
+  ToolTracker tracker(std::make_unique<ShaftDetector>());
+  StereoTips smoothed(TipLocator(camera, {.marker_width_mm = 5.0}), nullptr);
+  StereoTips each(TipLocator(camera, {.marker_width_mm = 5.0}), nullptr, {.width_smoothing = 1});
+  std::vector<double> z_smoothed, z_each;
+  constexpr int kSteady = 40, kAway = 25;
+  for (int i = 0; i < kSteady + kAway; ++i) {
+    test::DrawnTool tool;
+    tool.tip = {300 + 0.37 * i, 250 + 0.23 * i};
+    tool.trocar = tool.tip + cv::Point2d(-700, -260);
+    tool.width_px = i < kSteady ? 12 : 10;  // then 500 * 5 / 10 = 250 mm away
+    tool.jaw_px = 2.5 * tool.width_px;
+    cv::Mat frame = plate.clone();
+    test::drawTool(frame, tool);
+    std::vector<ToolState> states = tracker.update(frame, i * 40000LL);
+    std::vector<ToolState> again = states;
+    smoothed.locate(states, tracker, frame, cv::Mat());
+    each.locate(again, tracker, frame, cv::Mat());
+    for (size_t k = 0; k < states.size(); ++k) {
+      if (!states[k].tip_mm || !again[k].tip_mm) continue;
+      z_smoothed.push_back(states[k].tip_mm->z);
+      z_each.push_back(again[k].tip_mm->z);
+    }
+  }
+  ASSERT_GE(z_smoothed.size(), static_cast<size_t>(kSteady + kAway - 4));
+  const auto spread = [](const std::vector<double>& z, size_t from, size_t to) {
+    cv::Scalar mean, sd;
+    cv::meanStdDev(std::vector<double>(z.begin() + from, z.begin() + to), mean, sd);
+    return sd[0];
+  };
+  const size_t steady_end = kSteady - 3;
+  EXPECT_LT(spread(z_smoothed, 8, steady_end), 0.6 * spread(z_each, 8, steady_end));
+  EXPECT_GT(spread(z_each, 8, steady_end), 0.5);  // the jitter it is for is there
+  // A quarter of a second after the move, where the shaft's own widths put it (it reads the
+  // 10 px shaft 10-11 px wide).
+  const size_t n = z_each.size();
+  const double after = std::accumulate(z_each.end() - 10, z_each.end(), 0.0) / 10;
+  EXPECT_NEAR(z_smoothed[n - 1], after, 0.04 * after);
+  EXPECT_NEAR(after, 250, 0.12 * 250);
 }
 
 }  // namespace
