@@ -201,11 +201,13 @@ int runMarker(const MarkerArgs& args) {
                             : " (no tip given: the band's end; give one to place the tip)");
   // The same settings in a lesson's units (docs/LESSONS.md, an instrument's "detector").
   const MarkerColour& own = c.colour;
+  char width[48] = "";
+  if (own.width_mm > 0) std::snprintf(width, sizeof(width), ", \"width_mm\": %.4g", own.width_mm);
   std::printf(
       "lesson detector: {\"type\": \"marker\", \"hue_deg\": [%d, %d], \"saturation\": "
-      "[%.4f, %.4f], \"min_value\": %.4f, \"tip_offset_widths\": %.4f}\n",
+      "[%.4f, %.4f], \"min_value\": %.4f, \"tip_offset_widths\": %.4f%s}\n",
       2 * own.hue_lo, 2 * own.hue_hi, own.sat_lo / 255.0, own.sat_hi / 255.0, own.val_lo / 255.0,
-      own.tip_offset_widths);
+      own.tip_offset_widths, width);
   std::string tools;
   for (const MarkerColour& m : c.params.markers) tools += (tools.empty() ? "" : ", ") + m.tool;
   std::fprintf(stderr, "wrote %s (%s)\n", args.output.c_str(), tools.c_str());

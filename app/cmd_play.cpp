@@ -31,6 +31,7 @@ namespace {
 
 struct PlayArgs {
   std::string lesson, input, camera, record, record_raw;
+  LessonDepth depth;
 };
 
 // Frames as they come, newest first: a file is paced by its timestamps (real time), a camera by
@@ -259,7 +260,8 @@ int runPlay(const PlayArgs& args) {
   const StreamInfo& in = source->info();
   const cv::Size size(in.width & ~1, in.height & ~1);
   LessonSession session(args.lesson, {in.width, in.height},
-                        args.record.empty() ? LessonOutputs{} : lessonOutputsBeside(args.record));
+                        args.record.empty() ? LessonOutputs{} : lessonOutputsBeside(args.record),
+                        TrackerMethod::kLapar, args.depth);
   auto window = openWindow(args, size);
   CompositorOptions co;
   co.width = size.width;
@@ -298,6 +300,7 @@ CommandRunner addPlayCommand(CLI::App& app) {
                   "Record the composed view (fragmented MP4: a crash leaves a playable file); "
                   "the tips CSV, metrics JSON and report go beside it");
   cmd->add_option("--record-raw", args->record_raw, "Also record the camera's own view");
+  addLessonDepthOptions(cmd, args->depth);
   return [args] { return runPlay(*args); };
 }
 

@@ -44,6 +44,7 @@ struct RenderArgs {
   int64_t frames = -1;
   bool profile = false, window = false, fragmented = false, overlay_border = false;
   AnchorOverlayOptions anchors;
+  LessonDepth depth;
 };
 
 // The DrawList of `lapar render --overlay/--text`: a screen-fixed picture-in-picture and a
@@ -140,12 +141,16 @@ void finishGl(bool profile) {
 
 // `--lesson DIR` plays a lesson instead of --overlay/--text/--anchor.
 std::unique_ptr<LessonSession> startLesson(const RenderArgs& args, cv::Size frame) {
+  if (args.lesson.empty() && (!args.depth.calibration.empty() || args.depth.marker_width_mm != 0))
+    throw UsageError(
+        "--calibration and --marker-width-mm measure a lesson's tips: they need "
+        "--lesson (`lapar track --calibration` exports tips alone)");
   if (args.lesson.empty()) return nullptr;
   if (!args.overlay.empty() || !args.text.empty() || !args.anchors.anchors.empty())
     throw UsageError("--lesson brings its own overlays and anchors: drop --overlay, --text "
                      "and --anchor");
   return std::make_unique<LessonSession>(args.lesson, frame, lessonOutputsBeside(args.output),
-                                         parseTrackerMethod(args.anchors.method));
+                                         parseTrackerMethod(args.anchors.method), args.depth);
 }
 
 int runRender(const RenderArgs& args) {
@@ -308,6 +313,7 @@ CommandRunner addRenderCommand(CLI::App& app) {
                   "OUT_metrics.json and OUT_report.html beside the output");
   cmd->add_option("--keys", args->keys,
                   "With --lesson: key presses at output times, e.g. 2.5=space,6=right");
+  addLessonDepthOptions(cmd, args->depth);
   cmd->add_option("--start", args->start_s, "Start at this time of the input, in seconds");
   cmd->add_option("--frames", args->frames, "Render at most this many frames");
   addAnchorOverlayOptions(cmd, args->anchors);

@@ -26,6 +26,7 @@ MarkerDetectorParams markerParamsOf(const Lesson& lesson) {
     if (m->min_value) c.val_lo = static_cast<int>(std::lround(*m->min_value * 255));
     if (m->min_area_px) p.min_area_px = *m->min_area_px;
     if (m->tip_offset_widths) c.tip_offset_widths = *m->tip_offset_widths;
+    if (m->width_mm) c.width_mm = *m->width_mm;
     colours.push_back(c);
   }
   if (!colours.empty()) p.markers = colours;

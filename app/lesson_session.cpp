@@ -1,5 +1,6 @@
 #include "app/lesson_session.h"
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,8 @@
 #include "app/metrics_output.h"
 #include "app/metrics_report.h"
 #include "app/overlay_clip.h"
+#include "app/tip_depth.h"
+#include "app/tip_export.h"
 #include "lesson/lesson_loader.h"
 #include "media/error.h"
 #include "media/image_io.h"
@@ -17,8 +20,6 @@
 
 namespace lapar {
 namespace {
-
-constexpr const char* kTipsHeader = "frame,t_s,tool,x_px,y_px,x_mm,y_mm,z_mm,state,confidence\n";
 
 HandAssignment handsOf(const Lesson& lesson) {
   HandAssignment hands;
@@ -36,6 +37,15 @@ std::string withSuffix(const std::filesystem::path& video, const std::string& su
 bool tracksToolsAtFullSize(const Lesson& lesson) {
   const DetectorSettings* settings = lessonDetectorSettings(lesson);
   return settings && std::holds_alternative<ModelDetectorSettings>(*settings);
+}
+
+PlayerOptions playerOptions(const LessonDepth& depth) {
+  PlayerOptions options;
+  if (!depth.calibration.empty()) {
+    options.unit = LengthUnit::kMillimetre;
+    options.has_depth = true;
+  }
+  return options;
 }
 
 }  // namespace
@@ -100,29 +110,62 @@ LessonOutputs lessonOutputsBeside(const std::filesystem::path& video) {
 }
 
 LessonSession::LessonSession(const std::filesystem::path& lesson_dir, cv::Size frame,
-                             const LessonOutputs& outputs, TrackerMethod anchors)
+                             const LessonOutputs& outputs, TrackerMethod anchors,
+                             const LessonDepth& depth)
     : lesson_(readLesson(lesson_dir)),
       frame_size_(frame),
       outputs_(outputs),
       method_(anchors),
       reference_(readImage(lesson_.reference_image.path, PixelFormat::kBgr8)),
-      player_(lesson_, frame),
+      player_(lesson_, frame, playerOptions(depth)),
       views_(frame) {
-  if (!outputs_.tips_csv.empty()) {
-    tips_.open(outputs_.tips_csv, std::ios::binary | std::ios::trunc);
-    if (!tips_) throw Error("cannot write " + outputs_.tips_csv.string());
-    tips_ << kTipsHeader;
-  }
   if (!lesson_.instruments.empty()) {
     tools_ = std::make_unique<ToolTracker>(lessonToolDetector(lesson_, reference_.size()));
     tools_at_full_size_ = tracksToolsAtFullSize(lesson_);
     for (const Instrument& i : lesson_.instruments)
       tool_ids_[i.hand == Hand::kLeft ? "left" : "right"] = i.id;
   }
+  startDepth(depth);  // before the tips file: a depth it cannot give leaves an old one alone
+  if (!outputs_.tips_csv.empty()) {
+    tips_.open(outputs_.tips_csv, std::ios::binary | std::ios::trunc);
+    if (!tips_) throw Error("cannot write " + outputs_.tips_csv.string());
+    tips_ << kTipsCsvHeader;
+  }
   startAnchors();
 }
 
 LessonSession::~LessonSession() = default;
+
+void addLessonDepthOptions(CLI::App* command, LessonDepth& depth) {
+  command->add_option("--calibration", depth.calibration,
+                      "A one-camera calibration (lapar calibrate) for the video: the tips, HUD, "
+                      "metrics and report in mm, from the lesson's marker bands' width_mm");
+  command->add_option("--marker-width-mm", depth.marker_width_mm,
+                      "With --calibration: every instrument's band (or shaft) width in mm, "
+                      "instead of the lesson's");
+}
+
+void LessonSession::startDepth(const LessonDepth& depth) {
+  if (!(depth.marker_width_mm >= 0))
+    throw UsageError("--marker-width-mm must be a width in mm above 0");
+  if (depth.marker_width_mm > 0 && depth.calibration.empty())
+    throw UsageError("--marker-width-mm needs --calibration (the camera's focal length)");
+  if (depth.calibration.empty()) return;
+  const std::string where = "--calibration " + depth.calibration + ": ";
+  if (!tools_) throw UsageError(where + "the lesson has no instruments to give millimetres for");
+  TipLocator::Settings widths = monoDepthSettings(depth.marker_width_mm, tools_->detector());
+  if (!knowsAWidth(widths))
+    throw UsageError(where +
+                     "one camera gives millimetres only from the apparent width of something "
+                     "of known width: give the lesson's marker detectors their band's "
+                     "\"width_mm\" (`lapar calibrate marker --width-mm` prints it), or "
+                     "--marker-width-mm (the band's, or the shaft's diameter)");
+  camera_ = cameraForFrames(depth.calibration, frame_size_);
+  const bool scaled_tools = !tools_at_full_size_ && views_.scaled();
+  depth_ = monoTipDepth(*camera_, std::move(widths), scaled_tools ? views_.size() : frame_size_);
+  tracks_.unit = LengthUnit::kMillimetre;
+  tracks_.has_depth = true;
+}
 
 void LessonSession::startAnchors() {
   anchors_ = createAnchorTracker(method_);
@@ -133,13 +176,15 @@ SceneState LessonSession::track(const Frame& frame) {
   SceneState scene;
   scene.pts_us = frame.pts_us;
   scene.frame_index = frame.index;
+  scene.intrinsics = camera_;
   const bool scaled_tools = tools_ && !tools_at_full_size_;
   const TrackingView& view = views_.of(frame, scaled_tools);
   if (!lesson_.anchors.empty()) scene.anchors = views_.toFrame(anchors_->update(view.frame));
   if (!tools_) return scene;
-  std::vector<ToolState> tools =
-      scaled_tools ? views_.toFrame(tools_->update(view.bgr, frame.pts_us))
-                   : tools_->update(views_.fullBgr(frame), frame.pts_us);
+  const cv::Mat bgr = scaled_tools ? view.bgr : views_.fullBgr(frame);
+  std::vector<ToolState> tools = tools_->update(bgr, frame.pts_us);
+  if (depth_) depth_->locate(tools, *tools_, bgr, {});  // in the view's pixels, as tracked
+  if (scaled_tools) tools = views_.toFrame(std::move(tools));
   for (ToolState& tool : tools) {
     const auto id = tool_ids_.find(tool.id);
     if (id == tool_ids_.end()) continue;  // a hand the lesson has no instrument for
@@ -150,28 +195,16 @@ SceneState LessonSession::track(const Frame& frame) {
 }
 
 void LessonSession::recordTips(const SceneState& scene) {
-  char row[256];
+  const double t_s = scene.pts_us / 1e6;
   for (const ToolState& t : scene.tools) {
-    const bool seen = t.visibility != ToolVisibility::kOutOfView;
     const bool visible = t.visibility == ToolVisibility::kVisible;
-    trackOf(t.id).samples.push_back({scene.pts_us / 1e6, {t.tip_px.x, t.tip_px.y, 0}, visible});
-    std::snprintf(row, sizeof(row), "%lld,%.6f,%s,", static_cast<long long>(scene.frame_index),
-                  scene.pts_us / 1e6, t.id.c_str());
-    tips_ << row;
-    if (seen) {
-      std::snprintf(row, sizeof(row), "%.3f,%.3f", t.tip_px.x, t.tip_px.y);
-      tips_ << row;
-    } else {
-      tips_ << ",";
-    }
-    if (seen && t.tip_mm) {
-      std::snprintf(row, sizeof(row), ",%.3f,%.3f,%.3f", t.tip_mm->x, t.tip_mm->y, t.tip_mm->z);
-      tips_ << row;
-    } else {
-      tips_ << ",,,";
-    }
-    std::snprintf(row, sizeof(row), ",%s,%.3f\n", toString(t.visibility).c_str(), t.confidence);
-    tips_ << row;  // a no-op without outputs
+    // In millimetres a tip without them (carried, no band width seen) is not a sample.
+    if (!depth_)
+      trackOf(t.id).samples.push_back({t_s, {t.tip_px.x, t.tip_px.y, 0}, visible});
+    else
+      trackOf(t.id).samples.push_back(
+          {t_s, t.tip_mm.value_or(cv::Point3d()), visible && t.tip_mm.has_value()});
+    tips_ << tipCsvRow(scene.frame_index, t_s, t);  // a no-op without outputs
   }
 }
 

@@ -15,17 +15,20 @@
 // one, else shaft geometry; the detectors' own settings) finds the tips; its "left" / "right"
 // hands become the lesson's instrument ids. Video wider than 1280 px is tracked at 1280 px
 // (TrackingViews); frames need their I420 planes or their BGR image.
+// With a one-camera calibration (LessonDepth) each detected tip gets its millimetres from its
+// marker band's apparent width (app/tip_depth.h), and the HUD, triggers, tips CSV, metrics and
+// report are in millimetres; without one, in pixels.
 // Does NOT decode the input video, draw or encode.
 
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <opencv2/core/types.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <opencv2/core/types.hpp>
 
 #include "app/tracking_view.h"
 #include "lesson/draw_list.h"
@@ -34,6 +37,11 @@
 #include "media/frame.h"
 #include "tracking/anchor_tracker.h"
 #include "tracking/motion_tracks.h"
+#include "tracking/stereo_tips.h"
+
+namespace CLI {
+class App;
+}
 
 namespace lapar {
 
@@ -71,6 +79,15 @@ class ScriptedKeys {
   size_t next_ = 0;
 };
 
+// Millimetres for the tips: a one-camera calibration for the video's frame size, and the
+// bands' widths (each marker detector's "width_mm" in the lesson, or one width for all).
+struct LessonDepth {
+  std::string calibration;     // empty: pixels
+  double marker_width_mm = 0;  // > 0: every instrument's band (or shaft) is this wide
+};
+// --calibration and --marker-width-mm, for the commands that play a lesson.
+void addLessonDepthOptions(CLI::App* command, LessonDepth& depth);
+
 struct LessonOutputs {
   std::filesystem::path tips_csv, metrics_json, report_html;  // all empty: write nothing
 };
@@ -79,8 +96,10 @@ LessonOutputs lessonOutputsBeside(const std::filesystem::path& video);
 
 class LessonSession {
  public:
+  // Throws LessonError for a bad lesson, UsageError / Error for a depth it cannot give.
   LessonSession(const std::filesystem::path& lesson_dir, cv::Size frame,
-                const LessonOutputs& outputs, TrackerMethod anchors = TrackerMethod::kLapar);
+                const LessonOutputs& outputs, TrackerMethod anchors = TrackerMethod::kLapar,
+                const LessonDepth& depth = {});
   ~LessonSession();
 
   // What to draw over `frame` (its pts_us from the start of the run), `keys` pressed since
@@ -96,6 +115,7 @@ class LessonSession {
 
  private:
   void startAnchors();
+  void startDepth(const LessonDepth& depth);
   SceneState track(const Frame& frame);
   void recordTips(const SceneState& scene);
   void report(const PlayerFrame& out);
@@ -111,11 +131,13 @@ class LessonSession {
   std::unique_ptr<ToolTracker> tools_;
   bool tools_at_full_size_ = false;  // a trained detector: not on the 1280-px view
   std::map<std::string, std::string> tool_ids_;  // the tracker's hand -> instrument id
+  std::optional<CameraIntrinsics> camera_;       // calibrated: the frames' camera
+  std::optional<StereoTips> depth_;              // calibrated: mm in the tracking view
   LessonPlayer player_;
   TrackingViews views_;
   LessonPictures pictures_;
   std::ofstream tips_;
-  TrackSet tracks_;  // the tips as written, for the run's metrics (pixels)
+  TrackSet tracks_;  // the tips as written, for the run's metrics (pixels or mm)
   SceneState last_scene_;
   StepState step_;
 };

@@ -6,18 +6,15 @@
 
 #include "app/pipeline.h"
 #include "app/progress.h"
+#include "app/tip_depth.h"
 #include "media/error.h"
 #include "media/frame_source.h"
 #include "media/stereo_source.h"
 #include "tracking/calibration.h"
-#include "tracking/marker_detector.h"
 #include "tracking/stereo_tips.h"
 #include "tracking/tool_tracker.h"
 
 namespace lapar {
-
-constexpr const char* kTipsCsvHeader =
-    "frame,t_s,tool,x_px,y_px,x_mm,y_mm,z_mm,state,confidence\n";
 
 TipCsvWriter::TipCsvWriter(const std::string& path) : path_(path), out_(path) {
   if (!out_) throw Error("--tips " + path + ": cannot write the file");
@@ -58,8 +55,6 @@ void TipCsvWriter::close() {
 
 namespace {
 
-std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
-
 void checkTipOptions(const TipTrackOptions& o) {
   if (!o.stereo.empty() && o.stereo != "side-by-side")
     throw UsageError("--stereo '" + o.stereo + "': expected side-by-side (or --right VIDEO for "
@@ -78,16 +73,6 @@ void checkTipOptions(const TipTrackOptions& o) {
     throw UsageError("--marker-width-mm needs --calibration (the camera's focal length)");
 }
 
-// The band widths a marker detector's file holds (`lapar calibrate marker --width-mm`), per
-// instrument; none for other detectors.
-std::map<std::string, double> markerWidthsMm(const ToolDetector& detector) {
-  std::map<std::string, double> widths;
-  if (const auto* m = dynamic_cast<const ColourMarkerDetector*>(&detector))
-    for (const MarkerColour& c : m->params().markers)
-      if (c.width_mm > 0) widths[c.tool] = c.width_mm;
-  return widths;
-}
-
 // The locator for the calibration, checked against the views' size; nullopt when uncalibrated.
 // `tracking` is the tracker's own detector (its marker widths); stereo makes one more for the
 // right view.
@@ -95,17 +80,17 @@ std::optional<StereoTips> makeLocator(const TipTrackOptions& o, cv::Size view,
                                       const ToolDetector& tracking) {
   if (o.calibration.empty()) return std::nullopt;
   const bool stereo_input = !o.stereo.empty() || !o.right.empty();
-  TipLocator::Settings settings;
-  settings.marker_width_mm = o.marker_width_mm;
   const std::string where = "--calibration " + o.calibration + ": ";
   try {
     if (stereo_input) {
+      TipLocator::Settings settings;
+      settings.marker_width_mm = o.marker_width_mm;
       // Loads M1 D1 M2 D2 R T; a missing key is named with its file and line.
       const StereoRig rig = loadStereoCalibration(o.calibration);
       return StereoTips(TipLocator(rig, view, settings), createToolDetector(o.detector));
     }
-    if (o.marker_width_mm <= 0) settings.marker_width_mm_by_tool = markerWidthsMm(tracking);
-    const bool widths = o.marker_width_mm > 0 || !settings.marker_width_mm_by_tool.empty();
+    TipLocator::Settings settings = monoDepthSettings(o.marker_width_mm, tracking);
+    const bool widths = knowsAWidth(settings);
     if (isStereoCalibration(o.calibration) && !widths)
       throw UsageError(where + "a stereo calibration, but the input is one view: give the right "
                        "view (--stereo side-by-side or --right VIDEO), or --marker-width-mm for "
@@ -116,12 +101,7 @@ std::optional<StereoTips> makeLocator(const TipTrackOptions& o, cv::Size view,
                        "something of known width: give --marker-width-mm (the marker band's, "
                        "or the shaft's diameter with --detector shaft), or a marker file with "
                        "the bands' widths (`lapar calibrate marker --width-mm`)");
-    const CameraIntrinsics camera = loadCameraCalibration(o.calibration);
-    if (camera.width > 0 && (camera.width != view.width || camera.height != view.height))
-      throw Error(where + "the calibration is for " + sizeText(camera.width, camera.height) +
-                  " images but the frames are " + sizeText(view.width, view.height) +
-                  "; calibrate at the video's resolution");
-    return StereoTips(TipLocator(camera, settings), nullptr);
+    return monoTipDepth(cameraForFrames(o.calibration, view), std::move(settings), view);
   } catch (const UsageError&) {
     throw;
   } catch (const Error& e) {

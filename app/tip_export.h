@@ -16,6 +16,9 @@
 
 namespace lapar {
 
+inline constexpr const char* kTipsCsvHeader =
+    "frame,t_s,tool,x_px,y_px,x_mm,y_mm,z_mm,state,confidence\n";
+
 class TipCsvWriter {
  public:
   explicit TipCsvWriter(const std::string& path);  // throws lapar::Error

@@ -57,6 +57,8 @@ struct MarkerDetectorSettings {
   std::optional<double> min_area_px;
   // The tip beyond the band's distal end, in band widths (`lapar calibrate marker --tip`).
   std::optional<double> tip_offset_widths;
+  // The band's real width, for monocular depth under a one-camera calibration (mm, > 0).
+  std::optional<double> width_mm;
 };
 // Marker-free shaft geometry: dark, low-saturation shafts.
 struct ShaftDetectorSettings {

@@ -184,16 +184,17 @@ std::optional<DetectorSettings> LessonParser::detector(const Fields& parent) {
   const auto type = typeOf(j, path, names::kDetectors, "a detector");
   if (!type) return std::nullopt;
   if (*type == 0) {
-    const Fields f(
-        problems_, j, path,
-        {"type", "hue_deg", "saturation", "min_value", "min_area_px", "tip_offset_widths"},
-        "a marker detector");
+    const Fields f(problems_, j, path,
+                   {"type", "hue_deg", "saturation", "min_value", "min_area_px",
+                    "tip_offset_widths", "width_mm"},
+                   "a marker detector");
     MarkerDetectorSettings d;
     d.hue_deg = f.range("hue_deg", Need::kRequired, 0, 360, true).value_or(d.hue_deg);
     d.saturation = f.range("saturation", Need::kOptional, 0, 1, false);
     d.min_value = f.number("min_value", Need::kOptional, Bound::kFraction);
     d.min_area_px = f.number("min_area_px", Need::kOptional, Bound::kNonNegative);
     d.tip_offset_widths = f.number("tip_offset_widths", Need::kOptional, Bound::kAny);
+    d.width_mm = f.number("width_mm", Need::kOptional, Bound::kPositive);
     return d;
   }
   if (*type == 1) {

@@ -100,6 +100,7 @@ Json detector(const DetectorSettings& d) {
     if (m->min_value) j["min_value"] = number(*m->min_value);
     if (m->min_area_px) j["min_area_px"] = number(*m->min_area_px);
     if (m->tip_offset_widths) j["tip_offset_widths"] = number(*m->tip_offset_widths);
+    if (m->width_mm) j["width_mm"] = number(*m->width_mm);
   } else if (const auto* s = std::get_if<ShaftDetectorSettings>(&d)) {
     j["type"] = "shaft";
     if (s->max_saturation) j["max_saturation"] = number(*s->max_saturation);

@@ -309,6 +309,19 @@ StereoRig loadStereoCalibration(const std::filesystem::path& path,
   return rig;
 }
 
+CameraIntrinsics scaledIntrinsics(const CameraIntrinsics& camera, cv::Size size) {
+  if (camera.width <= 0 || camera.height <= 0)
+    throw Error("scaledIntrinsics: the camera's image size is not known");
+  const double sx = static_cast<double>(size.width) / camera.width;
+  const double sy = static_cast<double>(size.height) / camera.height;
+  const cv::Matx33d to_view(sx, 0, 0.5 * (sx - 1), 0, sy, 0.5 * (sy - 1), 0, 0, 1);
+  CameraIntrinsics out = camera;
+  out.camera_matrix = to_view * camera.camera_matrix;
+  out.width = size.width;
+  out.height = size.height;
+  return out;
+}
+
 bool isStereoCalibration(const std::filesystem::path& path) {
   StorageReader in(path, "a camera or stereo calibration");
   return in.has("M1") && in.has("M2") && in.has("R");

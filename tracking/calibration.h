@@ -99,6 +99,10 @@ CameraIntrinsics loadCameraCalibration(const std::filesystem::path& path);
 // extrinsics (OpenCV's stereo_calib.cpp writes two files). Throws lapar::Error.
 StereoRig loadStereoCalibration(const std::filesystem::path& path,
                                 const std::optional<std::filesystem::path>& extrinsics = {});
+// The same camera for its images resized to `size` (a tracking view): focal lengths and
+// principal point scaled about pixel centres, as resizing samples; the distortion is in
+// normalised coordinates and stays. Needs the camera's own width and height.
+CameraIntrinsics scaledIntrinsics(const CameraIntrinsics& camera, cv::Size size);
 // True when the file holds a stereo rig (M1 and M2 and R, or M1 and M2 with an extrinsics file).
 bool isStereoCalibration(const std::filesystem::path& path);
 

@@ -23,7 +23,8 @@ TEST(LessonDetectors, MarkerSettingsBecomeItsColours) {
                              .saturation = std::array<double, 2>{0.5, 1.0},
                              .min_value = 0.2,
                              .min_area_px = 30,
-                             .tip_offset_widths = 1.5};
+                             .tip_offset_widths = 1.5,
+                             .width_mm = 4.5};
   MarkerDetectorSettings yellow{.hue_deg = {45, 70}};
   lesson.instruments = {instrument("grasper", Hand::kLeft, red),
                         instrument("scissors", Hand::kRight, yellow)};
@@ -37,11 +38,13 @@ TEST(LessonDetectors, MarkerSettingsBecomeItsColours) {
   EXPECT_EQ(p.markers[0].val_lo, 51);
   EXPECT_EQ(p.min_area_px, 30);
   EXPECT_EQ(p.markers[0].tip_offset_widths, 1.5);
+  EXPECT_EQ(p.markers[0].width_mm, 4.5);
   EXPECT_EQ(p.markers[1].tool, "right");
   EXPECT_EQ(p.markers[1].hue_lo, 23);
   EXPECT_EQ(p.markers[1].hue_hi, 35);
   EXPECT_EQ(p.markers[1].sat_lo, defaultMarkerParams().markers[0].sat_lo);  // unset: default
   EXPECT_EQ(p.markers[1].tip_offset_widths, 0);
+  EXPECT_EQ(p.markers[1].width_mm, 0);  // unknown: no monocular depth
   auto detector = lessonToolDetector(lesson, {640, 480});
   EXPECT_EQ(detector->name(), "marker");
   EXPECT_EQ(detector->tools(), (std::vector<std::string>{"left", "right"}));

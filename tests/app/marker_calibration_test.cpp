@@ -92,6 +92,7 @@ TEST_F(MarkerCalibration, TwoRunsMakeOneFileThatTrackFindsBothTipsWith) {
   EXPECT_EQ(lesson["hue_deg"][1], 2 * left.hue_hi);
   EXPECT_EQ(std::lround(lesson["saturation"][0].get<double>() * 255), left.sat_lo);
   EXPECT_NEAR(lesson["tip_offset_widths"].get<double>(), left.tip_offset_widths, 1e-4);
+  EXPECT_EQ(lesson["width_mm"], 5);
 
   r = calibrate(out, "right", bandRect(rightTool(0)), {"--tip", point(rightTool(0).tip)});
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -77,6 +77,7 @@ TEST_F(ExampleLesson, InstrumentsAndBands) {
   EXPECT_EQ(marker.saturation, (std::array<double, 2>{0.4, 1}));
   EXPECT_EQ(marker.min_value, 0.2);
   EXPECT_EQ(marker.min_area_px, 30);
+  EXPECT_EQ(marker.width_mm, 5);
   const auto& shaft = std::get<ShaftDetectorSettings>(*l().instruments[1].detector);
   EXPECT_EQ(shaft.max_saturation, 0.4);
   EXPECT_EQ(shaft.min_length_px, 60);

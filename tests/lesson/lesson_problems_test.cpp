@@ -88,7 +88,7 @@ TEST_F(LessonProblems, UnknownKeysWithDidYouMean) {
                           "\"title\"?",
                           "lesson.json:/instruments/0/detector/hue: unknown key \"hue\" in a "
                           "marker detector; expected type, hue_deg, saturation, min_value, "
-                          "min_area_px or tip_offset_widths",
+                          "min_area_px, tip_offset_widths or width_mm",
                           "lesson.json:/steps/0/instruction: unknown key \"instruction\" in a "
                           "step; did you mean \"instructions\"?",
                           "lesson.json:/steps/0/overlays/1/colour: unknown key \"colour\" in a "

@@ -337,5 +337,27 @@ TEST(Calibration, PairListsOfDifferentLengthsAreAUsageError) {
   EXPECT_THROW(detectChessboardPairs({"a.jpg", "b.jpg"}, {"c.jpg"}, {9, 6}), UsageError);
 }
 
+// A camera for a picture resized by half: a point lands where resizing puts its pixel,
+// (u + 0.5) / 2 - 0.5, and the distortion (of normalised coordinates) is the same.
+TEST(ScaledIntrinsics, APointLandsWhereResizingPutsItsPixel) {
+  CameraIntrinsics full;
+  full.camera_matrix = {1100, 0, 962.5, 0, 1098, 541.2, 0, 0, 1};
+  full.distortion = {-0.08, 0.02, 0.001, -0.0005, 0};
+  full.width = 1920, full.height = 1080;
+  const CameraIntrinsics half = scaledIntrinsics(full, {960, 540});
+  EXPECT_EQ(half.width, 960);
+  EXPECT_EQ(half.distortion, full.distortion);
+  const std::vector<cv::Point3d> points = {{-40, 25, 120}, {0, 0, 80}, {55, -30, 150}};
+  std::vector<cv::Point2d> a, b;
+  const cv::Vec3d zero(0, 0, 0);
+  cv::projectPoints(points, zero, zero, cv::Mat(full.camera_matrix), full.distortion, a);
+  cv::projectPoints(points, zero, zero, cv::Mat(half.camera_matrix), half.distortion, b);
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_NEAR(b[i].x, (a[i].x + 0.5) / 2 - 0.5, 1e-9);
+    EXPECT_NEAR(b[i].y, (a[i].y + 0.5) / 2 - 0.5, 1e-9);
+  }
+  EXPECT_THROW(scaledIntrinsics(CameraIntrinsics{}, {960, 540}), Error);  // its size unknown
+}
+
 }  // namespace
 }  // namespace lapar
