@@ -22,10 +22,19 @@ StereoTips::StereoTips(TipLocator locator, std::unique_ptr<ToolDetector> right_d
       settings_(settings) {}
 
 double StereoTips::smoothedWidth(const std::string& tool, double width_px) {
-  // On the log: the mean of a ratio, as depth is f * W / w.
+  // An alpha-beta filter on the log (depth is f * W / w, so a ratio): it follows a steady
+  // move towards or away from the camera without lagging behind it.
   Width& w = widths_[tool];
   const double now = std::log(width_px);
-  w.log_px = w.frame == frames_ - 1 ? w.log_px + settings_.width_smoothing * (now - w.log_px) : now;
+  if (w.frame == frames_ - 1) {
+    const double a = settings_.width_smoothing, b = a * a / (2 - a);
+    w.log_px += w.rate;
+    const double residual = now - w.log_px;
+    w.log_px += a * residual;
+    w.rate += b * residual;
+  } else {
+    w = {now, 0, 0};
+  }
   w.frame = frames_;
   return std::exp(w.log_px);
 }

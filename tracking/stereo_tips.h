@@ -13,9 +13,10 @@
 //      the two raw detections is then applied to the exported (filtered) left tip, so the 3D
 //      point projects exactly onto x_px,y_px;
 //   2. otherwise NCC along the rectified row at the tip (matchAlongRow);
-//   3. otherwise, with a marker width, monocular depth from the candidate's width_px, smoothed
+//   3. otherwise, with a marker width, monocular depth from the candidate's width_px, filtered
 //      over the instrument's consecutive detections: the width's jitter from frame to frame
-//      (a few per cent, the band's edges on the pixel grid) is as many per cent of depth.
+//      (a few per cent, the edges on the pixel grid) is as many per cent of depth, and a
+//      path length in mm would add it up.
 //
 // Expected usage:
 //   StereoTips mm(TipLocator::load("calib.yml", {1280, 1024}, {}), createToolDetector("shaft"));
@@ -43,9 +44,10 @@ struct StereoTipsSettings {
   double min_disparity_px = 0.5;
   double max_disparity_frac = 0.5;  // of the image width
   double max_angle_deg = 25;        // between the two views' shaft directions
-  // Weight of each new apparent width in its running mean (1: none). 0.25 averages about
-  // 7 frames, a quarter of a second at 25-30 fps: the metrics' own derivative window.
-  double width_smoothing = 0.25;
+  // Gain of the alpha-beta filter on each instrument's apparent width (1: none; its rate
+  // gain is a^2 / (2 - a)). 0.15 cuts the depth's frame-to-frame jitter 7-fold on a shaft
+  // moving in depth (docs/BENCHMARKS.md, 3D tips).
+  double width_smoothing = 0.15;
 };
 
 struct StereoTipsStats {
@@ -73,6 +75,7 @@ class StereoTips {
   double smoothedWidth(const std::string& tool, double width_px);
   struct Width {
     double log_px = 0;
+    double rate = 0;     // per frame
     int64_t frame = -2;  // locate()'s count when last updated
   };
   std::map<std::string, Width> widths_;

@@ -297,8 +297,8 @@ TEST_F(TipsMillimetres, TwoStreamsGiveTheSameMillimetres) {
   EXPECT_EQ(test::readText(path("pair.csv")), test::readText(path("sbs.csv")));
 }
 
-// The shaft's apparent width at a known 3 mm diameter (measured: depth off by 2.5 % median,
-// 8.9 % at most; xy median 0.37 mm).
+// The shaft's apparent width at a known 3 mm diameter, filtered over the detections (measured:
+// depth off by 2.2 mm median, 3.6 mm at most, at 52-78 mm; xy median 0.47 mm).
 TEST_F(TipsMillimetres, MonoCalibrationUsesTheShaftWidth) {
   const auto r = test::runLapar({"track", "--input", path("left.mkv"), "--calibration",
                                  path("mono.yml"), "--marker-width-mm", "3", "--tips",
