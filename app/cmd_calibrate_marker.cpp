@@ -11,6 +11,7 @@
 
 #include "app/cli_util.h"
 #include "app/commands.h"
+#include "app/marker_calibration.h"
 #include "app/marker_picker.h"
 #include "media/error.h"
 #include "media/frame_source.h"
@@ -24,16 +25,6 @@ struct MarkerArgs {
   int64_t frame = 0;
   double width_mm = 0;
 };
-
-// A band this much larger than the rectangle marked on it is more than the band: the colour
-// also covers tissue or the background.
-constexpr double kMaxBandToRegion = 20;
-
-std::string rectText(const cv::Rect& r) {
-  return std::to_string(r.x) + "," + std::to_string(r.y) + "," + std::to_string(r.width) + "," +
-         std::to_string(r.height);
-}
-std::string rectText(const cv::Rect2d& r) { return rectText(cv::Rect(r)); }
 
 cv::Mat readFrame(const std::string& input, int64_t index) {
   auto source = openFrameSource(input);
@@ -59,40 +50,6 @@ MarkerDetectorParams existingOrNew(const std::filesystem::path& path) {
   }
 }
 
-// The band that `params` finds for `tool` in the frame, which must be the one under `region`.
-ToolCandidate findBand(const MarkerDetectorParams& params, const cv::Mat& frame,
-                       const MarkerColour& colour, const cv::Rect& region, int64_t index) {
-  ColourMarkerDetector detector(params);
-  const std::string sampled = "the colour sampled from " + rectText(region) + " (hue " +
-                              std::to_string(colour.hue_lo) + "-" + std::to_string(colour.hue_hi) +
-                              ", saturation " + std::to_string(colour.sat_lo) + "-255)";
-  for (const ToolCandidate& c : detector.detect(frame)) {
-    if (c.label != colour.tool) continue;
-    const cv::Point2d centre(region.x + region.width / 2.0, region.y + region.height / 2.0);
-    if (!c.box_px.contains(centre))
-      throw Error(sampled + " finds its largest patch in frame " + std::to_string(index) + " at " +
-                  rectText(c.box_px) +
-                  ", away from the band: it is not the band's "
-                  "colour alone (tissue, another instrument's band?)");
-    if (c.box_px.area() > kMaxBandToRegion * region.area())
-      throw Error(sampled + " covers " + rectText(c.box_px) + " in frame " + std::to_string(index) +
-                  ", far more than the band: it is not the band's colour "
-                  "alone (mark more of the band, or the band is too like the tissue)");
-    return c;
-  }
-  throw Error(sampled + " finds no band of at least " + std::to_string(int(params.min_area_px)) +
-              " px in frame " + std::to_string(index) + ": mark a rectangle inside the band");
-}
-
-void replaceMarker(MarkerDetectorParams& params, const MarkerColour& colour) {
-  for (MarkerColour& m : params.markers)
-    if (m.tool == colour.tool) {
-      m = colour;
-      return;
-    }
-  params.markers.push_back(colour);
-}
-
 void writeBeside(const std::filesystem::path& path, const MarkerDetectorParams& params) {
   // The same extension: it chooses YAML or XML.
   const auto tmp = path.parent_path() / (path.stem().string() + ".tmp" + path.extension().string());
@@ -105,66 +62,13 @@ void writeBeside(const std::filesystem::path& path, const MarkerDetectorParams& 
   }
 }
 
-// One calibration: the colour sampled from `region` of the frame, merged into `params` (this
-// instrument's entry replaced; what this run does not measure kept from it), checked by finding
-// the band, and the tip's offset from `tip`. Throws lapar::Error saying what is wrong.
-struct Calibration {
-  MarkerDetectorParams params;
-  MarkerColour colour;
-  ToolCandidate band;      // found with no offset: its tip_px is the band's distal end
-  bool had_entry = false;  // the file had this instrument
-  bool tip_set = false;    // the offset is this run's, from a tip it was shown
-  cv::Point2d tipAt() const {
-    return band.tip_px - cv::Point2d(band.shaft_dir[0], band.shaft_dir[1]) *
-                             (colour.tip_offset_widths * band.width_px);
-  }
-  std::string summary() const {
-    char text[256];
-    std::snprintf(text, sizeof text,
-                  "hue %d-%d, saturation %d-%d, value from %d; band %s px, %.1f px wide; tip %.2f "
-                  "band widths beyond it, at %.1f,%.1f",
-                  colour.hue_lo, colour.hue_hi, colour.sat_lo, colour.sat_hi, colour.val_lo,
-                  rectText(band.box_px).c_str(), band.width_px, colour.tip_offset_widths, tipAt().x,
-                  tipAt().y);
-    return text;
-  }
-};
-
-Calibration calibrate(const cv::Mat& frame, int64_t index, const cv::Rect& region,
-                      const std::optional<cv::Point2d>& tip, const MarkerArgs& args,
-                      MarkerDetectorParams params) {
-  const std::string size = std::to_string(frame.cols) + "x" + std::to_string(frame.rows);
-  if ((region & cv::Rect(0, 0, frame.cols, frame.rows)) != region || region.area() <= 0)
-    throw Error("the band rectangle " + rectText(region) + " is not inside the " + size + " frame");
-  if (tip && !cv::Rect2d(0, 0, frame.cols, frame.rows).contains(*tip))
-    throw Error("the tip " + std::to_string(tip->x) + "," + std::to_string(tip->y) +
-                " is not inside the " + size + " frame");
-  Calibration c;
-  c.colour = sampleMarkerColour(frame, region, args.tool);
-  for (const MarkerColour& old : params.markers)
-    if (old.tool == args.tool) {
-      c.colour.tip_offset_widths = old.tip_offset_widths;
-      c.colour.width_mm = old.width_mm;
-      c.had_entry = true;
-    }
-  if (args.width_mm > 0) c.colour.width_mm = args.width_mm;
-  const double kept_offset = c.colour.tip_offset_widths;
-  c.colour.tip_offset_widths = 0;
-  replaceMarker(params, c.colour);
-  c.band = findBand(params, frame, c.colour, region, index);
-  c.colour.tip_offset_widths = tip ? tipOffsetWidths(c.band, *tip) : kept_offset;
-  c.tip_set = tip.has_value();
-  replaceMarker(params, c.colour);
-  c.params = std::move(params);
-  return c;
-}
-
 // The window (marker_picker.h): each pick is calibrated at once, and the result shown.
-Calibration pickInWindow(const MarkerArgs& args, const MarkerDetectorParams& params) {
+MarkerCalibration pickInWindow(const MarkerArgs& args, const MarkerDetectorParams& params) {
   auto source = openFrameSource(args.input);
   const PickCheck check = [&](const MarkerPick& p) {
     try {
-      const Calibration c = calibrate(p.image, p.frame, p.band, p.tip, args, params);
+      const MarkerCalibration c =
+          calibrateMarker(p.image, p.frame, p.band, p.tip, args.tool, args.width_mm, params);
       return PickCheckResult{true, c.summary(), c.band.box_px, c.tipAt()};
     } catch (const Error& e) {
       return PickCheckResult{false, e.what(), {}, {}};
@@ -172,7 +76,8 @@ Calibration pickInWindow(const MarkerArgs& args, const MarkerDetectorParams& par
   };
   const auto pick = pickMarker(*source, args.frame, args.tool, check, {.ui_map = args.ui_map});
   if (!pick) throw Error("cancelled in the window: nothing was written");
-  return calibrate(pick->image, pick->frame, pick->band, pick->tip, args, params);
+  return calibrateMarker(pick->image, pick->frame, pick->band, pick->tip, args.tool, args.width_mm,
+                         params);
 }
 
 int runMarker(const MarkerArgs& args) {
@@ -182,7 +87,7 @@ int runMarker(const MarkerArgs& args) {
     throw UsageError("--tip needs --band (without both, a window asks for them)");
   // Before any window: a file that would not be updated is refused at once.
   const MarkerDetectorParams params = existingOrNew(args.output);
-  Calibration c;
+  MarkerCalibration c;
   if (args.band.empty()) {
     c = pickInWindow(args, params);
   } else {
@@ -192,7 +97,8 @@ int runMarker(const MarkerArgs& args) {
       const auto xy = parseNumbers("--tip", args.tip, 2, 2);
       tip = cv::Point2d(xy[0], xy[1]);
     }
-    c = calibrate(readFrame(args.input, args.frame), args.frame, region, tip, args, params);
+    c = calibrateMarker(readFrame(args.input, args.frame), args.frame, region, tip, args.tool,
+                        args.width_mm, params);
   }
   writeBeside(args.output, c.params);
   std::printf("%s: %s%s\n", c.colour.tool.c_str(), c.summary().c_str(),
