@@ -290,10 +290,15 @@ void AuthorView::canvas() {
   ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture)), shown);
   track("view");
   canvas_hovered_ = ImGui::IsItemHovered();
-  const char* hint = preview_ ? "Preview: the lesson plays with tracking; its keys work; Esc stops."
-                     : isAnchorTool(tool_) ? "Marking an anchor on the reference frame. Polygon: click points, Enter closes."
-                     : tool_ == AuthorTool::kSelect ? "Click an overlay to select it; drag it or its handles."
-                                                    : "Drawing: click (polyline, polygon: Enter ends) or drag (circle, arrow).";
+  const char* hint =
+      preview_ ? "Preview: the lesson plays with tracking; its keys work; Esc stops."
+      : isAnchorTool(tool_)
+          ? "Marking an anchor on the reference frame. Polygon: click points, Enter closes."
+      : tool_ == AuthorTool::kMarkerBand ? "Drag a rectangle inside the instrument's colour band."
+      : tool_ == AuthorTool::kMarkerTip  ? "Click the instrument's tip."
+      : tool_ == AuthorTool::kSelect
+          ? "Click an overlay to select it; drag it or its handles."
+          : "Drawing: click (polyline, polygon: Enter ends) or drag (circle, arrow).";
   ImGui::SetCursorScreenPos({pos.x + 12, static_cast<float>(view_origin_.y + shown.y + 8)});
   ImGui::TextDisabled("%s   frame %lld, %.2f s", hint, static_cast<long long>(video_.frame().index),
                       video_.frame().pts_us / 1e6);
@@ -307,7 +312,8 @@ void AuthorView::canvas() {
     if (tool_ != AuthorTool::kSelect && !draft_.empty() && ImGui::IsMouseReleased(ImGuiMouseButton_Left)) {
       const cv::Point2d f = toFrame(mouse);
       const bool drag_tool = tool_ == AuthorTool::kAnchorRect || tool_ == AuthorTool::kCircle ||
-                             tool_ == AuthorTool::kArrow || tool_ == AuthorTool::kAnchorPoint;
+                             tool_ == AuthorTool::kArrow || tool_ == AuthorTool::kAnchorPoint ||
+                             tool_ == AuthorTool::kMarkerBand;
       if (drag_tool) {
         draft_.resize(1);
         draft_.push_back(f);
@@ -316,6 +322,7 @@ void AuthorView::canvas() {
     }
     if (canvas_hovered_ && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) finishDraft();
     drawHandles();
+    drawMarkerPick();
     drawDraft();
   }
   ImGui::End();
@@ -342,7 +349,17 @@ void AuthorView::canvasTool(const cv::Point2d& f) {
     case AuthorTool::kAnchorPoint:
     case AuthorTool::kCircle:
     case AuthorTool::kArrow:
+    case AuthorTool::kMarkerBand:
       draft_ = {f};  // the release ends it
+      return;
+    case AuthorTool::kMarkerTip:
+      calibrateMarkerAt(marker_.band, f);
+      if (marker_.ok) {
+        tool_ = AuthorTool::kSelect;
+        status("Tip placed (the inspector says where)");
+      } else {
+        status(marker_.message, true);
+      }
       return;
     default:
       draft_.push_back(f);
@@ -354,6 +371,14 @@ void AuthorView::finishDraft() {
   const std::vector<cv::Point2d> pts = draft_;
   draft_.clear();
   const Lesson& l = doc_.lesson();
+  if (tool_ == AuthorTool::kMarkerBand) {
+    const cv::Rect2d box = boundingBox(pts);
+    const cv::Rect band(cvRound(box.x), cvRound(box.y), cvRound(box.width), cvRound(box.height));
+    calibrateMarkerAt(band, std::nullopt);
+    if (!marker_.ok) return status(marker_.message, true);
+    tool_ = AuthorTool::kMarkerTip;
+    return status("Band found: now click the tip (or leave it where it was)");
+  }
   if (isAnchorTool(tool_)) {
     const FrameMapping screen = FrameMapping::screen(l.referenceSize(), video_.size());
     std::vector<cv::Point2d> ref;
@@ -549,6 +574,7 @@ void AuthorView::drawDraft() {
   const cv::Point2d first = toScreen(draft_[0]);
   switch (tool_) {
     case AuthorTool::kAnchorRect:
+    case AuthorTool::kMarkerBand:
       dl->AddRect(im(first), im(mouse), colour, 0, 0, 2);
       break;
     case AuthorTool::kCircle:

@@ -6,10 +6,10 @@
 #include <epoxy/gl.h>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
-#include <imgui.h>
-#include <imgui_stdlib.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "app/author_widgets.h"
 #include "app/lesson_session.h"
 #include "lesson/lesson_names.h"
 #include "media/error.h"
@@ -35,38 +36,6 @@ constexpr float kLeftWidth = 300, kRightWidth = 340, kBottomHeight = 150, kToolb
 // DejaVu Sans reads better than ImGui's bitmap font in screenshots; the bitmap font otherwise.
 constexpr const char* kUiFont = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
-// A widget on a copy of the value at get(lesson), stored back as one edit (one undo step per
-// activation: typing a word or dragging a slider is one step).
-template <typename T, typename Get, typename Widget>
-bool field(LessonDocument& doc, const char* what, Get get, Widget widget) {
-  T value = get(const_cast<Lesson&>(doc.lesson()));
-  const bool changed = widget(value);
-  if (ImGui::IsItemActivated()) doc.beginGesture(what);
-  if (changed) doc.edit(what, [&](Lesson& l) { get(l) = value; });
-  if (ImGui::IsItemDeactivated()) doc.endGesture();
-  return changed;
-}
-
-bool combo(const char* label, size_t* index, const std::vector<std::string>& items) {
-  bool changed = false;
-  if (ImGui::BeginCombo(label, items[*index].c_str())) {
-    for (size_t i = 0; i < items.size(); ++i)
-      if (ImGui::Selectable(items[i].c_str(), i == *index)) {
-        *index = i;
-        changed = true;
-      }
-    ImGui::EndCombo();
-  }
-  return changed;
-}
-
-// A heading with a rule under it (ImGui 1.86 has no SeparatorText).
-void section(const std::string& label) {
-  ImGui::Spacing();
-  ImGui::TextColored({0.55f, 0.75f, 0.95f, 1}, "%s", label.c_str());
-  ImGui::Separator();
-}
-
 bool colorField(const char* label, Color* c) {
   float v[4] = {c->r, c->g, c->b, c->a};
   if (!ImGui::ColorEdit4(label, v, ImGuiColorEditFlags_AlphaBar)) return false;
@@ -80,10 +49,6 @@ bool pointField(const char* label, cv::Point2d* p) {
     return false;
   *p = {v[0], v[1]};
   return true;
-}
-
-bool numberField(const char* label, double* v, const char* format = "%.2f", double step = 0.1) {
-  return ImGui::InputDouble(label, v, step, step * 10, format);
 }
 
 void applyStyle() {
@@ -331,14 +296,14 @@ void AuthorView::stepsPanel() {
   const Lesson& l = doc_.lesson();
   if (ImGui::Selectable("Throughout the lesson", step_ == -1)) {
     step_ = -1;
-    overlay_ = -1;
+    overlay_ = instrument_ = -1;
   }
   track("step.all");
   for (size_t i = 0; i < l.steps.size(); ++i) {
     const std::string label = std::to_string(i + 1) + ". " + l.steps[i].title + "##step" + std::to_string(i);
     if (ImGui::Selectable(label.c_str(), step_ == static_cast<int>(i))) {
       step_ = static_cast<int>(i);
-      overlay_ = -1;
+      overlay_ = instrument_ = -1;
     }
     track("step." + std::to_string(i));
   }
@@ -385,8 +350,10 @@ void AuthorView::stepsPanel() {
     std::string label = overlayLabel(list[i], i);
     if (!list[i].anchor.empty() && !mappingOf(list[i].anchor))
       label.insert(label.find("##"), "  (anchor not found here)");
-    if (ImGui::Selectable(label.c_str(), overlay_ == static_cast<int>(i)))
+    if (ImGui::Selectable(label.c_str(), overlay_ == static_cast<int>(i))) {
       overlay_ = static_cast<int>(i);
+      instrument_ = -1;
+    }
     track("overlay." + std::to_string(i));
   }
   if (list.empty()) ImGui::TextDisabled("None yet: draw one with the tools above.");
@@ -398,6 +365,7 @@ void AuthorView::stepsPanel() {
   }
   track("overlay.add_hud");
   anchorsPanel();
+  instrumentsPanel();
   ImGui::End();
 }
 
@@ -442,6 +410,8 @@ void AuthorView::inspectorPanel() {
   ImGui::PushItemWidth(-120);
   if (const Overlay* o = selectedOverlay()) {
     overlayInspector(*o);
+  } else if (instrument_ >= 0 && instrument_ < static_cast<int>(doc_.lesson().instruments.size())) {
+    instrumentInspector(instrument_);
   } else if (step_ >= 0 && step_ < static_cast<int>(doc_.lesson().steps.size())) {
     stepInspector(step_);
   } else {
@@ -966,13 +936,24 @@ void AuthorView::writeUiMap() {
   j["view"] = {{"x", view_origin_.x}, {"y", view_origin_.y}, {"scale", view_scale_},
                {"frame", {video_.size().width, video_.size().height}},
                {"reference", {doc_.lesson().referenceSize().width, doc_.lesson().referenceSize().height}}};
-  j["state"] = {{"revision", doc_.revision()}, {"dirty", doc_.dirty()},
-                {"problems", doc_.problems().size()}, {"steps", doc_.lesson().steps.size()},
-                {"step", step_}, {"overlay", overlay_}, {"tool", static_cast<int>(tool_)},
-                {"playing", video_.playing()}, {"pts_us", video_.frame().pts_us},
-                {"preview", preview_ != nullptr}, {"screenshots", screenshots_},
-                {"anchors", doc_.lesson().anchors.size()}, {"title", doc_.lesson().title},
-                {"dir", doc_.dir().string()}, {"frame", ++frames_}};
+  j["state"] = {{"revision", doc_.revision()},
+                {"dirty", doc_.dirty()},
+                {"problems", doc_.problems().size()},
+                {"steps", doc_.lesson().steps.size()},
+                {"step", step_},
+                {"overlay", overlay_},
+                {"tool", static_cast<int>(tool_)},
+                {"playing", video_.playing()},
+                {"pts_us", video_.frame().pts_us},
+                {"preview", preview_ != nullptr},
+                {"screenshots", screenshots_},
+                {"anchors", doc_.lesson().anchors.size()},
+                {"title", doc_.lesson().title},
+                {"instruments", doc_.lesson().instruments.size()},
+                {"instrument", instrument_},
+                {"marker", {{"ok", marker_.ok}, {"message", marker_.message}}},
+                {"dir", doc_.dir().string()},
+                {"frame", ++frames_}};
   j["state"]["anchor_status"] = nlohmann::json::array();
   for (const AnchorState& a : tracking_.scene().anchors) j["state"]["anchor_status"].push_back(toString(a.status));
   const std::string text = j.dump();

@@ -48,6 +48,8 @@ enum class AuthorTool {
   kCircle,
   kArrow,
   kText,
+  kMarkerBand,  // an instrument's colour band: drag a rectangle inside it
+  kMarkerTip,   // then click its tip
 };
 
 class AuthorView {
@@ -77,6 +79,15 @@ class AuthorView {
   void inspectorPanel();
   void overlayInspector(const Overlay& overlay);
   void problemsPanel();
+
+  // author_instruments.cpp: the instruments and their marker calibration.
+  void instrumentsPanel();
+  void instrumentInspector(int index);
+  void markerInspector(int index);
+  // Samples the selected instrument's band colour from `band` (frame pixels) of the frame shown
+  // and, with a tip, its offset; checked as `lapar calibrate marker` checks it.
+  void calibrateMarkerAt(const cv::Rect& band, const std::optional<cv::Point2d>& tip);
+  void drawMarkerPick();
   void modals();
   void addMediaPopup();
   void openPopup();
@@ -125,6 +136,15 @@ class AuthorView {
   int step_ = 0;      // -1: the overlays shown throughout the lesson
   int overlay_ = -1;  // in the selected step's list
   int anchor_ = -1;   // selected in the anchors list
+  int instrument_ = -1;  // selected in the instruments list
+  struct MarkerPickState {
+    int instrument = -1;  // whose band was last sampled
+    cv::Rect band;        // frame pixels
+    bool ok = false;
+    std::string message;  // what the check found, or what is wrong
+    cv::Rect2d band_found;
+    std::optional<cv::Point2d> tip;
+  } marker_;
   AuthorTool tool_ = AuthorTool::kSelect;
   std::string attach_;  // new overlays go on this anchor ("" = screen-fixed)
   std::vector<cv::Point2d> draft_;  // frame pixels of the shape being drawn

@@ -33,6 +33,16 @@ MarkerDetectorParams markerParamsOf(const Lesson& lesson) {
   return p;
 }
 
+MarkerDetectorSettings lessonMarkerSettings(const MarkerColour& c) {
+  MarkerDetectorSettings m;
+  m.hue_deg = {2.0 * c.hue_lo, 2.0 * c.hue_hi};
+  m.saturation = std::array<double, 2>{c.sat_lo / 255.0, c.sat_hi / 255.0};
+  m.min_value = c.val_lo / 255.0;
+  m.tip_offset_widths = c.tip_offset_widths;
+  if (c.width_mm > 0) m.width_mm = c.width_mm;
+  return m;
+}
+
 ShaftDetectorParams shaftParamsOf(const ShaftDetectorSettings& s, cv::Size reference) {
   ShaftDetectorParams p;
   if (s.max_saturation) p.sat_max = *s.max_saturation;

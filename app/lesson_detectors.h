@@ -22,6 +22,8 @@
 namespace lapar {
 
 MarkerDetectorParams markerParamsOf(const Lesson& lesson);
+// One calibrated colour (lapar calibrate marker's, OpenCV units) in a lesson's units.
+MarkerDetectorSettings lessonMarkerSettings(const MarkerColour& colour);
 ShaftDetectorParams shaftParamsOf(const ShaftDetectorSettings& settings, cv::Size reference);
 // The settings that pick the detector: the first instrument's that names one (nullptr: none
 // does, shaft geometry with its defaults).

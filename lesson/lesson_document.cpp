@@ -314,6 +314,51 @@ void removeAnchor(Lesson& l, const std::string& id) {
     if (t.anchor == id) t.anchor.clear();
 }
 
+std::string addInstrument(Lesson& l, Hand hand) {
+  const std::string name = hand == Hand::kLeft ? "left" : "right";
+  const std::string id = hasId(l.instruments, name) ? freshId(l, IdKind::kInstrument, name) : name;
+  Instrument i;
+  i.id = id;
+  i.hand = hand;
+  l.instruments.push_back(std::move(i));
+  return id;
+}
+
+namespace {
+
+bool overlayUses(const Overlay& o, const std::string& id) {
+  if (const auto* t = std::get_if<TipTrailOverlay>(&o.content)) return t->tool == id;
+  if (const auto* m = std::get_if<Model3dOverlay>(&o.content)) return m->tool == id;
+  if (const auto* h = std::get_if<HudOverlay>(&o.content))
+    return std::find(h->tools.begin(), h->tools.end(), id) != h->tools.end();
+  return false;
+}
+
+bool triggerUses(const Trigger& t, const std::string& id) {
+  if (const auto* tip = std::get_if<TipInTargetTrigger>(&t)) return tip->tool == id;
+  if (const auto* m = std::get_if<MetricTrigger>(&t)) return m->tool == id;
+  return false;
+}
+
+}  // namespace
+
+std::vector<std::string> instrumentUsers(const Lesson& l, const std::string& id) {
+  std::vector<std::string> users;
+  for (const Overlay& o : l.overlays)
+    if (overlayUses(o, id)) users.push_back("overlay \"" + o.id + "\"");
+  for (const LessonStep& s : l.steps) {
+    for (const Overlay& o : s.overlays)
+      if (overlayUses(o, id)) users.push_back("overlay \"" + o.id + "\"");
+    for (const Trigger& t : s.advance)
+      if (triggerUses(t, id)) users.push_back("step \"" + s.id + "\"'s trigger");
+  }
+  return users;
+}
+
+void removeInstrument(Lesson& l, const std::string& id) {
+  std::erase_if(l.instruments, [&](const Instrument& i) { return i.id == id; });
+}
+
 std::string importMedia(const fs::path& lesson_dir, const fs::path& file,
                         const std::string& subfolder) {
   std::error_code ec;

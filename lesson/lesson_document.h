@@ -139,6 +139,12 @@ void removeStep(Lesson& lesson, int index);
 void moveStep(Lesson& lesson, int from, int to);
 // Removes an anchor and detaches what used it (overlays become screen-fixed, targets too).
 void removeAnchor(Lesson& lesson, const std::string& id);
+// Instruments, one per hand: a new one takes the hand's name as its id when it is free.
+// instrumentUsers names what refers to an instrument by id (overlays: tip trails, HUDs, models;
+// steps' tip and metric triggers), so that a removal can be refused rather than guess.
+std::string addInstrument(Lesson& lesson, Hand hand);
+std::vector<std::string> instrumentUsers(const Lesson& lesson, const std::string& id);
+void removeInstrument(Lesson& lesson, const std::string& id);
 
 // The src of a file for the lesson: its path relative to the folder when it is inside; else
 // it is copied into `subfolder` (renamed when the name is taken) and that path is returned.

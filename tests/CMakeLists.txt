@@ -43,6 +43,6 @@ target_sources(lapar_app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tracking/tool
 # The marker picker's test draws banded instruments with the tracking tests' scenes and reads
 # the marker file it wrote.
 if(TARGET lapar_window_tests)
-  target_link_libraries(lapar_window_tests PRIVATE X11 Xtst lapar_tracking)
+  target_link_libraries(lapar_window_tests PRIVATE X11 Xtst lapar_tracking lapar_app)
   target_sources(lapar_window_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tracking/tool_test_scenes.cpp)
 endif()

@@ -50,6 +50,25 @@ TEST(LessonDetectors, MarkerSettingsBecomeItsColours) {
   EXPECT_EQ(detector->tools(), (std::vector<std::string>{"left", "right"}));
 }
 
+// A calibrated colour in the lesson's units comes back as the same colour.
+TEST(LessonDetectors, ACalibratedColourRoundTripsThroughTheLessonsUnits) {
+  MarkerColour c;
+  c.tool = "right";
+  c.hue_lo = 172, c.hue_hi = 8, c.sat_lo = 97, c.sat_hi = 255, c.val_lo = 38;
+  c.tip_offset_widths = 1.75, c.width_mm = 4.5;
+  Lesson lesson;
+  lesson.instruments = {instrument("scissors", Hand::kRight, lessonMarkerSettings(c))};
+  const MarkerColour back = markerParamsOf(lesson).markers.at(0);
+  EXPECT_EQ(back.tool, "right");
+  EXPECT_EQ(back.hue_lo, 172);
+  EXPECT_EQ(back.hue_hi, 8);
+  EXPECT_EQ(back.sat_lo, 97);
+  EXPECT_EQ(back.sat_hi, 255);
+  EXPECT_EQ(back.val_lo, 38);
+  EXPECT_EQ(back.tip_offset_widths, 1.75);
+  EXPECT_EQ(back.width_mm, 4.5);
+}
+
 TEST(LessonDetectors, ShaftSettingsAreApplied) {
   Lesson lesson;
   lesson.instruments = {instrument("left", Hand::kLeft, std::nullopt),

@@ -181,6 +181,38 @@ TEST(LessonEditing, StepsAndAnchors) {
   EXPECT_EQ(l.steps[0].overlays[0].anchor, "");
 }
 
+// One instrument per hand, named after it; what names an instrument is listed so that its
+// removal can be refused.
+TEST(LessonEditing, InstrumentsAndWhatUsesThem) {
+  Lesson l;
+  l.steps.push_back({.id = "cut", .title = "Cut"});
+  EXPECT_EQ(addInstrument(l, Hand::kLeft), "left");
+  EXPECT_EQ(addInstrument(l, Hand::kRight), "right");
+  ASSERT_EQ(l.instruments.size(), 2u);
+  EXPECT_EQ(l.instruments[1].hand, Hand::kRight);
+  l.instruments[0].id = "grasper";
+  EXPECT_EQ(addInstrument(l, Hand::kLeft), "left");  // the name is free again
+  l.instruments.pop_back();
+  EXPECT_EQ(addInstrument(l, Hand::kRight), "right1");
+  l.instruments.pop_back();
+
+  EXPECT_TRUE(instrumentUsers(l, "grasper").empty());
+  Overlay trail{.id = "trail"};
+  trail.content = TipTrailOverlay{.tool = "grasper"};
+  l.overlays.push_back(trail);
+  Overlay hud{.id = "hud"};
+  hud.content = HudOverlay{.tools = {"right", "grasper"}};
+  l.steps[0].overlays.push_back(hud);
+  l.steps[0].advance.push_back(TipInTargetTrigger{.target = "t", .tool = "grasper"});
+  EXPECT_EQ(
+      instrumentUsers(l, "grasper"),
+      (std::vector<std::string>{"overlay \"trail\"", "overlay \"hud\"", "step \"cut\"'s trigger"}));
+  EXPECT_EQ(instrumentUsers(l, "right"), (std::vector<std::string>{"overlay \"hud\""}));
+  removeInstrument(l, "grasper");
+  ASSERT_EQ(l.instruments.size(), 1u);
+  EXPECT_EQ(l.instruments[0].id, "right");
+}
+
 TEST(LessonEditing, ImportCopiesFilesFromOutsideTheFolder) {
   const auto dir = test::scratchDir("LessonEditing.Import");
   writeText(dir / "lesson" / "images" / "in.png", "a");

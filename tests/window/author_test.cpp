@@ -18,11 +18,15 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "app/lesson_detectors.h"
 #include "lesson/lesson_loader.h"
 #include "lesson/lesson_writer.h"
+#include "media/video_writer.h"
 #include "tests/support/test_support.h"
+#include "tests/tracking/tool_test_scenes.h"
 #include "tests/window/ui_map.h"
 #include "tests/window/x_input.h"
+#include "tracking/marker_detector.h"
 
 namespace lapar {
 namespace {
@@ -450,6 +454,80 @@ TEST(AuthorCommand, ACrashWhileSavingNeverLeavesABrokenLesson) {
     }
     fs::remove(dir / "lesson" / kLessonBackupName);
   }
+}
+
+// The instrument a lesson tracks, and its colour marker calibrated on the video: the left hand
+// added, "Colour marker" chosen, a rectangle dragged on the green band and a click on the tip;
+// a rectangle on tissue is refused with the reason and changes nothing; the band width typed
+// in. The saved lesson's detector finds the band and puts the tip within 2 px of where it is.
+TEST(AuthorCommand, AnInstrumentsMarkerIsCalibratedOnTheVideo) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("AuthorCommand.Marker");
+  const test::DrawnTool tool = test::bandedTool({300, 190}, {-400, 60}, {60, 190, 50});
+  {
+    auto writer = VideoWriter::open(
+        dir / "bands.mkv",
+        {.width = 640, .height = 360, .codec = VideoCodec::kFfv1, .lossless_rgb = true});
+    for (int i = 0; i < 3; ++i) {
+      cv::Mat frame = test::tissue({640, 360}, 40);
+      test::drawTool(frame, tool);
+      writer->write(Frame{i * 1000000LL / 30, i, frame, {}});
+    }
+    writer->close();
+  }
+  ASSERT_NO_FATAL_FAILURE(writeLesson(dir));
+  test::DisplayLock lock;
+  {
+    Editor e(dir, dir / "bands.mkv");
+    int64_t r = e.revision();
+    e.click("instrument.add_left");
+    e.waitForState("instruments", 1);
+    e.click("instrument.detector.marker");
+    e.waitForEdit(r);
+    // Tissue first: refused, nothing changes.
+    r = e.revision();
+    e.click("instrument.sample");
+    e.drag(e.onView(520, 60), e.onView(540, 80));
+    e.waitFor(
+        [](const Json& m) { return !m["state"]["marker"]["message"].get<std::string>().empty(); },
+        "the tissue pick's check");
+    EXPECT_FALSE(e.state()["marker"]["ok"].get<bool>());
+    EXPECT_EQ(e.revision(), r);
+    // The band, then the tip.
+    const cv::Point2d c = test::bandCentre(tool);
+    e.drag(e.onView(c.x - 4, c.y - 3), e.onView(c.x + 4, c.y + 3));
+    e.waitFor([](const Json& m) { return m["state"]["marker"]["ok"].get<bool>(); },
+              "the band found");
+    e.click(e.onView(tool.tip.x, tool.tip.y));
+    e.waitForState("tool", 0);
+    EXPECT_TRUE(e.state()["marker"]["ok"].get<bool>()) << e.state().dump();
+    r = e.revision();
+    e.click("marker.width_mm");
+    e.key("a", {"Control_L"});
+    e.type("5");
+    e.key("Return");
+    e.waitForEdit(r);
+    keepScreenshot(e.screenshot(), "instrument");
+    e.key("s", {"Control_L"});
+    e.waitForState("dirty", false);
+    e.key("q", {"Control_L"});
+    const auto result = e.finish();
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+  }
+  const Lesson l = readLesson(dir / "lesson");
+  ASSERT_EQ(l.instruments.size(), 1u);
+  EXPECT_EQ(l.instruments[0].id, "left");
+  ASSERT_TRUE(l.instruments[0].detector);
+  const auto& m = std::get<MarkerDetectorSettings>(*l.instruments[0].detector);
+  EXPECT_EQ(m.width_mm, 5);
+  ASSERT_TRUE(m.tip_offset_widths);
+  EXPECT_GT(*m.tip_offset_widths, 0.5);  // the jaws lie beyond the band
+  cv::Mat frame = test::tissue({640, 360}, 40);
+  test::drawTool(frame, tool);
+  const auto found = ColourMarkerDetector(markerParamsOf(l)).detect(frame);
+  ASSERT_FALSE(found.empty());
+  EXPECT_EQ(found[0].label, "left");
+  EXPECT_LT(cv::norm(found[0].tip_px - tool.tip), 2.0) << found[0].tip_px << " vs " << tool.tip;
 }
 
 }  // namespace
