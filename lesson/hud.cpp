@@ -138,7 +138,13 @@ void toolPanel(Builder& b, const ToolView& view, const LiveMetrics& live, Length
     y += b.px(kRow);
   }
   if (c.show_speed) {
-    b.row(at.x, y, "Speed", format("%.0f ", view.tool->speed) + u + "/s", kWhite);
+    // A tool not seen for a while has no speed now, and one never located (no millimetres
+    // from it yet) never had one: a dash, not a 0 that reads as "held still".
+    const bool seen = view.tool->visible ||
+                      (m[Metric::kMeanSpeed] && view.tool->unseen_for_s < c.out_of_view_after_s);
+    b.row(at.x, y, "Speed",
+          seen ? format("%.0f ", view.tool->speed) + u + "/s" : std::string("\xE2\x80\x93"),
+          kWhite);
     y += b.px(kRow);
     const std::string mean =
         value(Metric::kMeanSpeed, [&](double v) { return "mean " + format("%.0f", v); });

@@ -63,6 +63,15 @@ TEST(Hud, WarnsWhenAToolIsOutOfView) {
   EXPECT_NE(warning->utf8.find("Left instrument out of view (2 s)"), std::string::npos);
   EXPECT_EQ(warning->align, TextAlign::kCenter);
   EXPECT_NEAR(warning->position.x, 960, 1);
+  // Its speed is not shown as a speed it does not have now.
+  int speeds = 0;
+  for (const TextItem* t : texts(list)) speeds += t->utf8.size() > 5 && t->utf8.ends_with(" mm/s");
+  EXPECT_EQ(speeds, 1);  // the right instrument's
+  DrawList both;
+  appendHud(sample(true), LengthUnit::kMillimetre, nullptr, HudConfig{}, {1920, 1080}, both);
+  speeds = 0;
+  for (const TextItem* t : texts(both)) speeds += t->utf8.size() > 5 && t->utf8.ends_with(" mm/s");
+  EXPECT_EQ(speeds, 2);
 }
 
 TEST(Hud, ColoursValuesAgainstBands) {
