@@ -119,6 +119,7 @@ void AuthorView::instrumentInspector(int i) {
     } else {
       doc_.edit("Remove instrument", [&](Lesson& l) { removeInstrument(l, id); });
       instrument_ = -1;
+      marker_ = {};  // its pick is of no instrument now
     }
   }
   track("instrument.remove");
