@@ -27,9 +27,10 @@
 
 #include <map>
 #include <memory>
-#include <opencv2/core/mat.hpp>
 #include <string>
 #include <vector>
+
+#include <opencv2/core/mat.hpp>
 
 #include "tracking/scene_state.h"
 #include "tracking/stereo.h"
