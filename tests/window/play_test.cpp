@@ -104,6 +104,61 @@ TEST(PlayCommand, KeysStepThroughTheLessonAndTheViewIsRecorded) {
   EXPECT_LT(frames, 12 * 15);
 }
 
+// With a one-camera calibration (the synthetic scene's own, `lapar synth --camera`) and the
+// shafts' 5.5 mm as their width, the recorded run's tips have depths and its metrics are in mm.
+TEST(PlayCommand, ACalibrationGivesTheRecordedRunInMillimetres) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("PlayCommand.Millimetres");
+  fs::create_directories(dir / "lesson");
+  const auto r = test::runLapar({"synth",
+                                 "--output",
+                                 (dir / "input.mp4").string(),
+                                 "--truth",
+                                 (dir / "truth.csv").string(),
+                                 "--size",
+                                 "320x180",
+                                 "--fps",
+                                 "15",
+                                 "--seed",
+                                 "1",
+                                 "--motion",
+                                 "pan",
+                                 "--tools",
+                                 "2",
+                                 "--seconds",
+                                 "4",
+                                 "--preset",
+                                 "ultrafast",
+                                 "--camera",
+                                 (dir / "camera.yml").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_NO_FATAL_FAILURE(synth(dir / "lesson" / "reference.png", 0.04, 0));
+  test::writeText(dir / "lesson" / "lesson.json", R"({
+    "lapar_lesson": 1, "title": "Millimetres", "reference_image": "reference.png",
+    "instruments": [{"id": "left", "hand": "left"}, {"id": "right", "hand": "right"}],
+    "overlays": [{"type": "hud", "widgets": ["path", "speed"]}],
+    "steps": [{"id": "s0", "title": "First"}]})");
+  test::DisplayLock lock;
+  BackgroundLapar play({"play", "--lesson", (dir / "lesson").string(), "--input",
+                        (dir / "input.mp4").string(), "--record", (dir / "rec.mp4").string(),
+                        "--calibration", (dir / "camera.yml").string(), "--marker-width-mm", "5.5"},
+                       dir / "rec_tips.csv");
+  const test::CommandResult& result = play.join();  // the 4 s video ends it
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  int located = 0;
+  for (const auto& row : test::readCsv(dir / "rec_tips.csv")) {
+    if (row[8] != "visible" || row[7].empty()) continue;
+    // The scope is 100 mm from the plate and the tips work above it (render --lesson on the
+    // same scene: 72-100 mm).
+    EXPECT_GT(std::stod(row[7]), 40) << "frame " << row[0];
+    EXPECT_LT(std::stod(row[7]), 130) << "frame " << row[0];
+    ++located;
+  }
+  EXPECT_GT(located, 30);
+  const std::string metrics = test::readText(dir / "rec_metrics.json");
+  EXPECT_NE(metrics.find("\"units\": \"mm\""), std::string::npos) << metrics.substr(0, 200);
+}
+
 // The largest step between consecutive frames' timestamps in a recording, in seconds.
 double largestGapS(const fs::path& video) {
   auto reader = VideoReader::open(video);
