@@ -18,6 +18,7 @@
 #include "media/bounded_queue.h"
 #include "media/error.h"
 #include "media/frame_source.h"
+#include "media/stereo_source.h"
 #include "media/video_writer.h"
 #include "render/compositor.h"
 #include "render/glfw_window.h"
@@ -191,10 +192,14 @@ struct View {
 class PlayLoop {
  public:
   PlayLoop(LessonSession& session, LiveFrames& frames, View& view, Recording& raw,
-           Rational frame_rate)
-      : session_(session), frames_(frames), view_(view), raw_(raw),
-        hold_interval_(frame_rate.valid() ? std::chrono::microseconds(static_cast<int64_t>(
-                                                1e6 / frame_rate.toDouble()))
+           Rational frame_rate, bool side_by_side)
+      : session_(session),
+        frames_(frames),
+        view_(view),
+        raw_(raw),
+        side_by_side_(side_by_side),
+        hold_interval_(frame_rate.valid() ? std::chrono::microseconds(
+                                                static_cast<int64_t>(1e6 / frame_rate.toDouble()))
                                           : std::chrono::microseconds(33'333)) {}
 
   void run() {
@@ -221,9 +226,14 @@ class PlayLoop {
     raw_.push(frame);
     const WindowInput input = pollWindowInput(view_.window);
     quit_ = input.quit;
-    const DrawList list = session_.frame(frame, input.keys);
-    view_.show(frame, list);
-    held_ = std::move(frame);
+    // A side-by-side stereo input shows its left view; the right one only measures.
+    std::optional<StereoFrame> views;
+    if (side_by_side_) views = splitSideBySide(frame);
+    Frame& shown = side_by_side_ ? views->left : frame;
+    const DrawList list =
+        session_.frame(shown, input.keys, side_by_side_ ? &views->right : nullptr);
+    view_.show(shown, list);
+    held_ = std::move(shown);
     paused_since_ = Clock::now();
     held_pts_ = held_->pts_us;
     frames_.setPaused(session_.step().paused);
@@ -246,6 +256,7 @@ class PlayLoop {
   LiveFrames& frames_;
   View& view_;
   Recording& raw_;
+  const bool side_by_side_;
   const Clock::duration hold_interval_;
   std::optional<Frame> held_;  // the frame shown last
   int64_t held_pts_ = 0;       // its own pts
@@ -257,7 +268,7 @@ class PlayLoop {
 int runPlay(const PlayArgs& args) {
   installInterruptHandler();
   auto source = openInput(args);
-  const StreamInfo& in = source->info();
+  const StreamInfo in = shownView(source->info(), !args.depth.stereo.empty());
   const cv::Size size(in.width & ~1, in.height & ~1);
   LessonSession session(args.lesson, {in.width, in.height},
                         args.record.empty() ? LessonOutputs{} : lessonOutputsBeside(args.record),
@@ -272,10 +283,12 @@ int runPlay(const PlayArgs& args) {
   co.blend_on_cpu = true;  // the recording's blend: the window shows the GL composite
   Compositor compositor(co);
   I420Readback readback(size, in.matrix, in.range);
-  Recording composed(args.record, in, size), raw(args.record_raw, in, size);
+  const StreamInfo& camera = source->info();  // both views, with a side-by-side input
+  Recording composed(args.record, in, size),
+      raw(args.record_raw, camera, {camera.width & ~1, camera.height & ~1});
   View view{compositor, readback, composed, *window};
   LiveFrames frames(*source);
-  PlayLoop loop(session, frames, view, raw, in.frame_rate);
+  PlayLoop loop(session, frames, view, raw, in.frame_rate, !args.depth.stereo.empty());
   loop.run();
   view.finish();
   frames.rethrow();

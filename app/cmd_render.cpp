@@ -17,6 +17,7 @@
 #include "app/progress.h"
 #include "app/stage_profiler.h"
 #include "media/error.h"
+#include "media/stereo_source.h"
 #include "media/video_reader.h"
 #include "media/video_writer.h"
 #include "render/compositor.h"
@@ -141,10 +142,11 @@ void finishGl(bool profile) {
 
 // `--lesson DIR` plays a lesson instead of --overlay/--text/--anchor.
 std::unique_ptr<LessonSession> startLesson(const RenderArgs& args, cv::Size frame) {
-  if (args.lesson.empty() && (!args.depth.calibration.empty() || args.depth.marker_width_mm != 0))
+  if (args.lesson.empty() && (!args.depth.calibration.empty() || args.depth.marker_width_mm != 0 ||
+                              !args.depth.stereo.empty()))
     throw UsageError(
-        "--calibration and --marker-width-mm measure a lesson's tips: they need "
-        "--lesson (`lapar track --calibration` exports tips alone)");
+        "--calibration, --marker-width-mm and --stereo measure a lesson's tips: they "
+        "need --lesson (`lapar track --calibration` exports tips alone)");
   if (args.lesson.empty()) return nullptr;
   if (!args.overlay.empty() || !args.text.empty() || !args.anchors.anchors.empty())
     throw UsageError("--lesson brings its own overlays and anchors: drop --overlay, --text "
@@ -160,7 +162,8 @@ int runRender(const RenderArgs& args) {
   source_options.want_image = false;  // a lesson tracks on images it makes from the planes
   source_options.want_yuv = true;
   auto reader = openFrameSource(args.input, source_options);
-  const StreamInfo& in = reader->info();
+  const bool stereo = !args.depth.stereo.empty();
+  const StreamInfo in = shownView(reader->info(), stereo);
   if (args.start_s > 0) {
     auto* video = dynamic_cast<VideoReader*>(reader.get());
     if (!video) throw UsageError("--start needs a video file input, not " + args.input);
@@ -205,15 +208,20 @@ int runRender(const RenderArgs& args) {
   EncodeThread encode(*writer, prof);
   int64_t count = 0, first_pts = -1;
   std::vector<std::string> window_keys;
-  while (auto frame = decode.next()) {
-    if (first_pts < 0) first_pts = frame->pts_us;
-    const int64_t t_us = frame->pts_us - first_pts;
-    frame->pts_us = t_us;
-    frame->index = count;
+  while (auto decoded = decode.next()) {
+    if (first_pts < 0) first_pts = decoded->pts_us;
+    const int64_t t_us = decoded->pts_us - first_pts;
+    decoded->pts_us = t_us;
+    decoded->index = count;
+    // A side-by-side stereo input shows its left view; the right one only measures.
+    std::optional<StereoFrame> views;
+    if (stereo) views = splitSideBySide(*decoded);
+    Frame* frame = stereo ? &views->left : &*decoded;
     DrawList list;
     {
       ScopedStage s(prof, Stage::kTrack);
-      list = lesson ? lesson->frame(*frame, lessonKeys(keys.due(t_us), window_keys))
+      list = lesson ? lesson->frame(*frame, lessonKeys(keys.due(t_us), window_keys),
+                                    stereo ? &views->right : nullptr)
                     : overlays.at(t_us);
       if (anchors.enabled()) {
         // Tracking runs on this thread: it needs the frame before anything is drawn.

@@ -15,6 +15,7 @@
 #include "lesson/lesson_loader.h"
 #include "media/error.h"
 #include "media/image_io.h"
+#include "tracking/calibration.h"
 #include "tracking/frame_pyramid.h"
 #include "tracking/tool_tracker.h"
 
@@ -143,6 +144,15 @@ void addLessonDepthOptions(CLI::App* command, LessonDepth& depth) {
   command->add_option("--marker-width-mm", depth.marker_width_mm,
                       "With --calibration: every instrument's band (or shaft) width in mm, "
                       "instead of the lesson's");
+  command->add_option("--stereo", depth.stereo,
+                      "side-by-side: the video holds both views (left shown and tracked); "
+                      "--calibration is then the stereo pair's, and the tips are triangulated");
+}
+
+StreamInfo shownView(const StreamInfo& input, bool side_by_side) {
+  StreamInfo view = input;
+  if (side_by_side) view.width = input.width / 2;
+  return view;
 }
 
 void LessonSession::startDepth(const LessonDepth& depth) {
@@ -150,9 +160,18 @@ void LessonSession::startDepth(const LessonDepth& depth) {
     throw UsageError("--marker-width-mm must be a width in mm above 0");
   if (depth.marker_width_mm > 0 && depth.calibration.empty())
     throw UsageError("--marker-width-mm needs --calibration (the camera's focal length)");
+  if (!depth.stereo.empty() && depth.stereo != "side-by-side")
+    throw UsageError("--stereo '" + depth.stereo + "': expected side-by-side");
+  if (!depth.stereo.empty() && depth.calibration.empty())
+    throw UsageError(
+        "--stereo needs --calibration CALIB.yml (the stereo pair's, as `lapar "
+        "calibrate --right` writes)");
   if (depth.calibration.empty()) return;
   const std::string where = "--calibration " + depth.calibration + ": ";
   if (!tools_) throw UsageError(where + "the lesson has no instruments to give millimetres for");
+  tracks_.unit = LengthUnit::kMillimetre;
+  tracks_.has_depth = true;
+  if (!depth.stereo.empty()) return startStereoDepth(depth);
   TipLocator::Settings widths = monoDepthSettings(depth.marker_width_mm, tools_->detector());
   if (!knowsAWidth(widths))
     throw UsageError(where +
@@ -163,8 +182,32 @@ void LessonSession::startDepth(const LessonDepth& depth) {
   camera_ = cameraForFrames(depth.calibration, frame_size_);
   const bool scaled_tools = !tools_at_full_size_ && views_.scaled();
   depth_ = monoTipDepth(*camera_, std::move(widths), scaled_tools ? views_.size() : frame_size_);
-  tracks_.unit = LengthUnit::kMillimetre;
-  tracks_.has_depth = true;
+}
+
+void LessonSession::startStereoDepth(const LessonDepth& depth) {
+  const std::string where = "--calibration " + depth.calibration + ": ";
+  StereoRig rig;
+  try {
+    if (!isStereoCalibration(depth.calibration))
+      throw UsageError(where +
+                       "one camera's calibration, but --stereo needs the pair's (M1 D1 M2 "
+                       "D2 R T, as `lapar calibrate --right` writes)");
+    rig = loadStereoCalibration(depth.calibration);
+    TipLocator::Settings settings = monoDepthSettings(depth.marker_width_mm, tools_->detector());
+    // Rectified at the views' own size: the tips are found at full size too.
+    depth_ = StereoTips(TipLocator(rig, frame_size_, std::move(settings)),
+                        lessonToolDetector(lesson_, reference_.size()));
+  } catch (const UsageError&) {
+    throw;
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    throw Error(m.rfind("--calibration", 0) == 0 ? m : where + m);
+  }
+  tools_at_full_size_ = true;
+  camera_ = rig.left;
+  camera_->width = frame_size_.width;
+  camera_->height = frame_size_.height;
+  right_views_.emplace(frame_size_);
 }
 
 void LessonSession::startAnchors() {
@@ -172,7 +215,7 @@ void LessonSession::startAnchors() {
   for (const AnchorSpec& spec : lesson_.anchors) anchors_->addAnchor(spec, reference_);
 }
 
-SceneState LessonSession::track(const Frame& frame) {
+SceneState LessonSession::track(const Frame& frame, const Frame* right) {
   SceneState scene;
   scene.pts_us = frame.pts_us;
   scene.frame_index = frame.index;
@@ -183,7 +226,10 @@ SceneState LessonSession::track(const Frame& frame) {
   if (!tools_) return scene;
   const cv::Mat bgr = scaled_tools ? view.bgr : views_.fullBgr(frame);
   std::vector<ToolState> tools = tools_->update(bgr, frame.pts_us);
-  if (depth_) depth_->locate(tools, *tools_, bgr, {});  // in the view's pixels, as tracked
+  if (depth_) {  // in the view's pixels, as tracked
+    const cv::Mat right_bgr = right && right_views_ ? right_views_->fullBgr(*right) : cv::Mat();
+    depth_->locate(tools, *tools_, bgr, right_bgr);
+  }
   if (scaled_tools) tools = views_.toFrame(std::move(tools));
   for (ToolState& tool : tools) {
     const auto id = tool_ids_.find(tool.id);
@@ -221,8 +267,9 @@ void LessonSession::report(const PlayerFrame& out) {
                  lesson_.steps.size(), out.step.id.c_str(), t_s, by.c_str());
 }
 
-DrawList LessonSession::frame(const Frame& frame, const std::vector<std::string>& keys) {
-  last_scene_ = track(frame);
+DrawList LessonSession::frame(const Frame& frame, const std::vector<std::string>& keys,
+                              const Frame* right) {
+  last_scene_ = track(frame, right);
   recordTips(last_scene_);
   return play(last_scene_, PlayerInput{keys});
 }

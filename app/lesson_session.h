@@ -35,6 +35,7 @@
 #include "lesson/lesson.h"
 #include "lesson/lesson_player.h"
 #include "media/frame.h"
+#include "media/frame_source.h"
 #include "tracking/anchor_tracker.h"
 #include "tracking/motion_tracks.h"
 #include "tracking/stereo_tips.h"
@@ -79,14 +80,19 @@ class ScriptedKeys {
   size_t next_ = 0;
 };
 
-// Millimetres for the tips: a one-camera calibration for the video's frame size, and the
-// bands' widths (each marker detector's "width_mm" in the lesson, or one width for all).
+// Millimetres for the tips: a one-camera calibration for the video's frame size and the bands'
+// widths (each marker detector's "width_mm" in the lesson, or one width for all); or, with a
+// side-by-side stereo video, a stereo calibration for its views (the left view is shown and
+// tracked, the right one triangulates, as `lapar track --stereo` does).
 struct LessonDepth {
   std::string calibration;     // empty: pixels
   double marker_width_mm = 0;  // > 0: every instrument's band (or shaft) is this wide
+  std::string stereo;          // "" (one view) or "side-by-side"
 };
-// --calibration and --marker-width-mm, for the commands that play a lesson.
+// --calibration, --marker-width-mm and --stereo, for the commands that play a lesson.
 void addLessonDepthOptions(CLI::App* command, LessonDepth& depth);
+// What a lesson shows of its input: a side-by-side stereo video's left view (half its width).
+StreamInfo shownView(const StreamInfo& input, bool side_by_side);
 
 struct LessonOutputs {
   std::filesystem::path tips_csv, metrics_json, report_html;  // all empty: write nothing
@@ -104,7 +110,9 @@ class LessonSession {
 
   // What to draw over `frame` (its pts_us from the start of the run), `keys` pressed since
   // the previous frame (lesson key names).
-  DrawList frame(const Frame& frame, const std::vector<std::string>& keys = {});
+  // With stereo depth, `frame` is the left view and `right` the right one (splitSideBySide).
+  DrawList frame(const Frame& frame, const std::vector<std::string>& keys = {},
+                 const Frame* right = nullptr);
   // What to draw over the previous frame again at pts_us (a paused video): the lesson sees the
   // keys and its fades go on, nothing is tracked or recorded.
   DrawList hold(int64_t pts_us, const std::vector<std::string>& keys = {});
@@ -116,7 +124,8 @@ class LessonSession {
  private:
   void startAnchors();
   void startDepth(const LessonDepth& depth);
-  SceneState track(const Frame& frame);
+  void startStereoDepth(const LessonDepth& depth);
+  SceneState track(const Frame& frame, const Frame* right);
   void recordTips(const SceneState& scene);
   void report(const PlayerFrame& out);
   DrawList play(const SceneState& scene, const PlayerInput& input);
@@ -135,6 +144,7 @@ class LessonSession {
   std::optional<StereoTips> depth_;              // calibrated: mm in the tracking view
   LessonPlayer player_;
   TrackingViews views_;
+  std::optional<TrackingViews> right_views_;  // stereo: the right view's BGR
   LessonPictures pictures_;
   std::ofstream tips_;
   TrackSet tracks_;  // the tips as written, for the run's metrics (pixels or mm)

@@ -14,6 +14,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "media/image_io.h"
+#include "media/video_reader.h"
 #include "media/video_writer.h"
 #include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
@@ -309,6 +311,47 @@ TEST_F(TipsMillimetres, MonoCalibrationUsesTheShaftWidth) {
   EXPECT_GE(e.located, e.in_view - 2) << r.output;
   EXPECT_LT(e.median(e.z_mm), 5.0);
   EXPECT_LT(e.median(e.xy_mm), 1.0);
+}
+
+// A lesson rendered over the side-by-side video: the left view is shown (and recorded) alone,
+// and its tips are triangulated with the right one as `track --stereo` does, so the lesson's
+// tips CSV has the true depths; a one-camera calibration or none is refused.
+TEST_F(TipsMillimetres, ALessonOverTheSideBySideVideoTriangulatesItsTips) {
+  const std::filesystem::path lesson = dir_ / "stereo_lesson";
+  std::filesystem::create_directories(lesson);
+  writePng(lesson / "reference.png", test::tissue({640, 480}, 7));
+  test::writeText(lesson / "lesson.json", R"({
+    "lapar_lesson": 1, "title": "Stereo", "reference_image": "reference.png",
+    "instruments": [{"id": "left", "hand": "left"}, {"id": "right", "hand": "right"}],
+    "overlays": [{"type": "hud", "widgets": ["path"]}],
+    "steps": [{"id": "s0", "title": "First"}]})");
+  const auto render = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"render",        "--lesson", lesson.string(), "--input",
+                                     path("sbs.mkv"), "--output", path(out),       "--preset",
+                                     "ultrafast",     "--stereo", "side-by-side"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return test::runLapar(args);
+  };
+  auto r = render("lesson_sbs.mp4", {"--calibration", path("stereo.yml")});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto shown = VideoReader::open(path("lesson_sbs.mp4"));
+  EXPECT_EQ(shown->info().width, 640);
+  const Errors e = compare(path("lesson_sbs_tips.csv"));
+  EXPECT_GT(e.in_view, 2 * kStereoFrames - 10) << r.output;
+  EXPECT_GE(e.located, e.in_view - 2) << r.output;
+  EXPECT_LT(e.median(e.z_mm), 0.4);
+  EXPECT_LT(e.max(e.z_mm), 1.5);
+  EXPECT_NE(test::readText(path("lesson_sbs_metrics.json")).find("\"units\": \"mm\""),
+            std::string::npos);
+
+  r = render("lesson_mono.mp4", {"--calibration", path("mono.yml")});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("one camera's calibration, but --stereo needs the pair's"),
+            std::string::npos)
+      << r.output;
+  r = render("lesson_none.mp4", {});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--stereo needs --calibration"), std::string::npos) << r.output;
 }
 
 TEST_F(TipsMillimetres, CalibrationAndInputErrorsSayWhatIsWrong) {

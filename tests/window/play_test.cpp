@@ -8,10 +8,13 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/core/persistence.hpp>
 #include <thread>
 #include <vector>
 
 #include "media/video_reader.h"
+#include "media/video_writer.h"
 #include "tests/lesson/lesson_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/window/x_input.h"
@@ -157,6 +160,46 @@ TEST(PlayCommand, ACalibrationGivesTheRecordedRunInMillimetres) {
   EXPECT_GT(located, 30);
   const std::string metrics = test::readText(dir / "rec_metrics.json");
   EXPECT_NE(metrics.find("\"units\": \"mm\""), std::string::npos) << metrics.substr(0, 200);
+}
+
+// A side-by-side stereo input: the window shows, and --record keeps, the left view alone;
+// --record-raw keeps both.
+TEST(PlayCommand, ASideBySideInputShowsItsLeftView) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (./run test provides Xvfb)";
+  const fs::path dir = test::scratchDir("PlayCommand.SideBySide");
+  ASSERT_NO_FATAL_FAILURE(makeLesson(dir, 2.0, 2, R"({
+    "lapar_lesson": 1, "title": "Stereo", "reference_image": "reference.png",
+    "instruments": [{"id": "left", "hand": "left"}, {"id": "right", "hand": "right"}],
+    "steps": [{"id": "s0", "title": "First"}]})"));
+  {
+    auto in = VideoReader::open(dir / "input.mp4");
+    auto out = VideoWriter::open(dir / "sbs.mkv",
+                                 {.width = 640, .height = 180, .codec = VideoCodec::kFfv1});
+    while (auto f = in->read()) {
+      cv::Mat both;
+      cv::hconcat(f->image, f->image, both);
+      out->write(Frame{f->pts_us, f->index, both, {}});
+    }
+    out->close();
+  }
+  {
+    cv::FileStorage fs((dir / "stereo.yml").string(), cv::FileStorage::WRITE);
+    const cv::Matx33d k(250, 0, 160, 0, 250, 90, 0, 0, 1);
+    fs << "M1" << cv::Mat(k) << "D1" << cv::Mat::zeros(1, 5, CV_64F) << "M2" << cv::Mat(k) << "D2"
+       << cv::Mat::zeros(1, 5, CV_64F) << "R" << cv::Mat(cv::Matx33d::eye()) << "T"
+       << cv::Mat(cv::Vec3d(-5, 0, 0));
+  }
+  test::DisplayLock lock;
+  BackgroundLapar play(
+      {"play", "--lesson", (dir / "lesson").string(), "--input", (dir / "sbs.mkv").string(),
+       "--stereo", "side-by-side", "--calibration", (dir / "stereo.yml").string(), "--record",
+       (dir / "rec.mp4").string(), "--record-raw", (dir / "raw.mp4").string()},
+      dir / "rec_tips.csv");
+  const test::CommandResult& result = play.join();  // the 2 s video ends it
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_EQ(VideoReader::open(dir / "rec.mp4")->info().width, 320);
+  EXPECT_EQ(VideoReader::open(dir / "raw.mp4")->info().width, 640);
+  EXPECT_GT(test::readCsv(dir / "rec_tips.csv").size(), 20u);
 }
 
 // The largest step between consecutive frames' timestamps in a recording, in seconds.
