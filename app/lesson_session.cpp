@@ -185,26 +185,22 @@ void LessonSession::startDepth(const LessonDepth& depth) {
 }
 
 void LessonSession::startStereoDepth(const LessonDepth& depth) {
-  const std::string where = "--calibration " + depth.calibration + ": ";
-  StereoRig rig;
+  std::optional<bool> pair;
   try {
-    if (!isStereoCalibration(depth.calibration))
-      throw UsageError(where +
-                       "one camera's calibration, but --stereo needs the pair's (M1 D1 M2 "
-                       "D2 R T, as `lapar calibrate --right` writes)");
-    rig = loadStereoCalibration(depth.calibration);
-    TipLocator::Settings settings = monoDepthSettings(depth.marker_width_mm, tools_->detector());
-    // Rectified at the views' own size: the tips are found at full size too.
-    depth_ = StereoTips(TipLocator(rig, frame_size_, std::move(settings)),
-                        lessonToolDetector(lesson_, reference_.size()));
-  } catch (const UsageError&) {
-    throw;
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    throw Error(m.rfind("--calibration", 0) == 0 ? m : where + m);
+    pair = isStereoCalibration(depth.calibration);
+  } catch (const Error&) {
+    // unreadable: stereoTipDepth says why, with the file
   }
+  if (pair && !*pair)
+    throw UsageError("--calibration " + depth.calibration +
+                     ": one camera's calibration, but --stereo needs the pair's (M1 D1 M2 D2 R "
+                     "T, as `lapar calibrate --right` writes)");
+  // Rectified at the views' own size: the tips are found at full size too.
+  depth_ = stereoTipDepth(depth.calibration,
+                          monoDepthSettings(depth.marker_width_mm, tools_->detector()), frame_size_,
+                          lessonToolDetector(lesson_, reference_.size()));
   tools_at_full_size_ = true;
-  camera_ = rig.left;
+  camera_ = depth_->locator().leftCamera();
   camera_->width = frame_size_.width;
   camera_->height = frame_size_.height;
   right_views_.emplace(frame_size_);

@@ -7,6 +7,12 @@
 namespace lapar {
 namespace {
 
+// lapar::Error with the option and file in front, once.
+[[noreturn]] void rethrowFor(const std::string& calibration, const Error& e) {
+  const std::string m = e.what();
+  throw Error(m.rfind("--calibration", 0) == 0 ? m : "--calibration " + calibration + ": " + m);
+}
+
 std::string sizeText(cv::Size s) {
   return std::to_string(s.width) + "x" + std::to_string(s.height);
 }
@@ -38,8 +44,7 @@ CameraIntrinsics cameraForFrames(const std::string& calibration, cv::Size frame)
   try {
     camera = loadCameraCalibration(calibration);
   } catch (const Error& e) {
-    const std::string m = e.what();
-    throw Error(m.rfind("--calibration", 0) == 0 ? m : where + m);
+    rethrowFor(calibration, e);
   }
   const cv::Size calibrated(camera.width, camera.height);
   if (calibrated.width > 0 && calibrated != frame)
@@ -56,6 +61,18 @@ StereoTips monoTipDepth(const CameraIntrinsics& camera, TipLocator::Settings set
   const cv::Size own(camera.width, camera.height);
   const CameraIntrinsics seen = view == own ? camera : scaledIntrinsics(camera, view);
   return StereoTips(TipLocator(seen, std::move(settings)), nullptr);
+}
+
+StereoTips stereoTipDepth(const std::string& calibration, TipLocator::Settings settings,
+                          cv::Size view, std::unique_ptr<ToolDetector> right_detector) {
+  try {
+    const StereoRig rig = loadStereoCalibration(calibration);
+    return StereoTips(TipLocator(rig, view, std::move(settings)), std::move(right_detector));
+  } catch (const UsageError&) {
+    throw;
+  } catch (const Error& e) {
+    rethrowFor(calibration, e);
+  }
 }
 
 }  // namespace lapar

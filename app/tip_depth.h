@@ -14,6 +14,7 @@
 // Tips carried without a detection have no width, so no millimetres.
 
 #include <map>
+#include <memory>
 #include <opencv2/core/types.hpp>
 #include <string>
 
@@ -37,5 +38,10 @@ CameraIntrinsics cameraForFrames(const std::string& calibration, cv::Size frame)
 // The monocular locator for tips found in `view` (the frames' size, or a tracking view's).
 StereoTips monoTipDepth(const CameraIntrinsics& camera, TipLocator::Settings settings,
                         cv::Size view);
+// The stereo locator: the pair's calibration (M1 D1 M2 D2 R T) rectified at the views' size,
+// `right_detector` run on the right view, and `settings` for the monocular fallback. Throws
+// lapar::Error starting "--calibration FILE: " (a missing key is named with its line).
+StereoTips stereoTipDepth(const std::string& calibration, TipLocator::Settings settings,
+                          cv::Size view, std::unique_ptr<ToolDetector> right_detector);
 
 }  // namespace lapar

@@ -82,13 +82,9 @@ std::optional<StereoTips> makeLocator(const TipTrackOptions& o, cv::Size view,
   const bool stereo_input = !o.stereo.empty() || !o.right.empty();
   const std::string where = "--calibration " + o.calibration + ": ";
   try {
-    if (stereo_input) {
-      TipLocator::Settings settings;
-      settings.marker_width_mm = o.marker_width_mm;
-      // Loads M1 D1 M2 D2 R T; a missing key is named with its file and line.
-      const StereoRig rig = loadStereoCalibration(o.calibration);
-      return StereoTips(TipLocator(rig, view, settings), createToolDetector(o.detector));
-    }
+    if (stereo_input)
+      return stereoTipDepth(o.calibration, monoDepthSettings(o.marker_width_mm, tracking), view,
+                            createToolDetector(o.detector));
     TipLocator::Settings settings = monoDepthSettings(o.marker_width_mm, tracking);
     const bool widths = knowsAWidth(settings);
     if (isStereoCalibration(o.calibration) && !widths)
