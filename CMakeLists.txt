@@ -40,9 +40,11 @@ pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # glTF images, through tinygltf
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # lapar author's UI (GLFW + OpenGL3 back ends)
 
-# Sources are globbed per module so each module folder is self-describing.
+# Sources are globbed per module folder (sub-folders included) so each folder is self-describing.
+# Every module is one library that links only the modules it may use (docs/ARCHITECTURE.md);
+# tests/architecture checks the same graph from the includes.
 function(lapar_module_sources out dir)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   set(${out} ${srcs} PARENT_SCOPE)
 endfunction()
 
@@ -51,22 +53,22 @@ lapar_module_sources(MEDIA_SRCS media)
 add_library(lapar_media STATIC ${MEDIA_SRCS})
 target_include_directories(lapar_media PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # No opencv_imgcodecs: Debian's pulls in GDAL, GDCM, HDF5 (~300 libraries, ~45 MB resident);
-# images go through FFmpeg instead (media/image_io.h). Tests may use it.
+# images go through FFmpeg instead (media/ffmpeg/image_io.h). Tests may use it.
 target_link_libraries(lapar_media PUBLIC opencv_core opencv_imgproc
   PRIVATE PkgConfig::FFMPEG Threads::Threads)
 
-# ---- tracking: anchors, tools, geometry, metrics -> SceneState (no GL) ----
+# ---- tracking: anchor/, tools/, motion/, stereo/ -> SceneState (no GL) ----
 lapar_module_sources(TRACKING_SRCS tracking)
 add_library(lapar_tracking STATIC ${TRACKING_SRCS})
 target_link_libraries(lapar_tracking PUBLIC lapar_media opencv_video opencv_features2d
   opencv_calib3d opencv_tracking opencv_ml opencv_objdetect Eigen3::Eigen)
 
-# ---- lesson: lesson model, DrawList, player (no GL) ----
+# ---- lesson: format/ (model, JSON), player/ (steps, triggers), draw/ (DrawList) (no GL) ----
 lapar_module_sources(LESSON_SRCS lesson)
 add_library(lapar_lesson STATIC ${LESSON_SRCS})
 target_link_libraries(lapar_lesson PUBLIC lapar_tracking nlohmann_json::nlohmann_json)
 
-# ---- render: GL contexts, RAII GL objects, compositor, text ----
+# ---- render: gl/ (contexts, RAII objects), text/, models/ (glTF), compositor/ ----
 include(cmake/EmbedShaders.cmake)
 file(GLOB SHADER_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
 lapar_embed_shaders(${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp ${SHADER_FILES})
@@ -76,13 +78,34 @@ target_link_libraries(lapar_render PUBLIC lapar_lesson PkgConfig::EPOXY glm::glm
   PRIVATE glfw OpenGL::EGL Freetype::Freetype Fontconfig::Fontconfig TinyGLTF::TinyGLTF
   PkgConfig::STB)
 
-# ---- app: the `lapar` command ----
-file(GLOB APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
-list(FILTER APP_SRCS EXCLUDE REGEX ".*/main\\.cpp$")
-add_library(lapar_app STATIC ${APP_SRCS})
-target_link_libraries(lapar_app PUBLIC lapar_render CLI11::CLI11 PRIVATE PkgConfig::IMGUI glfw)
-add_executable(lapar app/main.cpp)
-target_link_libraries(lapar PRIVATE lapar_app)
+# ---- app/report: the training run's metrics JSON, plots and HTML report (no GL) ----
+lapar_module_sources(REPORT_SRCS app/report)
+add_library(lapar_report STATIC ${REPORT_SRCS})
+target_link_libraries(lapar_report PUBLIC lapar_lesson)
+
+# ---- app/session: the frame loop, lesson session and tip depth every front end shares ----
+lapar_module_sources(SESSION_SRCS app/session)
+add_library(lapar_session STATIC ${SESSION_SRCS})
+target_link_libraries(lapar_session PUBLIC lapar_render lapar_report CLI11::CLI11 PRIVATE glfw)
+
+# ---- app/synth: the synthetic box-trainer scene (rendered with GL) ----
+lapar_module_sources(SYNTH_SRCS app/synth)
+add_library(lapar_synth STATIC ${SYNTH_SRCS})
+target_link_libraries(lapar_synth PUBLIC lapar_render)
+
+# ---- app/editor: lesson authoring and the marker picker (ImGui windows) ----
+lapar_module_sources(EDITOR_SRCS app/editor)
+add_library(lapar_editor STATIC ${EDITOR_SRCS})
+target_link_libraries(lapar_editor PUBLIC lapar_session PRIVATE PkgConfig::IMGUI glfw)
+
+# ---- app/cli: the `lapar` command and its subcommands ----
+lapar_module_sources(CLI_SRCS app/cli)
+list(FILTER CLI_SRCS EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(lapar_cli STATIC ${CLI_SRCS})
+target_link_libraries(lapar_cli PUBLIC lapar_session lapar_editor lapar_synth lapar_report
+  PRIVATE glfw)
+add_executable(lapar app/cli/main.cpp)
+target_link_libraries(lapar PRIVATE lapar_cli)
 
 if(LAPAR_BUILD_TESTS)
   enable_testing()

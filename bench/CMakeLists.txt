@@ -6,20 +6,20 @@ if(benchmark_FOUND AND BENCH_SRCS)
   foreach(src IN LISTS BENCH_SRCS)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE lapar_app benchmark::benchmark benchmark::benchmark_main)
+    target_link_libraries(${name} PRIVATE lapar_render benchmark::benchmark benchmark::benchmark_main)
   endforeach()
 endif()
 
 # ---- anchors (issue 3): the accuracy evaluation, a plain executable (bench/eval_anchors.sh) ----
 add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchors_metrics.cpp)
 target_include_directories(eval_anchors PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(eval_anchors PRIVATE lapar_app)
+target_link_libraries(eval_anchors PRIVATE lapar_synth)
 
 # ---- instrument tips (issue 4): accuracy and speed of the tip detectors and tracker, a plain
 # executable (bench/eval_tips.sh drives it over lapar synth sequences and the cholec footage) ----
 add_executable(eval_tips eval_tips.cpp)
 target_include_directories(eval_tips PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(eval_tips PRIVATE lapar_app)
+target_link_libraries(eval_tips PRIVATE lapar_tracking)
 
 # ---- calibration and stereo (issue 4): does a calibration rectify its stereo video? ----
 add_executable(stereo_check stereo_check.cpp)

@@ -13,10 +13,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "tracking/anchor_acquisition.h"
-#include "tracking/anchor_template.h"
-#include "tracking/anchor_tracker.h"
-#include "tracking/frame_pyramid.h"
+#include "tracking/anchor/anchor_acquisition.h"
+#include "tracking/anchor/anchor_template.h"
+#include "tracking/anchor/anchor_tracker.h"
+#include "tracking/anchor/frame_pyramid.h"
 
 namespace lapar {
 namespace {

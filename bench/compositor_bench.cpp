@@ -7,11 +7,11 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "render/color.h"
-#include "render/compositor.h"
-#include "render/gl_context.h"
-#include "render/i420_readback.h"
-#include "render/overlay_blend.h"
+#include "render/compositor/color.h"
+#include "render/compositor/compositor.h"
+#include "render/compositor/i420_readback.h"
+#include "render/compositor/overlay_blend.h"
+#include "render/gl/gl_context.h"
 
 namespace lapar {
 namespace {

@@ -20,14 +20,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/synth_scene.h"
+#include "app/synth/synth_scene.h"
 #include "bench/eval_anchors_metrics.h"
 #include "bench/eval_anchors_scenes.h"
 #include "media/error.h"
 #include "media/frame_source.h"
-#include "tracking/anchor_geometry.h"
-#include "tracking/anchor_tracker.h"
-#include "tracking/geometry.h"
+#include "media/geometry.h"
+#include "tracking/anchor/anchor_geometry.h"
+#include "tracking/anchor/anchor_tracker.h"
 
 namespace lapar {
 namespace {

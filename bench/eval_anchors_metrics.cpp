@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "tracking/geometry.h"
+#include "media/geometry.h"
 
 namespace lapar {
 namespace {

@@ -7,10 +7,10 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "app/synth_scene.h"
+#include "app/synth/synth_scene.h"
 #include "media/error.h"
-#include "tracking/anchor_geometry.h"
-#include "tracking/geometry.h"
+#include "media/geometry.h"
+#include "tracking/anchor/anchor_geometry.h"
 
 namespace lapar {
 namespace {

@@ -19,7 +19,7 @@
 
 #include "media/frame.h"
 #include "media/frame_source.h"
-#include "tracking/anchor_region.h"
+#include "tracking/anchor/anchor_region.h"
 
 namespace lapar {
 

@@ -29,11 +29,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
+#include "media/ffmpeg/image_io.h"
 #include "media/frame_source.h"
-#include "media/image_io.h"
-#include "tracking/tip_labels.h"
-#include "tracking/tool_detector.h"
-#include "tracking/tool_tracker.h"
+#include "tracking/tools/tip_labels.h"
+#include "tracking/tools/tool_detector.h"
+#include "tracking/tools/tool_tracker.h"
 
 namespace lapar {
 namespace {

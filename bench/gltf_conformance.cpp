@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "media/error.h"
-#include "render/gltf_model.h"
+#include "render/models/gltf_model.h"
 
 namespace {
 

@@ -30,12 +30,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
-#include "media/image_io.h"
-#include "render/gl_context.h"
-#include "render/gl_objects.h"
-#include "render/gltf_model.h"
-#include "render/gltf_pose.h"
-#include "render/model_renderer.h"
+#include "media/ffmpeg/image_io.h"
+#include "render/gl/gl_context.h"
+#include "render/gl/gl_objects.h"
+#include "render/models/gltf_model.h"
+#include "render/models/gltf_pose.h"
+#include "render/models/model_renderer.h"
 
 namespace {
 

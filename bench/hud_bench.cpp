@@ -10,9 +10,9 @@
 
 #include <epoxy/gl.h>
 
-#include "lesson/hud.h"
-#include "render/compositor.h"
-#include "render/gl_context.h"
+#include "lesson/draw/hud.h"
+#include "render/compositor/compositor.h"
+#include "render/gl/gl_context.h"
 
 namespace lapar {
 namespace {

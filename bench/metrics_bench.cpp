@@ -9,7 +9,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "tracking/motion_analyzer.h"
+#include "tracking/motion/motion_analyzer.h"
 
 namespace lapar {
 namespace {

@@ -10,10 +10,10 @@
 #include <epoxy/gl.h>
 #include <opencv2/core.hpp>
 
-#include "render/gl_context.h"
-#include "render/gl_objects.h"
-#include "render/gltf_pose.h"
-#include "render/model_renderer.h"
+#include "render/gl/gl_context.h"
+#include "render/gl/gl_objects.h"
+#include "render/models/gltf_pose.h"
+#include "render/models/model_renderer.h"
 
 namespace lapar {
 namespace {

@@ -14,10 +14,10 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "media/error.h"
-#include "media/image_io.h"
+#include "media/ffmpeg/image_io.h"
 #include "media/stereo_source.h"
-#include "tracking/calibration.h"
-#include "tracking/stereo.h"
+#include "tracking/stereo/calibration.h"
+#include "tracking/stereo/stereo.h"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "tracking/tool_geometry.h"
+#include "tracking/tools/tool_geometry.h"
 
 namespace lapar {
 namespace {

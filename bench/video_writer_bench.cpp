@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <opencv2/core.hpp>
 
-#include "media/video_writer.h"
+#include "media/ffmpeg/video_writer.h"
 
 namespace lapar {
 namespace {

@@ -2,9 +2,9 @@
 
 #include <sys/stat.h>
 
-#include "media/camera_source.h"
+#include "media/ffmpeg/camera_source.h"
+#include "media/ffmpeg/video_reader.h"
 #include "media/image_sequence_reader.h"
-#include "media/video_reader.h"
 
 namespace lapar {
 

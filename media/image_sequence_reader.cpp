@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
-#include "media/image_io.h"
+#include "media/ffmpeg/image_io.h"
 
 namespace lapar {
 

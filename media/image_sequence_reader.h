@@ -2,7 +2,7 @@
 // ImageSequenceReader: frames from a printf pattern (shots/img_%04d.png) or from every PNG/JPEG
 // in a folder (sorted by name), at a given frame rate (pts_us = index / rate, default 30 fps).
 // A pattern takes every file it matches in numeric order: the start number (0, 1, 7, ...) is the
-// first one there and gaps are skipped. Images decode with FFmpeg (media/image_io.h); I420 comes from OpenCV's
+// first one there and gaps are skipped. Images decode with FFmpeg (media/ffmpeg/image_io.h); I420 comes from OpenCV's
 // BGR -> I420, which is BT.601 limited range (tagged so). Reads one image per read(): it does NOT
 // prefetch.
 

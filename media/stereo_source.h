@@ -9,7 +9,7 @@
 //
 // The halves are views into the decoded frame (no copy). Two streams are paired by position,
 // not by timestamp: the pair carries the left stream's pts_us. It does NOT rectify
-// (tracking/stereo.h does).
+// (tracking/stereo/stereo.h does).
 
 #include <memory>
 #include <optional>

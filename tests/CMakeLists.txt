@@ -35,7 +35,7 @@ lapar_test_suite(tracking unit lapar_tracking)
 lapar_test_suite(lesson unit lapar_lesson)
 lapar_test_suite(render gl lapar_render)
 lapar_test_suite(window window lapar_render)
-lapar_test_suite(app integration lapar_app)
+lapar_test_suite(app integration lapar_cli)
 # The tips integration test draws its stereo instruments with the tracking tests' scenes.
 target_sources(lapar_app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tracking/tool_test_scenes.cpp)
 
@@ -43,6 +43,18 @@ target_sources(lapar_app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tracking/tool
 # The marker picker's test draws banded instruments with the tracking tests' scenes and reads
 # the marker file it wrote.
 if(TARGET lapar_window_tests)
-  target_link_libraries(lapar_window_tests PRIVATE X11 Xtst lapar_tracking lapar_app)
+  target_link_libraries(lapar_window_tests PRIVATE X11 Xtst lapar_tracking lapar_cli)
   target_sources(lapar_window_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tracking/tool_test_scenes.cpp)
 endif()
+
+# The module dependency rule (docs/ARCHITECTURE.md), read from every include; the self-test
+# shows that the checker catches an edge added outside the graph.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Architecture.IncludesFollowTheModuleGraph
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_includes.py
+  ${PROJECT_SOURCE_DIR})
+add_test(NAME Architecture.AnEdgeOutsideTheGraphIsCaught
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_includes.py
+  --self-test)
+set_tests_properties(Architecture.IncludesFollowTheModuleGraph
+  Architecture.AnEdgeOutsideTheGraphIsCaught PROPERTIES LABELS unit)

@@ -5,13 +5,17 @@
 # scenes with a caption rendered on by `lapar render`) and the 3D instrument models (glTF, made
 # by assets/models/make_instruments.py: Python 3's standard library, no download).
 #
-#   tutorials/make_media.sh LAPAR [DEST]   DEST: where the tutorial folders are (default: here)
+#   tutorials/make_media.sh LAPAR [DEST [LESSON...]]
+#       DEST: where the tutorial folders are (default: here); LESSON: only these lessons' media
+#       (default: all three)
 #
 # Files that exist are kept (delete them, or pass FORCE=1, to make them again); models are made
 # again when the script that makes them is newer.
 set -euo pipefail
 LAPAR=${1:?usage: make_media.sh LAPAR [DEST]}
 DEST=${2:-$(cd "$(dirname "$0")" && pwd)}
+LESSONS=("${@:3}")
+[ ${#LESSONS[@]} -gt 0 ] || LESSONS=(pattern-cutting peg-transfer intracorporeal-suturing)
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 
@@ -33,7 +37,7 @@ synth_clip() {
 }
 
 # The reference frame: frame 0 of the demo input's scene (./run demo: seed 1, mixed motion).
-for lesson in pattern-cutting peg-transfer intracorporeal-suturing; do
+for lesson in "${LESSONS[@]}"; do
   mkdir -p "$DEST/$lesson"
   if missing "$DEST/$lesson/reference.png"; then
     [ -s "$TMP/reference.png" ] || quiet "$LAPAR" synth --output "$TMP/reference.png" \
@@ -43,24 +47,6 @@ for lesson in pattern-cutting peg-transfer intracorporeal-suturing; do
     echo "made $DEST/$lesson/reference.png" >&2
   fi
 done
-
-synth_clip "$DEST/pattern-cutting/clips/demo.mp4" 7 zoom 2 3 "Expert demo: cut on the line"
-
-overview=$DEST/peg-transfer/images/overview.png
-if missing "$overview"; then
-  mkdir -p "$(dirname "$overview")"
-  quiet "$LAPAR" synth --output "$TMP/peg.png" --truth "$TMP/peg.csv" --size 376x212 --seed 3 \
-    --motion pan --tools 2 --seconds 0.04
-  quiet "$LAPAR" render --input "$TMP/peg.png" --output "$overview" \
-    --text "Touch the pegs in turn"
-  echo "made $overview" >&2
-fi
-
-suture=$DEST/intracorporeal-suturing/clips
-synth_clip "$suture/position.mp4" 11 zoom 1 2 "1. Needle position"
-synth_clip "$suture/drive.mp4" 12 pan 2 2 "2. Driving the needle"
-synth_clip "$suture/pull.mp4" 13 tilt 2 2 "3. Pulling through"
-synth_clip "$suture/knot.mp4" 14 shake 2 2 "4. Knots"
 
 # models LESSON NAME...: the lesson's glTF instrument models, in LESSON/models/.
 MODELS_SCRIPT=$(cd "$(dirname "$0")/.." && pwd)/assets/models/make_instruments.py
@@ -74,5 +60,33 @@ models() {
   quiet python3 "$MODELS_SCRIPT" --output "$dir" --only "${want[@]}"
   for name in "${want[@]}"; do echo "made $dir/$name.glb" >&2; done
 }
-models intracorporeal-suturing needle_driving
-models pattern-cutting scissors
+
+media_pattern-cutting() {
+  synth_clip "$DEST/pattern-cutting/clips/demo.mp4" 7 zoom 2 3 "Expert demo: cut on the line"
+  models pattern-cutting scissors
+}
+
+media_peg-transfer() {
+  local overview=$DEST/peg-transfer/images/overview.png
+  missing "$overview" || return 0
+  mkdir -p "$(dirname "$overview")"
+  quiet "$LAPAR" synth --output "$TMP/peg.png" --truth "$TMP/peg.csv" --size 376x212 --seed 3 \
+    --motion pan --tools 2 --seconds 0.04
+  quiet "$LAPAR" render --input "$TMP/peg.png" --output "$overview" \
+    --text "Touch the pegs in turn"
+  echo "made $overview" >&2
+}
+
+media_intracorporeal-suturing() {
+  local suture=$DEST/intracorporeal-suturing/clips
+  synth_clip "$suture/position.mp4" 11 zoom 1 2 "1. Needle position"
+  synth_clip "$suture/drive.mp4" 12 pan 2 2 "2. Driving the needle"
+  synth_clip "$suture/pull.mp4" 13 tilt 2 2 "3. Pulling through"
+  synth_clip "$suture/knot.mp4" 14 shake 2 2 "4. Knots"
+  models intracorporeal-suturing needle_driving
+}
+
+for lesson in "${LESSONS[@]}"; do
+  declare -F "media_$lesson" >/dev/null || { echo "make_media.sh: no lesson $lesson" >&2; exit 2; }
+  "media_$lesson"
+done

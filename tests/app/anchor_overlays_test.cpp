@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/anchor_overlays.h"
+#include "app/cli/anchor_overlays.h"
 #include "media/error.h"
 #include "tests/support/test_support.h"
 

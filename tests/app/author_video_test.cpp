@@ -5,9 +5,9 @@
 #include <chrono>
 #include <thread>
 
-#include "app/author_video.h"
-#include "lesson/lesson_document.h"
-#include "media/image_io.h"
+#include "app/editor/author_video.h"
+#include "lesson/format/lesson_document.h"
+#include "media/ffmpeg/image_io.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

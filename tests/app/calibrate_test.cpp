@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "tests/support/test_support.h"
-#include "tracking/calibration.h"
+#include "tracking/stereo/calibration.h"
 
 namespace lapar {
 namespace {

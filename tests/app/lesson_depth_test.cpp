@@ -11,8 +11,8 @@
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "media/image_io.h"
-#include "media/video_writer.h"
+#include "media/ffmpeg/image_io.h"
+#include "media/ffmpeg/video_writer.h"
 #include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"

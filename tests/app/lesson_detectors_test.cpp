@@ -3,7 +3,7 @@
 // into fractions), and a band in a colour only the lesson names is found.
 #include <gtest/gtest.h>
 
-#include "app/lesson_detectors.h"
+#include "app/session/lesson_detectors.h"
 #include "tests/tracking/tool_test_scenes.h"
 
 namespace lapar {

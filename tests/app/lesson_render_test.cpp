@@ -10,7 +10,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "media/video_reader.h"
+#include "media/ffmpeg/video_reader.h"
 #include "tests/lesson/lesson_fixture.h"
 #include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"

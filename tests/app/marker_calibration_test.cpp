@@ -9,11 +9,11 @@
 #include <opencv2/core/persistence.hpp>
 #include <sstream>
 
-#include "media/video_writer.h"
+#include "media/ffmpeg/video_writer.h"
 #include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
-#include "tracking/marker_detector.h"
+#include "tracking/tools/marker_detector.h"
 
 namespace lapar {
 namespace {

@@ -9,9 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "media/image_io.h"
-#include "media/video_reader.h"
-#include "media/video_writer.h"
+#include "media/ffmpeg/image_io.h"
+#include "media/ffmpeg/video_reader.h"
+#include "media/ffmpeg/video_writer.h"
 #include "tests/support/test_support.h"
 
 namespace lapar {

@@ -6,10 +6,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "app/synth_scene.h"
-#include "render/compositor.h"
-#include "render/endoscope_look.h"
-#include "render/gl_context.h"
+#include "app/synth/endoscope_look.h"
+#include "app/synth/synth_scene.h"
+#include "render/compositor/compositor.h"
+#include "render/gl/gl_context.h"
 #include "tests/support/golden_image.h"
 
 namespace lapar {

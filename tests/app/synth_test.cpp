@@ -7,11 +7,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/synth_scene.h"
+#include "app/synth/synth_scene.h"
 #include "media/error.h"
-#include "media/video_reader.h"
+#include "media/ffmpeg/video_reader.h"
+#include "media/geometry.h"
 #include "tests/support/test_support.h"
-#include "tracking/geometry.h"
 
 namespace lapar {
 namespace {

@@ -6,9 +6,9 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "media/geometry.h"
 #include "tests/support/suite_fixture.h"
 #include "tests/support/test_support.h"
-#include "tracking/geometry.h"
 
 namespace lapar {
 namespace {

@@ -6,7 +6,7 @@
 #include <memory>
 #include <opencv2/imgproc.hpp>
 
-#include "app/tracking_view.h"
+#include "app/session/tracking_view.h"
 
 namespace lapar {
 namespace {

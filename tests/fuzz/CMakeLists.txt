@@ -6,10 +6,10 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(LESSON_PARSE_SRCS
-  lesson/anchor_file.cpp lesson/lesson.cpp lesson/lesson_json.cpp lesson/lesson_loader.cpp
-  lesson/lesson_parse_overlays.cpp lesson/lesson_parse_triggers.cpp lesson/lesson_parser.cpp
-  lesson/lesson_paths.cpp lesson/reference_bands.cpp
-  tracking/anchor_region.cpp tracking/motion_types.cpp)
+  lesson/format/anchor_file.cpp lesson/format/lesson.cpp lesson/format/lesson_json.cpp lesson/format/lesson_loader.cpp
+  lesson/format/lesson_parse_overlays.cpp lesson/format/lesson_parse_triggers.cpp lesson/format/lesson_parser.cpp
+  lesson/format/lesson_paths.cpp lesson/player/reference_bands.cpp
+  tracking/anchor/anchor_region.cpp tracking/motion/motion_types.cpp)
 list(TRANSFORM LESSON_PARSE_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)
 
 add_executable(lapar_lesson_parse_fuzz lesson_parse_fuzz.cpp ${LESSON_PARSE_SRCS})
@@ -22,8 +22,8 @@ target_link_libraries(lapar_lesson_parse_fuzz PRIVATE opencv_core opencv_imgproc
   nlohmann_json::nlohmann_json)
 
 # glTF loading (issue 7): tinygltf and lapar's checks, images through Debian's libstb.
-set(GLTF_PARSE_SRCS render/gltf_accessor.cpp render/gltf_convert.cpp render/gltf_convert_mesh.cpp
-  render/gltf_tinygltf.cpp)
+set(GLTF_PARSE_SRCS render/models/gltf_accessor.cpp render/models/gltf_convert.cpp render/models/gltf_convert_mesh.cpp
+  render/models/gltf_tinygltf.cpp)
 list(TRANSFORM GLTF_PARSE_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)
 add_executable(lapar_gltf_parse_fuzz gltf_parse_fuzz.cpp ${GLTF_PARSE_SRCS})
 target_include_directories(lapar_gltf_parse_fuzz PRIVATE ${PROJECT_SOURCE_DIR})

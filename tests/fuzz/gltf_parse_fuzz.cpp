@@ -9,7 +9,7 @@
 #include <string>
 
 #include "media/error.h"
-#include "render/gltf_model.h"
+#include "render/models/gltf_model.h"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "lesson/lesson_loader.h"
+#include "lesson/format/lesson_loader.h"
 
 namespace {
 

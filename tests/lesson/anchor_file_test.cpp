@@ -3,7 +3,7 @@
 
 #include <fstream>
 
-#include "lesson/anchor_file.h"
+#include "lesson/format/anchor_file.h"
 #include "media/error.h"
 #include "tests/support/test_support.h"
 

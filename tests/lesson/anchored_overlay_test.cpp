@@ -2,9 +2,9 @@
 // anchor being lost (where it was last seen) and back in on re-acquisition, on the lesson clock.
 #include <gtest/gtest.h>
 
-#include "lesson/anchor_debug_layer.h"
-#include "lesson/anchored_overlay.h"
-#include "tracking/anchor_geometry.h"
+#include "lesson/draw/anchor_debug_layer.h"
+#include "lesson/player/anchored_overlay.h"
+#include "tracking/anchor/anchor_geometry.h"
 
 namespace lapar {
 namespace {

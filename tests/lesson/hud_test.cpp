@@ -1,7 +1,7 @@
 // The HUD layout without GL: what it draws, where, in which colours, at 720p and 1080p.
 #include <gtest/gtest.h>
 
-#include "lesson/hud.h"
+#include "lesson/draw/hud.h"
 
 namespace lapar {
 namespace {

@@ -2,7 +2,7 @@
 // validation in lapar lesson check's words, and the editing helpers' geometry.
 #include <gtest/gtest.h>
 
-#include "lesson/lesson_document.h"
+#include "lesson/format/lesson_document.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

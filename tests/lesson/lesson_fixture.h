@@ -11,9 +11,9 @@
 #include <sstream>
 #include <string>
 
-#include "lesson/lesson_loader.h"
-#include "media/image_io.h"
-#include "media/video_writer.h"
+#include "lesson/format/lesson_loader.h"
+#include "media/ffmpeg/image_io.h"
+#include "media/ffmpeg/video_writer.h"
 #include "tests/support/test_support.h"
 
 namespace lapar::test {

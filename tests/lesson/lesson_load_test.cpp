@@ -1,7 +1,7 @@
 // The worked example of docs/LESSONS.md loads with every field, through the real media probe.
 #include <gtest/gtest.h>
 
-#include "lesson/lesson_loader.h"
+#include "lesson/format/lesson_loader.h"
 #include "tests/lesson/lesson_fixture.h"
 #include "tests/support/suite_fixture.h"
 

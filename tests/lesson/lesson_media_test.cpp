@@ -2,7 +2,7 @@
 // a truncated or garbage .mp4, a .glb without its header, an empty detector model.
 #include <gtest/gtest.h>
 
-#include "lesson/lesson_loader.h"
+#include "lesson/format/lesson_loader.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

@@ -1,10 +1,10 @@
 // Media paths stay inside the lesson folder: absolute paths, `..` that climbs out and symbolic
 // links that point out are refused; `..` that stays inside and links within the folder are fine.
-#include "lesson/lesson_paths.h"
+#include "lesson/format/lesson_paths.h"
 
 #include <gtest/gtest.h>
 
-#include "lesson/lesson_loader.h"
+#include "lesson/format/lesson_loader.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

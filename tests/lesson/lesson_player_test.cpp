@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "lesson/lesson_loader.h"
-#include "lesson/lesson_player.h"
-#include "lesson/model_placement.h"
+#include "lesson/format/lesson_loader.h"
+#include "lesson/player/lesson_player.h"
+#include "lesson/player/model_placement.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

@@ -4,7 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "lesson/lesson_loader.h"
+#include "lesson/format/lesson_loader.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

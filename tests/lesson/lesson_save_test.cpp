@@ -7,7 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "lesson/lesson_writer.h"
+#include "lesson/format/lesson_writer.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

@@ -5,7 +5,7 @@
 
 #include <functional>
 
-#include "lesson/lesson_loader.h"
+#include "lesson/format/lesson_loader.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

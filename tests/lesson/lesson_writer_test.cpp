@@ -5,7 +5,7 @@
 
 #include <set>
 
-#include "lesson/lesson_writer.h"
+#include "lesson/format/lesson_writer.h"
 #include "tests/lesson/lesson_fixture.h"
 
 namespace lapar {

@@ -5,7 +5,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
-#include "lesson/model_placement.h"
+#include "lesson/player/model_placement.h"
 
 namespace lapar {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "lesson/tip_trail.h"
+#include "lesson/draw/tip_trail.h"
 
 namespace lapar {
 namespace {

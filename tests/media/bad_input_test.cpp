@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "media/error.h"
-#include "media/video_reader.h"
+#include "media/ffmpeg/video_reader.h"
 #include "tests/media/media_fixtures.h"
 
 namespace lapar {

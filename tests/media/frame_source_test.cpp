@@ -9,10 +9,10 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "media/camera_source.h"
 #include "media/error.h"
+#include "media/ffmpeg/camera_source.h"
+#include "media/ffmpeg/video_reader.h"
 #include "media/image_sequence_reader.h"
-#include "media/video_reader.h"
 #include "tests/media/media_fixtures.h"
 
 namespace lapar {

@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "media/error.h"
-#include "media/image_io.h"
+#include "media/ffmpeg/image_io.h"
 #include "tests/support/test_support.h"
 
 namespace lapar {

@@ -7,8 +7,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "media/ffmpeg/video_reader.h"
 #include "media/media_log.h"
-#include "media/video_reader.h"
 
 namespace lapar::test {
 

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "media/ffmpeg/video_writer.h"
 #include "media/frame.h"
 #include "media/frame_source.h"
-#include "media/video_writer.h"
 #include "tests/support/test_support.h"
 
 namespace lapar::test {

@@ -5,7 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "media/error.h"
-#include "media/image_io.h"
+#include "media/ffmpeg/image_io.h"
 #include "media/stereo_source.h"
 #include "tests/media/media_fixtures.h"
 

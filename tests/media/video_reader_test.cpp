@@ -1,7 +1,7 @@
 // VideoReader: Debian's sample videos, timestamps and indexes, seeking, rotation metadata,
 // pixel formats and the lifetime of zero-copy I420 planes.
 
-#include "media/video_reader.h"
+#include "media/ffmpeg/video_reader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // VideoWriter: encode -> decode round trips for every codec and container, exact timestamps,
 // colour tags, image outputs, usage errors and a crash-safe fragmented recording.
 
-#include "media/video_writer.h"
+#include "media/ffmpeg/video_writer.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,8 +13,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "media/error.h"
+#include "media/ffmpeg/video_reader.h"
 #include "media/image_sequence_reader.h"
-#include "media/video_reader.h"
 #include "tests/media/media_fixtures.h"
 
 namespace lapar {

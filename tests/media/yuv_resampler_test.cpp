@@ -5,7 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
-#include "media/yuv_resampler.h"
+#include "media/ffmpeg/yuv_resampler.h"
 #include "tests/media/media_fixtures.h"
 
 namespace lapar {

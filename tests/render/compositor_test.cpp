@@ -5,8 +5,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "render/compositor.h"
-#include "render/i420_readback.h"
+#include "render/compositor/compositor.h"
+#include "render/compositor/i420_readback.h"
 #include "tests/render/gl_test.h"
 #include "tests/render/gltf_builder.h"
 #include "tests/support/golden_image.h"

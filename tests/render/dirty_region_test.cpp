@@ -5,7 +5,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "render/dirty_region.h"
+#include "render/compositor/dirty_region.h"
 
 namespace lapar {
 namespace {

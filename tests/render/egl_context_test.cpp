@@ -6,8 +6,8 @@
 #include <thread>
 
 #include "media/error.h"
-#include "render/gl_check.h"
-#include "render/gl_objects.h"
+#include "render/gl/gl_check.h"
+#include "render/gl/gl_objects.h"
 #include "tests/render/gl_test.h"
 
 namespace lapar {

@@ -1,7 +1,7 @@
 // Text, CPU side: font discovery, UTF-8, layout metrics, kerning, alignment, the glyph atlas,
 // and a rendered PNG (test-scratch/FontRender/text.png) to look at. No GL needed.
 
-#include "render/font.h"
+#include "render/text/font.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <random>
 
 #include "media/error.h"
-#include "render/gl_objects.h"
+#include "render/gl/gl_objects.h"
 #include "tests/render/gl_test.h"
 #include "tests/support/test_support.h"
 

@@ -1,13 +1,13 @@
 // RAII GL objects: move-only shape, no double delete, texture upload with strides, FBO checks,
 // GL error checks and the workaround registry.
 
-#include "render/gl_objects.h"
+#include "render/gl/gl_objects.h"
 
 #include <type_traits>
 #include <vector>
 
 #include "media/error.h"
-#include "render/gl_check.h"
+#include "render/gl/gl_check.h"
 #include "tests/render/gl_test.h"
 
 namespace lapar {

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "media/error.h"
-#include "render/gl_check.h"
+#include "render/gl/gl_check.h"
 
 namespace lapar::test {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 
 namespace lapar::test {
 

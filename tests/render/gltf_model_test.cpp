@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "media/error.h"
-#include "render/gltf_model.h"
+#include "render/models/gltf_model.h"
 #include "tests/render/gltf_builder.h"
 #include "tests/support/test_support.h"
 

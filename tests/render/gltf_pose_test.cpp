@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "render/gltf_pose.h"
+#include "render/models/gltf_pose.h"
 
 namespace lapar {
 namespace {

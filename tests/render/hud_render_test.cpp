@@ -6,8 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "lesson/hud.h"
-#include "render/compositor.h"
+#include "lesson/draw/hud.h"
+#include "render/compositor/compositor.h"
 #include "tests/render/gl_test.h"
 #include "tests/support/golden_image.h"
 #include "tests/support/test_support.h"

@@ -11,11 +11,11 @@
 
 #include <opencv2/core.hpp>
 
-#include "lesson/model_placement.h"
-#include "render/gl_objects.h"
-#include "render/gltf_model.h"
-#include "render/gltf_pose.h"
-#include "render/model_renderer.h"
+#include "lesson/player/model_placement.h"
+#include "render/gl/gl_objects.h"
+#include "render/models/gltf_model.h"
+#include "render/models/gltf_pose.h"
+#include "render/models/model_renderer.h"
 #include "tests/render/gl_test.h"
 #include "tests/support/golden_image.h"
 #include "tests/support/test_support.h"

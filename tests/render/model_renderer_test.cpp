@@ -8,9 +8,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "render/gl_objects.h"
-#include "render/gltf_model.h"
-#include "render/model_renderer.h"
+#include "render/gl/gl_objects.h"
+#include "render/models/gltf_model.h"
+#include "render/models/model_renderer.h"
 #include "tests/render/gl_test.h"
 #include "tests/render/gltf_builder.h"
 #include "tests/support/golden_image.h"

@@ -1,9 +1,9 @@
-#include "render/overlay_blend.h"
+#include "render/compositor/overlay_blend.h"
 
 #include <gtest/gtest.h>
 
 #include "media/error.h"
-#include "render/color.h"
+#include "render/compositor/color.h"
 
 namespace lapar {
 namespace {

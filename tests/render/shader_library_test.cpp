@@ -1,12 +1,12 @@
 // The shader library: embedded lookup, #version injection, line numbers in errors, and a real
 // draw into an FBO read back with glReadPixels.
 
-#include "render/shader_library.h"
+#include "render/gl/shader_library.h"
 
 #include <vector>
 
 #include "media/error.h"
-#include "render/gl_check.h"
+#include "render/gl/gl_check.h"
 #include "tests/render/gl_test.h"
 
 namespace lapar {

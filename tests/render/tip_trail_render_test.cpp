@@ -7,8 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "lesson/tip_trail.h"
-#include "render/compositor.h"
+#include "lesson/draw/tip_trail.h"
+#include "render/compositor/compositor.h"
 #include "tests/render/gl_test.h"
 #include "tests/support/golden_image.h"
 #include "tests/support/test_support.h"

@@ -3,10 +3,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "tracking/anchor_geometry.h"
-#include "tracking/anchor_region.h"
 #include "media/error.h"
-#include "tracking/geometry.h"
+#include "media/geometry.h"
+#include "tracking/anchor/anchor_geometry.h"
+#include "tracking/anchor/anchor_region.h"
 
 namespace lapar {
 namespace {

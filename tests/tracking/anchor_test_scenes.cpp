@@ -2,7 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "tracking/geometry.h"
+#include "media/geometry.h"
 
 namespace lapar::test {
 

@@ -7,10 +7,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
+#include "media/geometry.h"
 #include "tests/tracking/anchor_test_scenes.h"
-#include "tracking/anchor_geometry.h"
-#include "tracking/anchor_tracker.h"
-#include "tracking/geometry.h"
+#include "tracking/anchor/anchor_geometry.h"
+#include "tracking/anchor/anchor_tracker.h"
 
 namespace lapar {
 namespace {

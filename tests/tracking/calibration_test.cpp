@@ -6,7 +6,7 @@
 // intrinsics.yml is stereo_calib.cpp's M1 D1 M2 D2 (stereo_calib.xml there is only its image
 // list, and no extrinsics.yml ships: the baseline is checked against stereo_calib.cpp's own
 // procedure on the same corners).
-#include "tracking/calibration.h"
+#include "tracking/stereo/calibration.h"
 
 #include <gtest/gtest.h>
 

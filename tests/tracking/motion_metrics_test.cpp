@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "tests/tracking/motion_test_tracks.h"
-#include "tracking/motion_analyzer.h"
+#include "tracking/motion/motion_analyzer.h"
 
 namespace lapar {
 namespace {

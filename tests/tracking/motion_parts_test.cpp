@@ -6,9 +6,9 @@
 
 #include "media/error.h"
 #include "tests/tracking/motion_test_tracks.h"
-#include "tracking/motion_analyzer.h"
-#include "tracking/motion_filter.h"
-#include "tracking/motion_hull.h"
+#include "tracking/motion/motion_analyzer.h"
+#include "tracking/motion/motion_filter.h"
+#include "tracking/motion/motion_hull.h"
 
 namespace lapar {
 namespace {

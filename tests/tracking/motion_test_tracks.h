@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "tracking/motion_tracks.h"
+#include "tracking/motion/motion_tracks.h"
 
 namespace lapar::test {
 

@@ -4,7 +4,7 @@
 
 #include "media/error.h"
 #include "tests/support/test_support.h"
-#include "tracking/motion_tracks.h"
+#include "tracking/motion/motion_tracks.h"
 
 namespace lapar {
 namespace {

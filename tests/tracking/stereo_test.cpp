@@ -8,7 +8,7 @@
 
 #include "media/error.h"
 #include "tests/support/test_support.h"
-#include "tracking/stereo.h"
+#include "tracking/stereo/stereo.h"
 
 namespace lapar {
 namespace {

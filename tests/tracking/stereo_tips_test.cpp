@@ -2,7 +2,7 @@
 // known rig; the tracked tips get millimetres from the right view's detections (within 1 mm of
 // the truth), from row correlation without a right detector, and from the shaft's width with
 // one camera.
-#include "tracking/stereo_tips.h"
+#include "tracking/stereo/stereo_tips.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "tests/tracking/tool_test_scenes.h"
-#include "tracking/shaft_detector.h"
+#include "tracking/tools/shaft_detector.h"
 
 namespace lapar {
 namespace {

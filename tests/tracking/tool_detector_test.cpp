@@ -1,6 +1,6 @@
 // The tip detectors on synthetic frames with known tips: the shaft geometry detector, the
 // colour-marker detector (with its calibration step), the factory's errors.
-#include "tracking/tool_detector.h"
+#include "tracking/tools/tool_detector.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +14,8 @@
 #include "media/error.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
-#include "tracking/marker_detector.h"
-#include "tracking/shaft_detector.h"
+#include "tracking/tools/marker_detector.h"
+#include "tracking/tools/shaft_detector.h"
 
 namespace lapar {
 namespace {

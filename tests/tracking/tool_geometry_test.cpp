@@ -1,5 +1,5 @@
 // Image helpers the tip detectors share.
-#include "tracking/tool_geometry.h"
+#include "tracking/tools/tool_geometry.h"
 
 #include <gtest/gtest.h>
 

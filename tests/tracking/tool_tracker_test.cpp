@@ -9,9 +9,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "tests/tracking/tool_test_scenes.h"
-#include "tracking/shaft_detector.h"
-#include "tracking/tip_kalman.h"
-#include "tracking/tool_tracker.h"
+#include "tracking/tools/shaft_detector.h"
+#include "tracking/tools/tip_kalman.h"
+#include "tracking/tools/tool_tracker.h"
 
 namespace lapar {
 namespace {

@@ -13,8 +13,8 @@
 #include "media/error.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
-#include "tracking/tool_detector.h"
-#include "tracking/trained_detector.h"
+#include "tracking/tools/tool_detector.h"
+#include "tracking/tools/trained_detector.h"
 
 namespace lapar {
 namespace {

@@ -18,15 +18,15 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
-#include "app/lesson_detectors.h"
-#include "lesson/lesson_loader.h"
-#include "lesson/lesson_writer.h"
-#include "media/video_writer.h"
+#include "app/session/lesson_detectors.h"
+#include "lesson/format/lesson_loader.h"
+#include "lesson/format/lesson_writer.h"
+#include "media/ffmpeg/video_writer.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
 #include "tests/window/ui_map.h"
 #include "tests/window/x_input.h"
-#include "tracking/marker_detector.h"
+#include "tracking/tools/marker_detector.h"
 
 namespace lapar {
 namespace {

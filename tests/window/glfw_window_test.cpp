@@ -1,7 +1,7 @@
 // The GLFW back end under an X server (Xvfb in CI): drawing and reading back, resize, real
 // synthetic input through XTest, and closing. Skips when $DISPLAY is not set.
 
-#include "render/glfw_window.h"
+#include "render/gl/glfw_window.h"
 
 #include <epoxy/gl.h>
 // (order matters: epoxy before GLFW)
@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "media/error.h"
-#include "render/gl_check.h"
+#include "render/gl/gl_check.h"
 #include "tests/window/x_input.h"
 
 namespace lapar {

@@ -15,12 +15,12 @@
 #include <opencv2/core.hpp>
 #include <thread>
 
-#include "media/video_writer.h"
+#include "media/ffmpeg/video_writer.h"
 #include "tests/support/test_support.h"
 #include "tests/tracking/tool_test_scenes.h"
 #include "tests/window/ui_map.h"
 #include "tests/window/x_input.h"
-#include "tracking/marker_detector.h"
+#include "tracking/tools/marker_detector.h"
 
 namespace lapar {
 namespace {

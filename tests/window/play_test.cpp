@@ -13,8 +13,8 @@
 #include <thread>
 #include <vector>
 
-#include "media/video_reader.h"
-#include "media/video_writer.h"
+#include "media/ffmpeg/video_reader.h"
+#include "media/ffmpeg/video_writer.h"
 #include "tests/lesson/lesson_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/window/x_input.h"

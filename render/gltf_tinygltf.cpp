@@ -1,4 +1,0 @@
-// tinygltf's implementation, compiled once. Images decode through Debian's libstb (linked, not
-// compiled here).
-#define TINYGLTF_IMPLEMENTATION
-#include "render/tiny_gltf_include.h"
