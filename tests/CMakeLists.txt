@@ -58,3 +58,18 @@ add_test(NAME Architecture.AnEdgeOutsideTheGraphIsCaught
   --self-test)
 set_tests_properties(Architecture.IncludesFollowTheModuleGraph
   Architecture.AnEdgeOutsideTheGraphIsCaught PROPERTIES LABELS unit)
+
+# Library functions stay short (brace matching on the sources); the self-test shows that a long
+# function in a temporary file is caught. The three CLI runners in the exclusion are being
+# rewritten around the shared frame loop.
+add_test(NAME Architecture.LibraryFunctionsAreShort
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/long_functions.py
+  --max 80 --root ${PROJECT_SOURCE_DIR}
+  --exclude app/cli/cmd_render.cpp --exclude app/cli/cmd_play.cpp
+  --exclude app/cli/cmd_synth.cpp
+  tracking lesson render media app)
+add_test(NAME Architecture.ALongFunctionIsCaught
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/long_functions.py
+  --self-test)
+set_tests_properties(Architecture.LibraryFunctionsAreShort Architecture.ALongFunctionIsCaught
+  PROPERTIES LABELS unit)
