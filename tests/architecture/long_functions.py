@@ -8,8 +8,8 @@ a brace it does not close). Exit status 1 with one line per long function, 0 whe
 
   long_functions.py [--max N] [--root DIR] [--exclude PATH]... FOLDER...
       list the functions longer than N lines (default 80) in the C++ files under each FOLDER
-      (relative to DIR, default the current folder); an excluded PATH (a file or a folder,
-      relative to DIR) is not checked
+      (a FOLDER may also be one file; paths are relative to DIR, default the current folder);
+      an excluded PATH (a file or a folder) is not checked
   long_functions.py --self-test
       check that a long function in a temporary file is caught and a short one is not
 """
@@ -188,7 +188,10 @@ def skip_braces(text, i, line):
 
 def sources(root, folders, excluded):
     for folder in folders:
-        for dirpath, dirnames, filenames in os.walk(os.path.join(root, folder)):
+        walk = os.walk(os.path.join(root, folder))
+        if os.path.isfile(os.path.join(root, folder)):
+            walk = [(os.path.dirname(os.path.join(root, folder)), [], [os.path.basename(folder)])]
+        for dirpath, dirnames, filenames in walk:
             dirnames.sort()
             for name in sorted(filenames):
                 path = os.path.join(dirpath, name)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <tuple>
 
 #include <opencv2/features2d.hpp>
@@ -96,6 +97,48 @@ bool finitePoint(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfin
 bool inside(const cv::Point2d& p, cv::Size size, double margin) {
   return p.x >= margin && p.y >= margin && p.x <= size.width - 1 - margin &&
          p.y <= size.height - 1 - margin;
+}
+
+// The corners (template pixels `corners`, reference pixels `reference_corners`) that LK
+// follows from the template's pyramid into the warped frame's and back to where they started,
+// within the window's reach: reference positions (src) and where the frame shows them, in
+// reference pixels (dst), with each one's corner index.
+struct CornerMatches {
+  std::vector<cv::Point2f> src, dst;
+  std::vector<int> index;
+};
+
+CornerMatches trackCorners(const std::vector<cv::Point2f>& corners,
+                           const cv::Matx33d& to_reference,
+                           const std::vector<cv::Point2f>& reference_corners,
+                           const std::vector<cv::Mat>& patch_pyramid, const cv::Mat& warped,
+                           const std::vector<uchar>& usable, int max_level,
+                           const TemplateParams& params) {
+  std::vector<cv::Mat> warped_pyramid;
+  cv::buildOpticalFlowPyramid(warped, warped_pyramid, params.window, max_level, true,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  const int levels = std::min<int>(patch_pyramid.size(), warped_pyramid.size()) / 2 - 1;
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
+  std::vector<cv::Point2f> found, back;
+  std::vector<uchar> st_fwd, st_bwd;
+  std::vector<float> err;
+  cv::calcOpticalFlowPyrLK(patch_pyramid, warped_pyramid, corners, found, st_fwd, err,
+                           params.window, levels, criteria);
+  back = corners;
+  cv::calcOpticalFlowPyrLK(warped_pyramid, patch_pyramid, found, back, st_bwd, err,
+                           params.window, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+
+  const double max_shift = params.window.width / 2.0 * (1 << levels);
+  CornerMatches m;
+  for (size_t j = 0; j < reference_corners.size(); ++j) {
+    if (!usable[j] || !st_fwd[j] || !st_bwd[j] || !finitePoint(found[j])) continue;
+    if (!(cv::norm(back[j] - corners[j]) <= params.max_fb_px)) continue;
+    if (cv::norm(found[j] - corners[j]) > max_shift) continue;
+    m.src.push_back(reference_corners[j]);
+    m.dst.emplace_back(applyHomography(to_reference, cv::Point2d(found[j])));
+    m.index.push_back(static_cast<int>(j));
+  }
+  return m;
 }
 
 }  // namespace
@@ -261,67 +304,87 @@ Registration AnchorTemplate::registerTo(const FramePyramid& frame, const cv::Mat
   return second.ok ? second : first;
 }
 
-Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::Matx33d& guess,
-                                          const cv::Mat& mask, int max_level) const {
-  Registration result;
-  const size_t n_corners = corners_.size();
-  result.corners = static_cast<int>(n_corners);
-  result.frame_points.assign(n_corners, cv::Point2f());
-  result.measured.assign(n_corners, 0);
-  result.inlier.assign(n_corners, 0);
-  // The template scale on which the frame shows the region at about one pixel per pixel (or
-  // finer), then the frame's pyramid level that is not much finer than the template.
+// Where one registration samples the frame: the template scale on which the frame shows the
+// region at about one pixel per pixel (or finer), then the frame's pyramid level that is not
+// much finer than the template.
+struct AnchorTemplate::View {
+  const Scale* sc = nullptr;
+  double s = 0;                // frame pixels per template pixel, at level 0
+  cv::Matx33d g;               // template -> frame level 0
+  double f = 1;                // level pixels per frame pixel
+  cv::Matx33d m;               // template -> level
+  const cv::Mat* source = nullptr;  // the level's image
+};
+
+std::optional<AnchorTemplate::View> AnchorTemplate::viewFor(const FramePyramid& frame,
+                                                            const cv::Matx33d& guess) const {
   size_t k = 0;
   double s = localScale(guess * scales_[0].to_reference, {scales_[0].patch.cols / 2.0,
                                                           scales_[0].patch.rows / 2.0});
-  if (!(s > 1e-3) || !std::isfinite(s)) return result;
+  if (!(s > 1e-3) || !std::isfinite(s)) return std::nullopt;
   while (k + 1 < scales_.size() && s < kMinTemplateScale) s *= scales_[k].t / scales_[k + 1].t, ++k;
-  const Scale& sc = scales_[k];
-  const cv::Mat& patch = sc.patch;
-  const cv::Matx33d g = guess * sc.to_reference;  // template -> frame level 0
+  View v;
+  v.sc = &scales_[k];
+  v.s = s;
+  v.g = guess * v.sc->to_reference;
   int level = 0;
   while (level + 1 < frame.levelCount() && s / (1 << level) > kMaxLevelScale) ++level;
-  const double f = 1.0 / (1 << level);
-  const cv::Matx33d m = cv::Matx33d(f, 0, 0, 0, f, 0, 0, 0, 1) * g;  // template -> level
-  const cv::Mat& source = frame.image(level);
+  v.f = 1.0 / (1 << level);
+  v.m = cv::Matx33d(v.f, 0, 0, 0, v.f, 0, 0, 0, 1) * v.g;
+  v.source = &frame.image(level);
+  return v;
+}
 
-  // Which corners the frame shows (with room for their window), and a gain / bias correction
-  // from the support's pixels that it shows.
+// Per corner, whether the frame shows it with room for its window and `mask` leaves it out;
+// result.visible counts the shown ones.
+std::vector<uchar> AnchorTemplate::usableCorners(const View& v, const cv::Mat& mask,
+                                                 Registration& result) const {
+  const size_t n_corners = corners_.size();
   std::vector<uchar> usable(n_corners, 0);
-  const double window_margin = params_.window.width / 2.0 * s * f;
+  const double window_margin = params_.window.width / 2.0 * v.s * v.f;
   for (size_t j = 0; j < n_corners; ++j) {
-    usable[j] = inside(applyHomography(m, cv::Point2d(sc.corners[j])), source.size(),
+    usable[j] = inside(applyHomography(v.m, cv::Point2d(v.sc->corners[j])), v.source->size(),
                        window_margin);
     result.visible += usable[j];
     if (usable[j] && !mask.empty()) {
-      const cv::Point2d p = applyHomography(g, cv::Point2d(sc.corners[j]));
+      const cv::Point2d p = applyHomography(v.g, cv::Point2d(v.sc->corners[j]));
       const cv::Point ip(cvRound(p.x), cvRound(p.y));
       if (cv::Rect(0, 0, mask.cols, mask.rows).contains(ip) && mask.at<uchar>(ip)) usable[j] = 0;
     }
   }
-  if (result.visible < minCorners(spec_.model)) return result;
-  cv::Mat warped;
-  cv::warpPerspective(source, warped, m, patch.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                      cv::BORDER_REPLICATE);
-  // Where the support shows in the frame: the samples for exposure and appearance.
+  return usable;
+}
+
+// Where the support shows in the frame: the samples for exposure and appearance (template
+// pixels, on a grid).
+std::vector<cv::Point> AnchorTemplate::supportSamples(const View& v) const {
+  const Scale& sc = *v.sc;
   std::vector<cv::Point> grid;
-  for (int y = 0; y < patch.rows; y += kGainGridStepPx)
-    for (int x = 0; x < patch.cols; x += kGainGridStepPx)
+  for (int y = 0; y < sc.patch.rows; y += kGainGridStepPx)
+    for (int x = 0; x < sc.patch.cols; x += kGainGridStepPx)
       if (sc.support_mask.at<uchar>(y, x) &&
-          inside(applyHomography(m, cv::Point2d(x, y)), source.size(), 0))
+          inside(applyHomography(v.m, cv::Point2d(x, y)), v.source->size(), 0))
         grid.emplace_back(x, y);
-  if (grid.size() < 16) return result;
-  // A first exposure from all samples picks the template blur that matches the frame; the
-  // appearance is then compared with that template, over the whole support and per cell of a
-  // 4 x 4 grid (so that a region half under an instrument still shows its other half
-  // matching), and the cells that match set the final exposure.
+  return grid;
+}
+
+// A first exposure from all samples picks the template blur that matches the frame; the
+// appearance is then compared with that template, over the whole support and per cell of a
+// 4 x 4 grid (so that a region half under an instrument still shows its other half
+// matching), and the cells that match set the final exposure. Sets result.ncc and
+// clear_fraction and maps `warped` to the template's exposure; nullptr when the samples are
+// featureless (covered?).
+const AnchorTemplate::Blurred* AnchorTemplate::matchAppearance(
+    const Scale& sc, const std::vector<cv::Point>& grid, cv::Mat& warped,
+    Registration& result) const {
+  const cv::Mat& patch = sc.patch;
   std::vector<cv::Point2f> samples;  // (template, frame) intensity pairs
   Moments sharp;
   for (const auto& q : grid) {
     samples.emplace_back(patch.at<uchar>(q), warped.at<uchar>(q));
     sharp.add(samples.back().x, samples.back().y);
   }
-  if (sharp.varB() < 4.0 || sharp.varA() < 4.0) return result;  // featureless (covered?)
+  if (sharp.varB() < 4.0 || sharp.varA() < 4.0) return nullptr;
   const auto [gain0, bias0] =
       robustGain(samples, sharp.meanA(), sharp.meanB(), sharp.varA(), sharp.varB());
   cv::Mat exposed;
@@ -352,32 +415,38 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
   } else {
     warped = exposed;
   }
-  const std::vector<cv::Mat>& patch_pyramid = blur.pyramid;
-  std::vector<cv::Mat> warped_pyramid;
-  cv::buildOpticalFlowPyramid(warped, warped_pyramid, params_.window, max_level, true,
-                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
-  const int levels = std::min<int>(patch_pyramid.size(), warped_pyramid.size()) / 2 - 1;
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
-  std::vector<cv::Point2f> found, back;
-  std::vector<uchar> st_fwd, st_bwd;
-  std::vector<float> err;
-  cv::calcOpticalFlowPyrLK(patch_pyramid, warped_pyramid, sc.corners, found, st_fwd, err,
-                           params_.window, levels, criteria);
-  back = sc.corners;
-  cv::calcOpticalFlowPyrLK(warped_pyramid, patch_pyramid, found, back, st_bwd, err,
-                           params_.window, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  return &blur;
+}
 
-  const double max_shift = params_.window.width / 2.0 * (1 << levels);
-  std::vector<cv::Point2f> src, dst;
-  std::vector<int> index;
-  for (size_t j = 0; j < n_corners; ++j) {
-    if (!usable[j] || !st_fwd[j] || !st_bwd[j] || !finitePoint(found[j])) continue;
-    if (!(cv::norm(back[j] - sc.corners[j]) <= params_.max_fb_px)) continue;
-    if (cv::norm(found[j] - sc.corners[j]) > max_shift) continue;
-    src.push_back(corners_[j]);
-    dst.emplace_back(applyHomography(sc.to_reference, cv::Point2d(found[j])));
-    index.push_back(static_cast<int>(j));
-  }
+Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::Matx33d& guess,
+                                          const cv::Mat& mask, int max_level) const {
+  Registration result;
+  const size_t n_corners = corners_.size();
+  result.corners = static_cast<int>(n_corners);
+  result.frame_points.assign(n_corners, cv::Point2f());
+  result.measured.assign(n_corners, 0);
+  result.inlier.assign(n_corners, 0);
+  const std::optional<View> view = viewFor(frame, guess);
+  if (!view) return result;
+  const Scale& sc = *view->sc;
+
+  // Which corners the frame shows (with room for their window), and a gain / bias correction
+  // from the support's pixels that it shows.
+  const std::vector<uchar> usable = usableCorners(*view, mask, result);
+  if (result.visible < minCorners(spec_.model)) return result;
+  cv::Mat warped;
+  cv::warpPerspective(*view->source, warped, view->m, sc.patch.size(),
+                      cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  const std::vector<cv::Point> grid = supportSamples(*view);
+  if (grid.size() < 16) return result;
+  const Blurred* blur = matchAppearance(sc, grid, warped, result);
+  if (!blur) return result;
+  const CornerMatches matches =
+      trackCorners(sc.corners, sc.to_reference, corners_, blur->pyramid, warped, usable,
+                   max_level, params_);
+  const std::vector<cv::Point2f>& src = matches.src;
+  const std::vector<cv::Point2f>& dst = matches.dst;
+  const std::vector<int>& index = matches.index;
   // With few corners left (an instrument over most of them) a full homography correction is
   // poorly constrained on the hidden side; the guess already carries the perspective, so the
   // correction falls back to a similarity.

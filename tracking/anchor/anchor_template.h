@@ -11,6 +11,7 @@
 //
 // Immutable after construction; registration allocates per call (small patches only).
 
+#include <optional>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -92,9 +93,16 @@ class AnchorTemplate {
     std::vector<Blurred> blurred;           // per blur level, the sharpest first
     std::vector<cv::Point2f> corners;       // the corner features, template pixels
   };
+  struct View;  // the template scale and frame level one registration samples
   Scale makeScale(const cv::Mat& reference, double t) const;
   Registration registerOnce(const FramePyramid& frame, const cv::Matx33d& guess,
                             const cv::Mat& mask, int max_level) const;
+  std::optional<View> viewFor(const FramePyramid& frame, const cv::Matx33d& guess) const;
+  std::vector<uchar> usableCorners(const View& view, const cv::Mat& mask,
+                                   Registration& result) const;
+  std::vector<cv::Point> supportSamples(const View& view) const;
+  const Blurred* matchAppearance(const Scale& scale, const std::vector<cv::Point>& grid,
+                                 cv::Mat& warped, Registration& result) const;
   void detectCorners();
   void computeDescriptors(const cv::Mat& reference);
   double sharpness(const cv::Mat& patch, const cv::Mat& mask) const;

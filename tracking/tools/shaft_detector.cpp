@@ -423,6 +423,297 @@ void keepAlongTheBorder(cv::Mat& mask) {
   }
 }
 
+// The window around a shaft's distal end that its neck and jaws are looked for in: along the
+// axis in [a_lo, a_hi), across it within c_max; roi is its bounding box, clipped to the image.
+struct RefineWindow {
+  double a_lo = 0, a_hi = 0, c_max = 0;
+  cv::Rect roi;
+};
+
+RefineWindow refineWindow(const AxisFrame& f, double w, double jaw, double tan_open,
+                          cv::Size image) {
+  RefineWindow win;
+  win.a_lo = -2.5 * w, win.a_hi = 1.5 * jaw + w;
+  win.c_max = 0.6 * w + win.a_hi * tan_open;
+  cv::Rect2d bounds;
+  {
+    std::vector<cv::Point2f> corners;
+    for (double a : {win.a_lo, win.a_hi})
+      for (double c : {-win.c_max, win.c_max}) corners.emplace_back(f.at(a, c));
+    bounds = cv::boundingRect(corners);
+  }
+  win.roi = cv::Rect(bounds) & cv::Rect(0, 0, image.width, image.height);
+  return win;
+}
+
+// The first and last column of image row y inside the window.
+std::pair<double, double> windowSpan(const AxisFrame& f, const RefineWindow& win, int y) {
+  double x0 = win.roi.x, x1 = win.roi.x + win.roi.width - 1;
+  const auto clip = [&](double k, double v0, double lo, double hi) {  // lo <= v0 + k (x - ox) <= hi
+    if (std::abs(k) < 1e-12) {
+      if (v0 < lo || v0 > hi) x1 = x0 - 1;
+      return;
+    }
+    double xa = f.origin.x + (lo - v0) / k, xb = f.origin.x + (hi - v0) / k;
+    if (xa > xb) std::swap(xa, xb);
+    x0 = std::max(x0, std::floor(xa)), x1 = std::min(x1, std::ceil(xb));
+  };
+  clip(f.out[0], (y - f.origin.y) * f.out[1], win.a_lo, win.a_hi);
+  clip(f.perp[0], (y - f.origin.y) * f.perp[1], -win.c_max, win.c_max);
+  return {x0, x1};
+}
+
+// Per 1-px bin along the window: the pixels near the axis and the dark ones among them, the
+// dark pixels within the widest shaft, and the count and summed across offset of the dark
+// pixels near the centre line; grey_mask (over the window's roi) marks grey pixels that are
+// not dark, the jaw candidates.
+struct AxisProfile {
+  std::vector<int> dark, total, width_count, centre_count;
+  std::vector<double> centre_sum;
+  cv::Mat grey_mask;
+};
+
+AxisProfile profileAlongAxis(const cv::Mat& bgr, const AxisFrame& f, const RefineWindow& win,
+                             double w, const ShaftDetectorParams& params) {
+  const int bins = static_cast<int>(std::ceil(win.a_hi - win.a_lo));
+  AxisProfile p;
+  p.dark.assign(bins, 0), p.total.assign(bins, 0);
+  p.width_count.assign(bins, 0);
+  p.centre_count.assign(bins, 0);
+  p.centre_sum.assign(bins, 0.0);
+  const cv::Rect& roi = win.roi;
+  p.grey_mask = cv::Mat::zeros(roi.size(), CV_8UC1);
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const uchar* row = bgr.ptr<uchar>(y);
+    const auto [x0, x1] = windowSpan(f, win, y);
+    for (int x = static_cast<int>(x0); x <= static_cast<int>(x1); ++x) {
+      const double a = f.along(x, y), c = f.across(x, y);
+      if (a < win.a_lo || a >= win.a_hi) continue;
+      const PixelClass pc = classify(row + 3 * x, params);
+      const int bin = static_cast<int>(a - win.a_lo);
+      if (std::abs(c) <= 0.4 * w) {
+        ++p.total[bin];
+        p.dark[bin] += pc.dark;
+      }
+      if (pc.dark && std::abs(c) <= 1.3 * w) ++p.width_count[bin];
+      if (pc.dark && std::abs(c) <= 1.0 * w) ++p.centre_count[bin], p.centre_sum[bin] += c;
+      if (pc.grey && !pc.dark) p.grey_mask.at<uchar>(y - roi.y, x - roi.x) = 255;
+    }
+  }
+  return p;
+}
+
+// The shaft just behind the neck: its width sets the scale of the jaw model, and its centre
+// line's offset c0 across the axis is where the blades pivot.
+struct NeckScale {
+  double width = 0, c0 = 0;
+};
+
+NeckScale shaftBehindNeck(const AxisProfile& p, double neck, double a_lo, double w) {
+  std::vector<double> behind;
+  double c_sum = 0;
+  int c_count = 0;
+  const int bins = static_cast<int>(p.width_count.size());
+  for (int i = 0; i < bins; ++i) {
+    const double a = a_lo + i + 0.5;
+    if (a > neck - 2.0 * w && a < neck - 0.5 * w) {
+      behind.push_back(p.width_count[i]);
+      c_sum += p.centre_sum[i];
+      c_count += p.centre_count[i];
+    }
+  }
+  NeckScale s;
+  s.width = behind.size() >= 3 ? median(behind) : w;
+  s.c0 = c_count > 0 ? std::clamp(c_sum / c_count, -0.5 * w, 0.5 * w) : 0.0;
+  return s;
+}
+
+// Per label of `jaw_labels` (over `roi`), whether one of its pixels lies at the neck, near the
+// axis: the jaws are connected to the shaft there.
+std::vector<char> labelsAtNeck(const cv::Mat& jaw_labels, int n, const cv::Rect& roi,
+                               const AxisFrame& f, double neck, double width) {
+  std::vector<char> touches_neck(n, 0);
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) {
+      const int l = jaw_labels.at<int>(y, x);
+      if (l == 0) continue;
+      const double a = f.along(x + roi.x, y + roi.y), c = f.across(x + roi.x, y + roi.y);
+      if (std::abs(a - neck) < 0.3 * width && std::abs(c) < 0.6 * width) touches_neck[l] = 1;
+    }
+  return touches_neck;
+}
+
+// The far end of the jaw pixels on each side of the pivot's line (side 1: c >= c0), and the
+// box of all of them (from the neck on the axis).
+struct JawEnds {
+  struct Extreme {
+    double a = -1e9, c = 0;
+    bool found = false;
+  } side[2];
+  cv::Rect2d box;
+};
+
+JawEnds farJawEnds(const JawCone& jaws) {
+  JawEnds ends;
+  auto& side = ends.side;
+  const double c0 = jaws.c0;
+  ends.box = cv::Rect2d(jaws.f.at(jaws.neck, 0), cv::Size2d(0, 0));
+  std::vector<cv::Point2d> cone;  // (a, c) of each jaw pixel in the cone
+  jaws.forEach([&](double px, double py, double a, double c) {
+    JawEnds::Extreme& e = side[c >= c0 ? 1 : 0];
+    if (a > e.a) e = {a, c, true};
+    ends.box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
+    cone.emplace_back(a, c);
+  });
+  // Across, each far end is the mean of the pixels within a pixel of it: the one farthest
+  // pixel moves across by whole pixels as the jaws move, and the tip with it.
+  double sum[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (const cv::Point2d& p : cone) {
+    const int s = p.y >= c0 ? 1 : 0;
+    if (p.x >= side[s].a - 1.0) sum[s] += p.y, ++count[s];
+  }
+  for (int s = 0; s < 2; ++s)
+    if (count[s] > 0) side[s].c = sum[s] / count[s];
+  return ends;
+}
+
+// The closed-jaw tip, its jaw length and box, from the blades' far ends about the pivot at
+// (neck, c0) of `f`.
+void placeTipAtJaws(const JawEnds& ends, const AxisFrame& f, double neck, double c0,
+                    ToolCandidate& cand) {
+  const auto& side = ends.side;
+  // Each blade's far end lies one blade length from the pivot (pixel centres sit half a pixel
+  // inside the blade's true extent); the closed-jaw tip is that far along the axis.
+  // Both blades are as long: one much shorter than the other was cut short (hidden, or lost
+  // to the segmentation where the closed blades overlap), and only the longer one counts.
+  double lengths[2] = {0, 0};
+  for (int s = 0; s < 2; ++s)
+    if (side[s].found) lengths[s] = std::hypot(side[s].a + 0.5, side[s].c - c0);
+  const double longer = std::max(lengths[0], lengths[1]), shorter = std::min(lengths[0], lengths[1]);
+  const double length = shorter >= kTruncatedBlade * longer ? (longer + shorter) / 2 : longer;
+  cand.tip_px = f.at(neck + length, c0);
+  cand.jaw_length_px = length;
+  // Its direction from the pivot: the bisector of the directions to the two blades' far ends,
+  // which open symmetrically about the instrument's axis. Measured at the jaws, it does not
+  // share the tilt that the shaft's centre line, fitted behind the neck, can have when little
+  // of the shaft is in view. With one blade cut short the centre line stays: the farthest
+  // pixels on either side of closed jaws lie off the axis by half their width, and only as
+  // far along as each other do they point along it together.
+  if (side[0].found && side[1].found && shorter >= kTruncatedBlade * longer) {
+    cv::Point2d bisector(0, 0);
+    for (int s = 0; s < 2; ++s)
+      bisector += cv::Point2d(side[s].a + 0.5, side[s].c - c0) * (1 / lengths[s]);
+    bisector *= 1 / std::max(cv::norm(bisector), 1e-9);
+    cand.tip_px = f.at(neck + length * bisector.x, c0 + length * bisector.y);
+  }
+  cand.box_px = ends.box;
+}
+
+// Metal pixels of the working frame that are not next to a dark shaft.
+cv::Mat metalOutsideShafts(const cv::Mat& work, const cv::Mat& shaft_mask,
+                           const ShaftDetectorParams& params) {
+  cv::Mat shafts;
+  cv::dilate(shaft_mask, shafts, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  cv::Mat metal(work.size(), CV_8UC1);
+  for (int y = 0; y < work.rows; ++y) {
+    const uchar* in = work.ptr<uchar>(y);
+    const uchar* sh = shafts.ptr<uchar>(y);
+    uchar* out = metal.ptr<uchar>(y);
+    for (int x = 0; x < work.cols; ++x)
+      out[x] = !sh[x] && isMetalPixel(in + 3 * x, params) ? 255 : 0;
+  }
+  return metal;
+}
+
+// Where blades enter: through the frame, or from a stub of dark shaft that does (too short to
+// be taken for a shaft itself). `labels` are the dark components (`n_labels` of them).
+cv::Mat bladeEntry(const cv::Mat& labels, int n_labels, const cv::Mat& frame) {
+  std::vector<uchar> at_frame(n_labels, 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const uchar* f = frame.ptr<uchar>(y);
+    for (int x = 0; x < labels.cols; ++x)
+      if (f[x] && l[x] > 0) at_frame[l[x]] = 1;
+  }
+  cv::Mat entry = cv::Mat::zeros(labels.size(), CV_8UC1);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uchar* e = entry.ptr<uchar>(y);
+    for (int x = 0; x < labels.cols; ++x) e[x] = l[x] > 0 && at_frame[l[x]] ? 255 : 0;
+  }
+  cv::dilate(entry, entry, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+  entry |= frame;
+  return entry;
+}
+
+// The blades among the metal blobs: elongated, cut by `entry` at one end, not the jaws of an
+// instrument already `found`; longest first, in full-resolution pixels.
+std::vector<Blade> bladesEntering(const cv::Mat& metal, const cv::Mat& entry, double scale,
+                                  const std::vector<ToolCandidate>& found,
+                                  const ShaftDetectorParams& params) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(metal, labels, stats, centroids, 8, CV_32S);
+  const double diagonal = std::hypot(metal.cols, metal.rows);
+  std::vector<Blade> blades;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < 6) continue;
+    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    const BlobAxis axis = blobAxis(labels, i, box);
+    // Blades are a few working pixels wide: thinner neutral lines are vessels, creases, glints.
+    if (axis.elongation < 3.0 || axis.length < params.min_length_frac * diagonal ||
+        axis.width < 1.8 || axis.width > 6.0 * params.min_width_frac * metal.cols)
+      continue;
+    const BorderContact contact = frameContact(labels, i, box, axis, entry);
+    const bool at_a = contact.at_a > 0.1 * contact.total, at_b = contact.at_b > 0.1 * contact.total;
+    if (contact.total == 0 || at_a == at_b) continue;
+    Blade b;
+    b.proximal = toFull(at_a ? axis.end_a : axis.end_b, scale);
+    // The far end's pixel centre lies half a (working) pixel inside the blade's extent.
+    const cv::Vec2d out = at_a ? axis.dir : -axis.dir;
+    b.distal = toFull((at_a ? axis.end_b : axis.end_a) + cv::Point2d(out[0], out[1]) * 0.5, scale);
+    b.length = cv::norm(b.distal - b.proximal);
+    b.width = axis.width / scale;
+    // The jaws of an instrument already found are not another one.
+    const bool known = std::any_of(found.begin(), found.end(), [&](const ToolCandidate& c) {
+      return cv::norm(c.tip_px - b.distal) < 2.0 * params.jaw_length_diameters * c.width_px;
+    });
+    if (!known) blades.push_back(b);
+  }
+  std::sort(blades.begin(), blades.end(),
+            [](const Blade& a, const Blade& b) { return a.length > b.length; });
+  return blades;
+}
+
+// Whether blade `b` is `a`'s partner: entering nearby, its line meets a's outside the view at
+// about the same distance from both far ends. If so, `c` gets the closed-jaw tip one blade
+// length from that pivot along their bisector.
+bool pairBlades(const Blade& a, const Blade& b, const ShaftDetectorParams& params,
+                ToolCandidate& c) {
+  const cv::Point2d da = a.distal - a.proximal, db = b.distal - b.proximal;
+  const double na = cv::norm(da), nb = cv::norm(db);
+  const double cross = da.x * db.y - da.y * db.x;
+  // At most twice the widest opening between them, and not parallel.
+  if (std::abs(cross) < std::sin(2 * kPi / 180) * na * nb ||
+      da.dot(db) < std::cos(2 * params.max_opening_deg * kPi / 180) * na * nb)
+    return false;
+  const cv::Point2d w = b.proximal - a.proximal;
+  const double ta = (w.x * db.y - w.y * db.x) / cross;  // pivot = a.proximal + ta da
+  const double tb = (w.x * da.y - w.y * da.x) / cross;  // pivot = b.proximal + tb db
+  if (ta > 0.2 || tb > 0.2) return false;  // the blades meet behind where they enter
+  const cv::Point2d pivot = a.proximal + ta * da;
+  const double la = cv::norm(a.distal - pivot), lb = cv::norm(b.distal - pivot);
+  if (la > 1.5 * lb || lb > 1.5 * la || la > 3 * na + 3 * nb) return false;
+  cv::Point2d bis = (a.distal - pivot) * (1 / la) + (b.distal - pivot) * (1 / lb);
+  bis *= 1 / cv::norm(bis);
+  c.tip_px = pivot + bis * ((la + lb) / 2);
+  c.jaw_length_px = (la + lb) / 2;
+  c.shaft_dir = cv::Vec2d(-bis.x, -bis.y);
+  return true;
+}
+
 }  // namespace
 
 ShaftDetector::ShaftDetector(ShaftDetectorParams params) : params_(params) {}
@@ -521,74 +812,20 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   const double w = shaft.width_px;
   const double jaw = params_.jaw_length_diameters * w;
   const double tan_open = std::tan(params_.max_opening_deg * kPi / 180);
-  const double a_lo = -2.5 * w, a_hi = 1.5 * jaw + w;
-  const double c_max = 0.6 * w + a_hi * tan_open;
-  cv::Rect2d bounds;
-  {
-    std::vector<cv::Point2f> corners;
-    for (double a : {a_lo, a_hi})
-      for (double c : {-c_max, c_max}) corners.emplace_back(f.at(a, c));
-    bounds = cv::boundingRect(corners);
-  }
-  const cv::Rect roi = cv::Rect(bounds) & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const RefineWindow win = refineWindow(f, w, jaw, tan_open, bgr.size());
+  const cv::Rect& roi = win.roi;
 
   // Along-axis profile of dark pixels near the axis: the neck is where the dark shaft ends.
-  const int bins = static_cast<int>(std::ceil(a_hi - a_lo));
-  std::vector<int> dark(bins, 0), total(bins, 0);
-  std::vector<int> width_count(bins, 0);
-  std::vector<int> centre_count(bins, 0);
-  std::vector<double> centre_sum(bins, 0.0);
-  cv::Mat grey_mask = cv::Mat::zeros(roi.size(), CV_8UC1);
-  for (int y = roi.y; y < roi.y + roi.height; ++y) {
-    const uchar* row = bgr.ptr<uchar>(y);
-    // Only the row's span inside the window (a in [a_lo, a_hi), |c| <= c_max).
-    double x0 = roi.x, x1 = roi.x + roi.width - 1;
-    const auto clip = [&](double k, double v0, double lo, double hi) {  // lo <= v0 + k (x - ox) <= hi
-      if (std::abs(k) < 1e-12) {
-        if (v0 < lo || v0 > hi) x1 = x0 - 1;
-        return;
-      }
-      double xa = f.origin.x + (lo - v0) / k, xb = f.origin.x + (hi - v0) / k;
-      if (xa > xb) std::swap(xa, xb);
-      x0 = std::max(x0, std::floor(xa)), x1 = std::min(x1, std::ceil(xb));
-    };
-    clip(f.out[0], (y - f.origin.y) * f.out[1], a_lo, a_hi);
-    clip(f.perp[0], (y - f.origin.y) * f.perp[1], -c_max, c_max);
-    for (int x = static_cast<int>(x0); x <= static_cast<int>(x1); ++x) {
-      const double a = f.along(x, y), c = f.across(x, y);
-      if (a < a_lo || a >= a_hi) continue;
-      const PixelClass pc = classify(row + 3 * x, params_);
-      const int bin = static_cast<int>(a - a_lo);
-      if (std::abs(c) <= 0.4 * w) {
-        ++total[bin];
-        dark[bin] += pc.dark;
-      }
-      if (pc.dark && std::abs(c) <= 1.3 * w) ++width_count[bin];
-      if (pc.dark && std::abs(c) <= 1.0 * w) ++centre_count[bin], centre_sum[bin] += c;
-      if (pc.grey && !pc.dark) grey_mask.at<uchar>(y - roi.y, x - roi.x) = 255;
-    }
-  }
-  double neck = findNeck(dark, total, a_lo);
+  const AxisProfile profile = profileAlongAxis(bgr, f, win, w, params_);
+  double neck = findNeck(profile.dark, profile.total, win.a_lo);
   // Dark to the end of the window (it ran off the image, or along a dark edge): no tip seen.
-  if (neck >= a_hi - 0.5) return std::nullopt;
-  // The shaft's width just behind the neck sets the scale of the jaw model.
-  // Its centre line there is where the blades pivot.
-  std::vector<double> behind;
-  double c_sum = 0;
-  int c_count = 0;
-  for (int i = 0; i < bins; ++i) {
-    const double a = a_lo + i + 0.5;
-    if (a > neck - 2.0 * w && a < neck - 0.5 * w) {
-      behind.push_back(width_count[i]);
-      c_sum += centre_sum[i];
-      c_count += centre_count[i];
-    }
-  }
-  const double width = behind.size() >= 3 ? median(behind) : w;
-  double c0 = c_count > 0 ? std::clamp(c_sum / c_count, -0.5 * w, 0.5 * w) : 0.0;
+  if (neck >= win.a_hi - 0.5) return std::nullopt;
+  const NeckScale behind = shaftBehindNeck(profile, neck, win.a_lo, w);
+  const double width = behind.width;
+  double c0 = behind.c0;
   // The centre line behind the neck: the frame is re-centred on it, with the neck at its origin.
   const double back = std::clamp(0.8 * shaft.length_px, 2.5 * w, 6.0 * w);
-  if (const auto line = fitCentreLine(bgr, f, neck, w, width, a_lo, back, params_);
+  if (const auto line = fitCentreLine(bgr, f, neck, w, width, win.a_lo, back, params_);
       line && std::abs(line->q) < 0.2 && std::abs(line->p) < 0.8 * w) {
     cv::Vec2d out = f.out + line->q * f.perp;
     out /= cv::norm(out);
@@ -600,15 +837,8 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
 
   // Jaw pixels: grey but not dark, past the neck, inside the opening cone, connected to it.
   cv::Mat jaw_labels;
-  const int n = cv::connectedComponents(grey_mask, jaw_labels, 8, CV_32S);
-  std::vector<char> touches_neck(n, 0);
-  for (int y = 0; y < roi.height; ++y)
-    for (int x = 0; x < roi.width; ++x) {
-      const int l = jaw_labels.at<int>(y, x);
-      if (l == 0) continue;
-      const double a = f.along(x + roi.x, y + roi.y), c = f.across(x + roi.x, y + roi.y);
-      if (std::abs(a - neck) < 0.3 * width && std::abs(c) < 0.6 * width) touches_neck[l] = 1;
-    }
+  const int n = cv::connectedComponents(profile.grey_mask, jaw_labels, 8, CV_32S);
+  const std::vector<char> touches_neck = labelsAtNeck(jaw_labels, n, roi, f, neck, width);
   const auto jawCone = [&] {
     return JawCone{jaw_labels, touches_neck, roi, f, neck, c0, width, jaw_px, tan_open};
   };
@@ -621,68 +851,22 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
       c0 = 0;
     }
   }
-  struct Extreme {
-    double a = -1e9, c = 0;
-    bool found = false;
-  } side[2];
-  cv::Rect2d jaw_box(f.at(neck, 0), cv::Size2d(0, 0));
-  std::vector<cv::Point2d> cone;  // (a, c) of each jaw pixel in the cone
-  jawCone().forEach([&](double px, double py, double a, double c) {
-    Extreme& e = side[c >= c0 ? 1 : 0];
-    if (a > e.a) e = {a, c, true};
-    jaw_box |= cv::Rect2d(px - 0.5, py - 0.5, 1, 1);
-    cone.emplace_back(a, c);
-  });
-  // Across, each far end is the mean of the pixels within a pixel of it: the one farthest
-  // pixel moves across by whole pixels as the jaws move, and the tip with it.
-  {
-    double sum[2] = {0, 0};
-    int count[2] = {0, 0};
-    for (const cv::Point2d& p : cone) {
-      const int s = p.y >= c0 ? 1 : 0;
-      if (p.x >= side[s].a - 1.0) sum[s] += p.y, ++count[s];
-    }
-    for (int s = 0; s < 2; ++s)
-      if (count[s] > 0) side[s].c = sum[s] / count[s];
-  }
+  const JawEnds ends = farJawEnds(jawCone());
 
   ToolCandidate cand;
   cand.shaft_dir = -f.out;
   cand.width_px = width;
   cand.score = shaft.score;
-  if (!side[0].found && !side[1].found) {  // no jaws: the tip is where the dark shaft ends
-    if (shaft.stub) return std::nullopt;   // a dark blob at the border, nothing more
+  // No jaws: the tip is where the dark shaft ends.
+  if (!ends.side[0].found && !ends.side[1].found) {
+    if (shaft.stub) return std::nullopt;  // a dark blob at the border, nothing more
     cand.tip_px = f.at(neck, 0);
     cand.box_px = cv::Rect2d(cand.tip_px - cv::Point2d(width, width), cv::Size2d(2 * width, 2 * width));
     cand.score *= 0.6;
     cand.tip_seen = false;
     return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
   }
-  // Each blade's far end lies one blade length from the pivot (pixel centres sit half a pixel
-  // inside the blade's true extent); the closed-jaw tip is that far along the axis.
-  // Both blades are as long: one much shorter than the other was cut short (hidden, or lost
-  // to the segmentation where the closed blades overlap), and only the longer one counts.
-  double lengths[2] = {0, 0};
-  for (int s = 0; s < 2; ++s)
-    if (side[s].found) lengths[s] = std::hypot(side[s].a + 0.5, side[s].c - c0);
-  const double longer = std::max(lengths[0], lengths[1]), shorter = std::min(lengths[0], lengths[1]);
-  const double length = shorter >= kTruncatedBlade * longer ? (longer + shorter) / 2 : longer;
-  cand.tip_px = f.at(neck + length, c0);
-  cand.jaw_length_px = length;
-  // Its direction from the pivot: the bisector of the directions to the two blades' far ends,
-  // which open symmetrically about the instrument's axis. Measured at the jaws, it does not
-  // share the tilt that the shaft's centre line, fitted behind the neck, can have when little
-  // of the shaft is in view. With one blade cut short the centre line stays: the farthest
-  // pixels on either side of closed jaws lie off the axis by half their width, and only as
-  // far along as each other do they point along it together.
-  if (side[0].found && side[1].found && shorter >= kTruncatedBlade * longer) {
-    cv::Point2d bisector(0, 0);
-    for (int s = 0; s < 2; ++s)
-      bisector += cv::Point2d(side[s].a + 0.5, side[s].c - c0) * (1 / lengths[s]);
-    bisector *= 1 / std::max(cv::norm(bisector), 1e-9);
-    cand.tip_px = f.at(neck + length * bisector.x, c0 + length * bisector.y);
-  }
-  cand.box_px = jaw_box;
+  placeTipAtJaws(ends, f, neck, c0, cand);
   return inView(cand.tip_px, bgr.size()) ? std::optional(cand) : std::nullopt;
 }
 
@@ -720,65 +904,9 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
                                                        const std::vector<ToolCandidate>& found) {
   const double scale = std::min(1.0, static_cast<double>(params_.work_width_px) / bgr.cols);
   const cv::Mat& work = scale < 1 ? small_ : bgr;
-  cv::Mat shafts;
-  cv::dilate(mask_, shafts, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
-  cv::Mat metal(work.size(), CV_8UC1);
-  for (int y = 0; y < work.rows; ++y) {
-    const uchar* in = work.ptr<uchar>(y);
-    const uchar* sh = shafts.ptr<uchar>(y);
-    uchar* out = metal.ptr<uchar>(y);
-    for (int x = 0; x < work.cols; ++x)
-      out[x] = !sh[x] && isMetalPixel(in + 3 * x, params_) ? 255 : 0;
-  }
-  // Blades enter through the frame, or from a stub of dark shaft that does (too short to be
-  // taken for a shaft itself).
-  std::vector<uchar> at_frame(stats_.rows, 0);
-  for (int y = 0; y < labels_.rows; ++y) {
-    const int* l = labels_.ptr<int>(y);
-    const uchar* f = frame_.ptr<uchar>(y);
-    for (int x = 0; x < labels_.cols; ++x)
-      if (f[x] && l[x] > 0) at_frame[l[x]] = 1;
-  }
-  cv::Mat entry = cv::Mat::zeros(work.size(), CV_8UC1);
-  for (int y = 0; y < labels_.rows; ++y) {
-    const int* l = labels_.ptr<int>(y);
-    uchar* e = entry.ptr<uchar>(y);
-    for (int x = 0; x < labels_.cols; ++x) e[x] = l[x] > 0 && at_frame[l[x]] ? 255 : 0;
-  }
-  cv::dilate(entry, entry, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
-  entry |= frame_;
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(metal, labels, stats, centroids, 8, CV_32S);
-  const double diagonal = std::hypot(work.cols, work.rows);
-  std::vector<Blade> blades;
-  for (int i = 1; i < n; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < 6) continue;
-    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    const BlobAxis axis = blobAxis(labels, i, box);
-    // Blades are a few working pixels wide: thinner neutral lines are vessels, creases, glints.
-    if (axis.elongation < 3.0 || axis.length < params_.min_length_frac * diagonal ||
-        axis.width < 1.8 || axis.width > 6.0 * params_.min_width_frac * work.cols)
-      continue;
-    const BorderContact contact = frameContact(labels, i, box, axis, entry);
-    const bool at_a = contact.at_a > 0.1 * contact.total, at_b = contact.at_b > 0.1 * contact.total;
-    if (contact.total == 0 || at_a == at_b) continue;
-    Blade b;
-    b.proximal = toFull(at_a ? axis.end_a : axis.end_b, scale);
-    // The far end's pixel centre lies half a (working) pixel inside the blade's extent.
-    const cv::Vec2d out = at_a ? axis.dir : -axis.dir;
-    b.distal = toFull((at_a ? axis.end_b : axis.end_a) + cv::Point2d(out[0], out[1]) * 0.5, scale);
-    b.length = cv::norm(b.distal - b.proximal);
-    b.width = axis.width / scale;
-    // The jaws of an instrument already found are not another one.
-    const bool known = std::any_of(found.begin(), found.end(), [&](const ToolCandidate& c) {
-      return cv::norm(c.tip_px - b.distal) < 2.0 * params_.jaw_length_diameters * c.width_px;
-    });
-    if (!known) blades.push_back(b);
-  }
-  std::sort(blades.begin(), blades.end(),
-            [](const Blade& a, const Blade& b) { return a.length > b.length; });
+  const cv::Mat metal = metalOutsideShafts(work, mask_, params_);
+  const cv::Mat entry = bladeEntry(labels_, stats_.rows, frame_);
+  const std::vector<Blade> blades = bladesEntering(metal, entry, scale, found, params_);
   std::vector<ToolCandidate> out;
   std::vector<char> used(blades.size(), 0);
   for (size_t i = 0; i < blades.size(); ++i) {
@@ -791,35 +919,9 @@ std::vector<ToolCandidate> ShaftDetector::findLoneJaws(const cv::Mat& bgr,
     c.shaft_dir = cv::Vec2d(back.x, back.y) / std::max(cv::norm(back), 1e-9);
     c.width_px = 0;  // the shaft is not seen
     c.score = 0.3;
-    // Its partner: another blade entering nearby whose line meets this one's outside the view
-    // at about the same distance from both far ends.
     bool paired = false;
-    for (size_t j = i + 1; j < blades.size(); ++j) {
-      if (used[j]) continue;
-      const Blade& b = blades[j];
-      const cv::Point2d da = a.distal - a.proximal, db = b.distal - b.proximal;
-      const double na = cv::norm(da), nb = cv::norm(db);
-      const double cross = da.x * db.y - da.y * db.x;
-      // At most twice the widest opening between them, and not parallel.
-      if (std::abs(cross) < std::sin(2 * kPi / 180) * na * nb ||
-          da.dot(db) < std::cos(2 * params_.max_opening_deg * kPi / 180) * na * nb)
-        continue;
-      const cv::Point2d w = b.proximal - a.proximal;
-      const double ta = (w.x * db.y - w.y * db.x) / cross;  // pivot = a.proximal + ta da
-      const double tb = (w.x * da.y - w.y * da.x) / cross;  // pivot = b.proximal + tb db
-      if (ta > 0.2 || tb > 0.2) continue;  // the blades meet behind where they enter
-      const cv::Point2d pivot = a.proximal + ta * da;
-      const double la = cv::norm(a.distal - pivot), lb = cv::norm(b.distal - pivot);
-      if (la > 1.5 * lb || lb > 1.5 * la || la > 3 * na + 3 * nb) continue;
-      cv::Point2d bis = (a.distal - pivot) * (1 / la) + (b.distal - pivot) * (1 / lb);
-      bis *= 1 / cv::norm(bis);
-      c.tip_px = pivot + bis * ((la + lb) / 2);
-      c.jaw_length_px = (la + lb) / 2;
-      c.shaft_dir = cv::Vec2d(-bis.x, -bis.y);
-      used[j] = 1;
-      paired = true;
-      break;
-    }
+    for (size_t j = i + 1; j < blades.size() && !paired; ++j)
+      if (!used[j] && pairBlades(a, blades[j], params_, c)) used[j] = 1, paired = true;
     if (!paired) {
       if (auto pair = findPartnerBlade(bgr, a, params_)) {
         c.tip_px = pair->tip;
