@@ -91,6 +91,17 @@ std::vector<std::string> pressedLessonKeys() {
   return keys;
 }
 
+// The overlay `index` of step `s` (-1: throughout) in a lesson being edited, and its content
+// as a T.
+auto overlayAt(int s, int index) {
+  return [s, index](Lesson& l) -> Overlay& { return overlaysOf(l, s)[index]; };
+}
+
+template <typename T>
+auto contentAt(int s, int index) {
+  return [s, index](Lesson& l) -> T& { return std::get<T>(overlaysOf(l, s)[index].content); };
+}
+
 }  // namespace
 
 AuthorView::AuthorView(GlfwWindow& window, LessonDocument document, AuthorVideo& video,
@@ -292,6 +303,15 @@ void AuthorView::stepsPanel() {
   field<std::string>(doc_, "Edit lesson title", [](Lesson& l) -> std::string& { return l.title; },
                      [](std::string& v) { return ImGui::InputText("Title", &v); });
   track("lesson.title");
+  stepsSection();
+  overlaysSection();
+  anchorsPanel();
+  instrumentsPanel();
+  ImGui::End();
+}
+
+// The steps: select, add, remove and reorder.
+void AuthorView::stepsSection() {
   section("Steps");
   const Lesson& l = doc_.lesson();
   if (ImGui::Selectable("Throughout the lesson", step_ == -1)) {
@@ -342,7 +362,10 @@ void AuthorView::stepsPanel() {
   }
   track("step.down");
   ImGui::EndDisabled();
+}
 
+// The overlays of the selected step (or of the whole lesson), and a button that adds a HUD.
+void AuthorView::overlaysSection() {
   section(step_ < 0 ? "Overlays throughout" : "Overlays of the step");
   const auto& list = overlaysOf(doc_.lesson(), step_);
   for (size_t i = 0; i < list.size(); ++i) {
@@ -364,9 +387,6 @@ void AuthorView::stepsPanel() {
     addOverlay(std::move(hud), "Add HUD");
   }
   track("overlay.add_hud");
-  anchorsPanel();
-  instrumentsPanel();
-  ImGui::End();
 }
 
 void AuthorView::anchorsPanel() {
@@ -513,8 +533,28 @@ void AuthorView::triggerEditor(int s, size_t i) {
 
 void AuthorView::overlayInspector(const Overlay& shown) {
   const int s = step_, index = overlay_;
-  const auto ov = [s, index](Lesson& l) -> Overlay& { return overlaysOf(l, s)[index]; };
   section(("Overlay: " + typeName(shown.content)).c_str());
+  overlayCommonFields(shown);
+  ImGui::Separator();
+  overlayContentFields(shown);
+  ImGui::Spacing();
+  if (ImGui::Button("Delete overlay")) {
+    doc_.edit("Delete overlay", [&](Lesson& l) {
+      auto& list = overlaysOf(l, s);
+      list.erase(list.begin() + index);
+    });
+    overlay_ = -1;
+  }
+  track("overlay.delete");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("Drag it on the view to move it; drag a yellow point to reshape it, the blue "
+                     "square to scale it and the blue circle to turn it. Delete removes it.");
+  ImGui::PopStyleColor();
+}
+
+// The fields every overlay has: id, anchor, timing and opacity.
+void AuthorView::overlayCommonFields(const Overlay& shown) {
+  const auto ov = overlayAt(step_, overlay_);
   std::string id = shown.id.empty() || shown.id[0] == '/' ? "" : shown.id;
   if (ImGui::InputText("Id", &id, ImGuiInputTextFlags_EnterReturnsTrue))
     doc_.edit("Rename overlay", [&](Lesson& l) { ov(l).id = id.empty() ? ov(l).json_path : id; });
@@ -550,65 +590,20 @@ void AuthorView::overlayInspector(const Overlay& shown) {
                   v = f;
                   return true;
                 });
-  ImGui::Separator();
+}
+
+// The fields of the overlay's own kind.
+void AuthorView::overlayContentFields(const Overlay& shown) {
   std::visit(
       [&](const auto& c) {
         using T = std::decay_t<decltype(c)>;
-        const auto content = [&](Lesson& l) -> T& { return std::get<T>(ov(l).content); };
+        [[maybe_unused]] const auto content = contentAt<T>(step_, overlay_);
         if constexpr (std::is_same_v<T, OutlineOverlay>) {
-          ImGui::Text("Shape: %s", toString(c.shape).c_str());
-          field<Color>(doc_, "Change colour", [&](Lesson& l) -> Color& { return content(l).color; },
-                       [](Color& v) { return colorField("Colour", &v); });
-          field<double>(doc_, "Change width", [&](Lesson& l) -> double& { return content(l).width_px; },
-                        [](double& v) { return numberField("Width px", &v, "%.1f", 0.5); });
-          field<double>(doc_, "Change dashes", [&](Lesson& l) -> double& { return content(l).dash_px; },
-                        [](double& v) { return numberField("Dash px", &v, "%.1f", 1); });
-          field<double>(doc_, "Change dashes", [&](Lesson& l) -> double& { return content(l).gap_px; },
-                        [](double& v) { return numberField("Gap px", &v, "%.1f", 1); });
-          size_t a = static_cast<size_t>(c.animation);
-          if (combo("Animation", &a, names::kAnimations))
-            doc_.edit("Change animation", [&](Lesson& l) { content(l).animation = static_cast<Animation>(a); });
-          if (c.shape == OutlineShape::kCircle)
-            field<double>(doc_, "Change radius", [&](Lesson& l) -> double& { return content(l).radius_px; },
-                          [](double& v) { return numberField("Radius px", &v, "%.1f", 1); });
+          outlineFields(c);
         } else if constexpr (std::is_same_v<T, TextOverlay>) {
-          field<std::string>(doc_, "Edit text", [&](Lesson& l) -> std::string& { return content(l).text; },
-                             [](std::string& v) { return ImGui::InputTextMultiline("Text", &v, {0, 60}); });
-          track("overlay.text");
-          field<double>(doc_, "Change size", [&](Lesson& l) -> double& { return content(l).size_px; },
-                        [](double& v) { return numberField("Size px", &v, "%.0f", 1); });
-          field<Color>(doc_, "Change colour", [&](Lesson& l) -> Color& { return content(l).color; },
-                       [](Color& v) { return colorField("Colour", &v); });
-          field<Color>(doc_, "Change background", [&](Lesson& l) -> Color& { return content(l).background; },
-                       [](Color& v) { return colorField("Background", &v); });
-          field<double>(doc_, "Change padding", [&](Lesson& l) -> double& { return content(l).padding_px; },
-                        [](double& v) { return numberField("Padding px", &v, "%.0f", 1); });
-          size_t a = static_cast<size_t>(c.align);
-          if (combo("Align", &a, names::kAligns))
-            doc_.edit("Change alignment", [&](Lesson& l) { content(l).align = static_cast<TextAlign>(a); });
+          textFields(c);
         } else if constexpr (std::is_same_v<T, HudOverlay>) {
-          ImGui::TextUnformatted("Widgets");
-          for (size_t w = 0; w < names::kHudWidgets.size(); ++w) {
-            const auto widget = static_cast<HudWidget>(w);
-            bool on = std::find(c.widgets.begin(), c.widgets.end(), widget) != c.widgets.end();
-            if (ImGui::Checkbox(names::kHudWidgets[w].c_str(), &on))
-              doc_.edit("Change HUD widgets", [&](Lesson& l) {
-                auto& list = content(l).widgets;
-                if (on) list.push_back(widget);
-                else std::erase(list, widget);
-              });
-            track("hud." + names::kHudWidgets[w]);
-            if (w % 2 == 0) ImGui::SameLine(150);
-          }
-          size_t corner = static_cast<size_t>(c.corner);
-          if (combo("Corner", &corner, names::kCorners))
-            doc_.edit("Change HUD corner", [&](Lesson& l) {
-              content(l).corner = static_cast<HudCorner>(corner);
-              content(l).at.reset();
-            });
-          track("hud.corner");
-          field<double>(doc_, "Change HUD scale", [&](Lesson& l) -> double& { return content(l).scale; },
-                        [](double& v) { return numberField("Scale", &v); });
+          hudFields(c);
         } else if constexpr (std::is_same_v<T, VideoOverlay> || std::is_same_v<T, ImageOverlay>) {
           ImGui::Text("File: %s", c.media.src.c_str());
           ImGui::TextDisabled(c.placement.rect ? "Placed by a rectangle" : "Placed by four corners");
@@ -635,19 +630,69 @@ void AuthorView::overlayInspector(const Overlay& shown) {
         }
       },
       shown.content);
-  ImGui::Spacing();
-  if (ImGui::Button("Delete overlay")) {
-    doc_.edit("Delete overlay", [&](Lesson& l) {
-      auto& list = overlaysOf(l, s);
-      list.erase(list.begin() + index);
-    });
-    overlay_ = -1;
+}
+
+void AuthorView::outlineFields(const OutlineOverlay& c) {
+  const auto content = contentAt<OutlineOverlay>(step_, overlay_);
+  ImGui::Text("Shape: %s", toString(c.shape).c_str());
+  field<Color>(doc_, "Change colour", [&](Lesson& l) -> Color& { return content(l).color; },
+               [](Color& v) { return colorField("Colour", &v); });
+  field<double>(doc_, "Change width", [&](Lesson& l) -> double& { return content(l).width_px; },
+                [](double& v) { return numberField("Width px", &v, "%.1f", 0.5); });
+  field<double>(doc_, "Change dashes", [&](Lesson& l) -> double& { return content(l).dash_px; },
+                [](double& v) { return numberField("Dash px", &v, "%.1f", 1); });
+  field<double>(doc_, "Change dashes", [&](Lesson& l) -> double& { return content(l).gap_px; },
+                [](double& v) { return numberField("Gap px", &v, "%.1f", 1); });
+  size_t a = static_cast<size_t>(c.animation);
+  if (combo("Animation", &a, names::kAnimations))
+    doc_.edit("Change animation", [&](Lesson& l) { content(l).animation = static_cast<Animation>(a); });
+  if (c.shape == OutlineShape::kCircle)
+    field<double>(doc_, "Change radius", [&](Lesson& l) -> double& { return content(l).radius_px; },
+                  [](double& v) { return numberField("Radius px", &v, "%.1f", 1); });
+}
+
+void AuthorView::textFields(const TextOverlay& c) {
+  const auto content = contentAt<TextOverlay>(step_, overlay_);
+  field<std::string>(doc_, "Edit text", [&](Lesson& l) -> std::string& { return content(l).text; },
+                     [](std::string& v) { return ImGui::InputTextMultiline("Text", &v, {0, 60}); });
+  track("overlay.text");
+  field<double>(doc_, "Change size", [&](Lesson& l) -> double& { return content(l).size_px; },
+                [](double& v) { return numberField("Size px", &v, "%.0f", 1); });
+  field<Color>(doc_, "Change colour", [&](Lesson& l) -> Color& { return content(l).color; },
+               [](Color& v) { return colorField("Colour", &v); });
+  field<Color>(doc_, "Change background", [&](Lesson& l) -> Color& { return content(l).background; },
+               [](Color& v) { return colorField("Background", &v); });
+  field<double>(doc_, "Change padding", [&](Lesson& l) -> double& { return content(l).padding_px; },
+                [](double& v) { return numberField("Padding px", &v, "%.0f", 1); });
+  size_t a = static_cast<size_t>(c.align);
+  if (combo("Align", &a, names::kAligns))
+    doc_.edit("Change alignment", [&](Lesson& l) { content(l).align = static_cast<TextAlign>(a); });
+}
+
+void AuthorView::hudFields(const HudOverlay& c) {
+  const auto content = contentAt<HudOverlay>(step_, overlay_);
+  ImGui::TextUnformatted("Widgets");
+  for (size_t w = 0; w < names::kHudWidgets.size(); ++w) {
+    const auto widget = static_cast<HudWidget>(w);
+    bool on = std::find(c.widgets.begin(), c.widgets.end(), widget) != c.widgets.end();
+    if (ImGui::Checkbox(names::kHudWidgets[w].c_str(), &on))
+      doc_.edit("Change HUD widgets", [&](Lesson& l) {
+        auto& list = content(l).widgets;
+        if (on) list.push_back(widget);
+        else std::erase(list, widget);
+      });
+    track("hud." + names::kHudWidgets[w]);
+    if (w % 2 == 0) ImGui::SameLine(150);
   }
-  track("overlay.delete");
-  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-  ImGui::TextWrapped("Drag it on the view to move it; drag a yellow point to reshape it, the blue "
-                     "square to scale it and the blue circle to turn it. Delete removes it.");
-  ImGui::PopStyleColor();
+  size_t corner = static_cast<size_t>(c.corner);
+  if (combo("Corner", &corner, names::kCorners))
+    doc_.edit("Change HUD corner", [&](Lesson& l) {
+      content(l).corner = static_cast<HudCorner>(corner);
+      content(l).at.reset();
+    });
+  track("hud.corner");
+  field<double>(doc_, "Change HUD scale", [&](Lesson& l) -> double& { return content(l).scale; },
+                [](double& v) { return numberField("Scale", &v); });
 }
 
 void AuthorView::problemsPanel() {

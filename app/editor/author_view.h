@@ -73,11 +73,18 @@ class AuthorView {
   void menuBar();
   void toolbar();
   void stepsPanel();
+  void stepsSection();
+  void overlaysSection();
   void stepInspector(int step);
   void triggerEditor(int step, size_t index);
   void anchorsPanel();
   void inspectorPanel();
   void overlayInspector(const Overlay& overlay);
+  void overlayCommonFields(const Overlay& overlay);
+  void overlayContentFields(const Overlay& overlay);
+  void outlineFields(const OutlineOverlay& outline);
+  void textFields(const TextOverlay& text);
+  void hudFields(const HudOverlay& hud);
   void problemsPanel();
 
   // author_instruments.cpp: the instruments and their marker calibration.
