@@ -1,5 +1,5 @@
 #pragma once
-// AnchorOverlays: the anchor part of `lapar render`, before lessons exist:
+// AnchorOverlays: the anchor part of `lapar render` without a lesson:
 //   --anchor x,y[,r]   an anchor on the first frame (repeatable; r defaults to 40 px)
 //   --attach           pin --overlay to the first anchor instead of the screen
 //   --anchor-debug     draw the anchors' regions, features and inliers

@@ -1,5 +1,5 @@
 #pragma once
-// `lapar metrics` outputs other than the report: the JSON document (the shape plus
+// `lapar metrics` outputs other than the report: the JSON document (the metrics, with
 // hands, units per metric, settings and input quality) and the CSV table. Formats are described
 // in docs/METRICS.md. Does NOT compute metrics.
 

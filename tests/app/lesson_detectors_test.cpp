@@ -90,8 +90,8 @@ TEST(LessonDetectors, ShaftSettingsAreApplied) {
   EXPECT_EQ(lessonToolDetector(lesson, {640, 480})->name(), "shaft");
 }
 
-// Regression (issue 4): lessons used to apply only the detector's type, so a yellow band named
-// by the lesson was looked for with the default green and blue.
+// A lesson applies its instruments' band colours, not only the detector's type: a yellow band
+// named by the lesson is looked for in yellow, not in the default green and blue.
 TEST(LessonDetectors, ABandOfTheLessonsColourIsFound) {
   Lesson lesson;
   lesson.instruments = {instrument("right", Hand::kRight, MarkerDetectorSettings{.hue_deg = {45, 70}})};

@@ -1,4 +1,4 @@
-// `lapar metrics` end to end: JSON in the shape (null where not available), the CSV,
+// `lapar metrics` end to end: JSON as docs/METRICS.md gives it (null where not available), the CSV,
 // the self-contained report checked in headless Chromium (elements there, no console errors,
 // a screenshot), PNG plots, and clear errors for bad input.
 #include <gtest/gtest.h>

@@ -21,7 +21,7 @@ target_link_options(lapar_lesson_parse_fuzz PRIVATE -fsanitize=fuzzer,address,un
 target_link_libraries(lapar_lesson_parse_fuzz PRIVATE opencv_core opencv_imgproc
   nlohmann_json::nlohmann_json)
 
-# glTF loading (issue 7): tinygltf and lapar's checks, images through Debian's libstb.
+# glTF loading: tinygltf and lapar's checks, images through Debian's libstb.
 set(GLTF_PARSE_SRCS render/models/gltf_accessor.cpp render/models/gltf_convert.cpp render/models/gltf_convert_mesh.cpp
   render/models/gltf_tinygltf.cpp)
 list(TRANSFORM GLTF_PARSE_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)

@@ -122,7 +122,7 @@ TEST(StereoTips, OneCameraUsesTheShaftsWidth) {
 }
 
 // One camera: a shaft drifting by fractions of a pixel at a fixed depth has an apparent width
-// that jitters with its edges on the pixel grid; the running mean over its detections keeps
+// that jitters with its edges on the pixel grid; the filter over its detections keeps
 // the depth steadier than each frame's width would, and follows the shaft when it moves away.
 TEST(StereoTips, OneCamerasDepthFromTheWidthIsSmoothedOverItsDetections) {
   CameraIntrinsics camera;

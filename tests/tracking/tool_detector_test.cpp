@@ -141,7 +141,7 @@ TEST(ShaftDetector, TipsFollowMotionFinerThanAPixel) {
 }
 
 // Open jaws: the tip is where the closed jaws would end, on the shaft's centre line, from
-// either blade (regression: the old model took the midpoint of the blades' far ends).
+// either blade (not the midpoint of the blades' far ends).
 // Both drawn tools found, each within 2 px of its tip; `what` says which pose failed.
 void expectBothTipsWithin2Px(ShaftDetector& detector, const cv::Mat& frame,
                              const std::vector<test::DrawnTool>& tools, const std::string& what) {
@@ -169,7 +169,7 @@ TEST(ShaftDetector, OpenJawsGiveTheClosedJawTip) {
 
 // The shaft's centre line off the jaws' axis by 4-6 degrees (a short stretch of shaft in view,
 // or its shading, tilts the fit): open jaws still give the tip on their own axis, the bisector
-// of the two blades (regression: one blade length along the shaft's line, 4-6 px off).
+// of the two blades (one blade length along the shaft's line would be 4-6 px off).
 TEST(ShaftDetector, OpenJawsPointTheWayTheirBladesDo) {
   ShaftDetector detector;
   for (int k = 0; k < 4; ++k) {
@@ -240,8 +240,8 @@ TEST(ShaftDetector, ClosedJawsSeenAsOneBlobAreNotAThinBlade) {
 // Only the jaws in the view (the shaft has left it through the border): found from the
 // blades, the tip where they would close.
 // One thin blade of open jaws entering through the top border, its partner and shaft past it:
-// a line through the blade's own pixels, 6 degrees off it, is not its partner (synth tilt
-// frame 62 and seed 6 frame 27 took one for closed jaws pointing 14 degrees off the axis).
+// a line through the blade's own pixels, 6 degrees off it, is not its partner (taken for one,
+// it makes closed jaws pointing 14 degrees off the axis).
 TEST(ShaftDetector, AThinBladeIsNotItsOwnPartner) {
   ShaftDetector detector;
   for (const double opening_deg : {18.0, 24.0})
@@ -288,8 +288,7 @@ test::DrawnTool toolFromNeck(cv::Point2d neck, double axis_deg, double width_px,
 }
 
 // A short stub of shaft at the border, cut at a slant, with long closed jaws: the stub's own
-// blob points several degrees off the axis (synth seed 9 frame 85: 19 degrees for 10, the tip
-// 21 px off), its jaws along it.
+// blob points several degrees off the axis (up to ten, the tip 20 px off), its jaws along it.
 TEST(ShaftDetector, AStubsTipLiesAlongItsJaws) {
   ShaftDetector detector;
   for (const double axis_deg : {16.0, 20.0, 25.0, 30.0, 35.0, 40.0}) {
@@ -309,7 +308,7 @@ TEST(ShaftDetector, AStubsTipLiesAlongItsJaws) {
 
 // A shaft entering along the top border at a shallow angle, its upper edge cut by the frame
 // soon behind the neck: the centre of what is seen of it drifts into the picture, and its
-// centre line tilted with it (synth seed 27 frame 76: 9 degrees, the tip 17 px off).
+// centre line must not tilt with it (by 9 degrees, the tip 17 px off).
 TEST(ShaftDetector, AShaftCutAlongTheBorderKeepsItsAxis) {
   ShaftDetector detector;
   for (const double axis_deg : {20.0, 25.0, 30.0, 35.0}) {
@@ -326,8 +325,8 @@ TEST(ShaftDetector, AShaftCutAlongTheBorderKeepsItsAxis) {
 }
 
 // The printed rings of a target crossing a short stretch of shaft at the border: their dark
-// pixels beside the shaft are not the shaft's (synth seed 9 frame 146: a mean across the shaft
-// tilted its axis 8 degrees).
+// pixels beside the shaft are not the shaft's (a mean across the shaft would tilt its axis 8
+// degrees).
 TEST(ShaftDetector, DarkRingsAcrossTheShaftDoNotTiltIt) {
   ShaftDetector detector;
   for (const double behind : {25.0, 40.0}) {
@@ -379,8 +378,8 @@ void drawBlade(cv::Mat& frame, cv::Point2d pivot, double angle, double length, d
 
 // Jaws without their shaft, one blade seen edge-on: 2.5 px wide in a 640 px frame, it blends
 // into the tissue at the segmentation's width (320 px). Its partner is found along a line
-// through their common pivot, and the tip is where the two would close (regression: in two of
-// the three poses the thick blade's own far end, 29 and 46 px off).
+// through their common pivot, and the tip is where the two would close (the thick blade's own
+// far end is 29 and 46 px off in two of the three poses).
 TEST(ShaftDetector, AThinPartnerBladeIsFoundAlongItsLine) {
   ShaftDetector detector;
   for (int k = 0; k < 3; ++k) {
@@ -437,7 +436,7 @@ TEST(ShaftDetector, JawsSayHowLongTheyAre) {
 
 // Closed jaws with the far half of one blade hidden (under tissue, or lost where the closed
 // blades overlap): the tip is the whole blade's end, not the mean of the two blades' ends
-// (regression: 7-8 px short).
+// (7-8 px short).
 TEST(ShaftDetector, AHalfHiddenBladeDoesNotShortenTheTip) {
   ShaftDetector detector;
   for (int k = 0; k < 4; ++k) {
@@ -490,7 +489,7 @@ TEST(ShaftDetector, TheOutsideOfThePictureAndVignettingAreNotTools) {
 
 // Two close-up shafts crossing a twelfth of the border are its darkest twentieth, the level
 // the outside of the picture is judged by; they cross the border and run inwards, while the
-// outside runs along it, so they stay shafts (synth seed 11: one was found half as long).
+// outside runs along it, so they stay shafts (not cut to half their length).
 TEST(ShaftDetector, CloseUpShaftsAreNotTakenForTheOutsideOfThePicture) {
   cv::Mat frame = test::tissue(kFrame, 14);
   test::DrawnTool left, right;
@@ -513,7 +512,7 @@ TEST(ShaftDetector, CloseUpShaftsAreNotTakenForTheOutsideOfThePicture) {
   }
 }
 
-// Footage with a thin black letterbox all round (cholec: 6 px at 384, noisy from the codec):
+// Footage with a thin black letterbox all round (6 px at 384 px wide, noisy from the codec):
 // the shafts run into it, and it must not join them into one blob with the frame.
 TEST(ShaftDetector, ShaftsEnteringThroughAThinLetterboxAreFound) {
   cv::Mat frame = test::tissue(kFrame, 12);

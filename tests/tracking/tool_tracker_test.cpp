@@ -402,7 +402,7 @@ std::vector<bool> withdrawalShown(double step_px) {
 }
 
 // The detection that takes a withdrawal over has moved as fast as the jaws blur: not shown
-// (synth seeds 13 and 33, the frame after a miss: 34 px off). At 94 mm/s it is.
+// (the frame after a miss it can be 34 px off). At 94 mm/s it is.
 TEST(ToolTracker, AWithdrawalTakenOverPastTheGateIsNotShownWhileItsJawsBlur) {
   EXPECT_EQ(withdrawalShown(40), std::vector<bool>({false, false, false}));  // 312 mm/s
   EXPECT_EQ(withdrawalShown(12), std::vector<bool>({true, true, true}));
@@ -445,8 +445,8 @@ TEST(ToolTracker, WhileTipsCrossTheMergedShaftsEndsAreNotTaken) {
 
 // A tool stopping short beside the other one's still tip (30 px away): its prediction runs on
 // to within the other's two widths, 20 px past it, but the detector still sees the two shafts
-// apart, each pointing its own way and one where it was predicted: the stopped tip is followed
-// (960x540 synth, frames 216-224: it was carried on past the other tip and lost).
+// apart, each pointing its own way and one where it was predicted: the stopped tip is followed,
+// not carried on past the other tip and lost.
 TEST(ToolTracker, ATipStoppingBesideAnotherToolSeenApartIsFollowed) {
   auto owned = std::make_unique<CandidateScript>();
   auto left = [](int i) { return cv::Point2d(100.0 + 20 * std::min(i, 6), 145); };
@@ -525,7 +525,7 @@ TEST(ToolTracker, ATrackCarriedOntoAnotherInstrumentYieldsToItsDetection) {
 // Tool "0" still, then detected 22 px away from one frame to the next (a jerk of the hand:
 // past its gate, within two widths of its track): the detection labelled "0" is that tool,
 // and takes its lagging track over once the track is stale, instead of being held off as a
-// second copy of it until the carry times out (cholec frames 349-356: 22-96 px of lag).
+// second copy of it until the carry times out (which lags the tool by tens of pixels).
 TEST(ToolTracker, ATrackLeftBehindIsTakenOverByItsOwnInstrumentsDetection) {
   auto owned = std::make_unique<LabelledScript>();
   for (int i = 0; i < 20; ++i)
@@ -676,7 +676,7 @@ void expectShownAtTheTip(const std::vector<ToolState>& states, int from, int to,
 // One blade 15 degrees off the axis lies 16 px from the tip, past the gate: the jaw length
 // says it is this instrument's, and as the jaws open on (to 28 degrees, 14 px more) the tip
 // turns with the blade. The blade's direction is measured 4 degrees off: only its turn counts
-// (regression: the blade was left to a second track, and a kept offset drifted 14 px).
+// (not left to a second track, and no kept offset drifting 14 px).
 TEST(ToolTracker, TheTipOfJawsOpeningWhileOneBladeIsSeenTurnsWithTheBlade) {
   auto owned = std::make_unique<ScriptedDetector>();
   ScriptedJaws jaws{owned.get()};
@@ -687,8 +687,8 @@ TEST(ToolTracker, TheTipOfJawsOpeningWhileOneBladeIsSeenTurnsWithTheBlade) {
 }
 
 // Five frames unseen (carried), then one blade 20 degrees off: its track's axis, from before
-// the gap, still tells it from the tip (regression: past 3 missed frames the blade's end
-// took the track over, 21 px off).
+// the gap, still tells it from the tip (the blade's end taking the track over would be 21 px
+// off).
 TEST(ToolTracker, OneBladeAfterAFewMissedFramesIsJudgedAgainstTheAxisBeforeThem) {
   auto owned = std::make_unique<ScriptedDetector>();
   ScriptedJaws jaws{owned.get()};
@@ -701,8 +701,8 @@ TEST(ToolTracker, OneBladeAfterAFewMissedFramesIsJudgedAgainstTheAxisBeforeThem)
 
 // Ten frames unseen (0.4 s), then closed jaws seen as one blade, 12 degrees off the axis from
 // before the gap (the instrument turned meanwhile): the axis is too old to tell them from one
-// blade of open jaws, and their end is the tip (regression: held where the carried prediction
-// was, 12 px off, and kept there).
+// blade of open jaws, and their end is the tip (not held where the carried prediction was,
+// 12 px off).
 TEST(ToolTracker, OneBladeAfterALongGapIsNotJudgedAgainstTheOldAxis) {
   auto owned = std::make_unique<ScriptedDetector>();
   ScriptedJaws jaws{owned.get()};
@@ -719,7 +719,7 @@ TEST(ToolTracker, OneBladeAfterALongGapIsNotJudgedAgainstTheOldAxis) {
 
 // Jaws opening a degree a frame while one blade is seen: each frame's blade lies within 6
 // degrees of the last, and the axis is not turned by them, so once the blade lies 6 degrees off
-// the axis it is not the tip (regression: the axis followed the blade to 19 degrees, 20 px).
+// the axis it is not the tip (an axis following the blade would reach 19 degrees, 20 px).
 // What is left, about 7 px, is the blade taken as closed jaws up to 6 degrees.
 TEST(ToolTracker, JawsOpeningALittleAtATimeDoNotTurnTheAxis) {
   auto owned = std::make_unique<ScriptedDetector>();
@@ -733,8 +733,8 @@ TEST(ToolTracker, JawsOpeningALittleAtATimeDoNotTurnTheAxis) {
 }
 
 // Open jaws moving out through the bottom border, their upper blade seen alone: the tip held
-// off it is shown while it is in the frame, and not once it lies past the border (regression:
-// synth seed 42 frames 116-117, held 5-7 px below the frame and paired with the other tool).
+// off it is shown while it is in the frame, and not once it lies past the border (where it
+// would be paired with the other tool).
 TEST(ToolTracker, ATipHeldOffOneBladeIsNotShownPastTheBorder) {
   auto owned = std::make_unique<ScriptedDetector>();
   ScriptedJaws jaws{owned.get()};
@@ -755,9 +755,8 @@ TEST(ToolTracker, ATipHeldOffOneBladeIsNotShownPastTheBorder) {
 }
 
 // Jaws closing back towards the axis while one blade too thin to be the whole jaws is seen:
-// the tip stays held off it as the blade turns, within 6 degrees of the axis too (regression:
-// there the blade's end was taken as the tip, up to 6 px off; on synth seed 9, where the axis
-// was stale, 22 px).
+// the tip stays held off it as the blade turns, within 6 degrees of the axis too (the blade's
+// end taken as the tip would be up to 6 px off, and 22 px where the axis is stale).
 TEST(ToolTracker, AThinBladeTurningBackTowardsTheAxisStaysHeld) {
   auto owned = std::make_unique<ScriptedDetector>();
   ScriptedJaws jaws{owned.get()};
@@ -770,7 +769,7 @@ TEST(ToolTracker, AThinBladeTurningBackTowardsTheAxisStaysHeld) {
 
 // A track started from one blade alone (open jaws entering with the other blade past the
 // border) has that blade's end as its tip and its direction as its axis; once the whole jaws
-// are seen, 20 px away, they take it over (regression: a second copy of it, ignored).
+// are seen, 20 px away, they take it over (not a second copy of it, ignored).
 TEST(ToolTracker, ATrackStartedFromOneBladeIsTakenOverByTheWholeJaws) {
   auto owned = std::make_unique<ScriptedDetector>();
   ScriptedJaws jaws{owned.get()};
@@ -857,7 +856,7 @@ std::vector<ToolState> withdrawnUnseen(double mm_s) {
 
 // Lost as it starts to slide back along its axis, an instrument is not shown carried once the
 // flow sees it slide faster than max_carried_axial_speed_mm_s (70 mm/s): the prediction lags
-// the withdrawal (synth seed 22 frames 152-153, 34-72 px). At 30 mm/s it is carried and shown.
+// the withdrawal by tens of pixels. At 30 mm/s it is carried and shown.
 TEST(ToolTracker, ATipTheFlowSeesSlidingAlongItsAxisIsNotShownCarried) {
   const auto fast = withdrawnUnseen(150), slow = withdrawnUnseen(30);
   for (size_t i = 0; i < fast.size(); ++i) {

@@ -158,8 +158,8 @@ int heldOutTipsFound(ToolDetector& detector, double zoom) {
 }
 
 // The scope moves in and out during a procedure: trained at one zoom, instruments drawn a
-// quarter smaller are found about as often (the positives are rescaled by up to +-25 %; at
-// +-8 % 30 of 38 were).
+// quarter smaller are found about as often (the positives are rescaled by up to +-25 %;
+// rescaled by +-8 % only, 30 of 38 are found).
 TEST(TrainedTipDetector, FindsInstrumentsAQuarterSmallerThanTrainedOn) {
   TrainedTipDetector detector(trainTipModel(trainingSet(), smallParams()));
   const int at_trained_zoom = heldOutTipsFound(detector, 1.0);

@@ -27,8 +27,8 @@ constexpr int kVeryDark = 30;  // below this, saturation means nothing: count as
 constexpr double kTruncatedBlade = 0.8;  // a blade this much shorter than its partner was cut
 constexpr double kMaxRefineWidthPx = 48;  // wider shafts are refined on a halved frame
 // A metal blob narrower than this fraction of its length is one blade: drawn blades taper from
-// 0.4 to 0.15 shaft widths over 2.5 (0.11; synth tilt's 0.16), closed jaws seen as one blob
-// are about twice as wide (synth seed 11's 0.28).
+// 0.4 to 0.15 shaft widths over 2.5 (0.11 to 0.16 of their length), closed jaws seen as one
+// blob are about twice as wide (0.28).
 constexpr double kOneBladeMaxWidth = 0.22;
 
 struct PixelClass {
@@ -216,9 +216,9 @@ std::optional<DarkRun> darkRun(const cv::Mat& bgr, const AxisFrame& f, double a,
 // the dark runs across it (twice, the second time without those off by more than 1.5 px): from
 // the neck back to `a_lo` a pixel apart, then on to `back` on a sparser grid (far enough to see
 // the tilt the coarse axis may have where something dark crossed the blob at the working
-// resolution; it is only a line). A mean over the cross-section was pulled by dark rings
-// crossing beside the shaft (synth seed 9 frame 146: 8 degrees) and, along a border that cuts
-// the shaft, towards the frame's inside (seed 27 frame 76: 9). Runs cut by the frame on one side
+// resolution; it is only a line). A mean over the cross-section would be pulled by dark rings
+// crossing beside the shaft and, along a border that cuts the shaft, towards the frame's
+// inside (several degrees each). Runs cut by the frame on one side
 // are centred half the shaft's typical width inside their other edge: the 20th percentile of
 // the runs seen whole, or with none, `width`.
 struct CentreLine {
@@ -842,8 +842,8 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   const auto jawCone = [&] {
     return JawCone{jaw_labels, touches_neck, roi, f, neck, c0, width, jaw_px, tan_open};
   };
-  // A stub's direction, from a short blob cut by the border, can be ten degrees off (mixed
-  // seed 9 frame 85: 19 degrees, the axis 10): its jaws, longer than it, give the axis.
+  // A stub's direction, from a short blob cut by the border, can be ten degrees off: its jaws,
+  // longer than it, give the axis.
   if (shaft.stub) {
     if (auto dir = jawAxis(jawCone())) {
       f = AxisFrame{f.at(neck, c0), *dir, cv::Vec2d(-(*dir)[1], (*dir)[0])};

@@ -452,10 +452,10 @@ bool ToolTracker::slidAlongAxis(const Track& t, const ToolCandidate& c) const {
 // the tip, which lies on the axis, up to the opening away (see assign). Closed jaws seen as
 // one blade point along the axis and are taken as they are. A blade already held stays held
 // while it is too thin to be closed jaws, however close to that axis it turns: the axis is
-// the one the instrument had when last seen whole, and the instrument turns too (synth seed 9
-// frames 116-126, seed 23 16-33: the blade's end taken as the tip, 15-22 px off). A blade is
-// not first held by a track unseen for longer than kStaleAxisS: held where its prediction put
-// it, a tip carried that long stayed there (seed 29 frames 147-150, 22-27 px off).
+// the one the instrument had when last seen whole, and the instrument turns too (the blade's
+// end taken as the tip would be 15-22 px off). A blade is not first held by a track unseen for
+// longer than kStaleAxisS: held where its prediction put it, a tip carried that long would
+// stay there (22-27 px off).
 bool ToolTracker::oneBladeOffAxis(const Track& t, const ToolCandidate& c) const {
   if (!t.held_before && t.unseen_s > kStaleAxisS) return false;
   return c.one_blade && !t.axis_from_blade && cv::norm(t.shaft_dir) > 0 &&
@@ -594,25 +594,25 @@ bool ToolTracker::heldOffOneBlade(const Track& t) const { return t.candidate >= 
 
 // A track that has seen nothing of its instrument but one blade does not know where the tip
 // is: the blade's end, if the jaws are closed; up to 2 L sin(opening / 2) from it, if they
-// are open with the other blade past the border (synth seed 16: wide-open jaws entering with
-// their tip still outside, 330 px from any tip in view; seed 20: 10-26 px). It is shown once
+// are open with the other blade past the border (wide-open jaws entering with their tip still
+// outside can be hundreds of pixels from any tip in view). It is shown once
 // the whole jaws or the shaft are seen (they take it over, bladeOnlyBefore).
 bool ToolTracker::onlyOneBladeSeen(const Track& t) const { return t.axis_from_blade; }
 
 // An undetected tip whose instrument was sliding in or out along its own axis when last seen
 // (between its last two detections): the flow cannot see that motion on a uniform shaft (the
 // aperture problem), and a hand pulling an instrument out accelerates past the prediction
-// (synth seeds 18 and 21, the first frames of a withdrawal: 31-134 px off); or one the flow
-// has seen slide that fast since (where it can: rings, a band, the jaws; seed 22, a withdrawal
-// that starts as the detection is lost: 34-72 px off).
+// (the first frames of a withdrawal: 31-134 px off); or one the flow has seen slide that fast
+// since (where it can: rings, a band, the jaws; a withdrawal that starts as the detection is
+// lost: 34-72 px off).
 bool ToolTracker::lostSlidingAlongItsAxis(const Track& t) const {
   return params_.max_carried_axial_speed_mm_s > 0 &&
          (axialSpeedPxS(t) > params_.max_carried_axial_speed_mm_s * px_per_mm_ || t.flow_slid);
 }
 
 // A detected tip whose instrument slides along its own axis fast (a withdrawal): its jaws blur
-// along the axis, and the detection lags or leads them (synth pairs above 25 px a frame: 2.8-17
-// px RMS, mostly 5-10, against 1.9-3.1 below 20; roll frame 155, seed 6 154: 29-31 px off).
+// along the axis, and the detection lags or leads them (above 25 px a frame: 2.8-17 px RMS,
+// mostly 5-10, against 1.9-3.1 below 20; up to 29-31 px off).
 bool ToolTracker::blurredAlongItsAxis(const Track& t) const {
   return params_.max_shown_axial_speed_mm_s > 0 && t.candidate >= 0 &&
          axialSpeedPxS(t) > params_.max_shown_axial_speed_mm_s * px_per_mm_;

@@ -36,7 +36,7 @@ namespace lapar {
 
 struct TipModelParams {
   int window_px = 64;             // square HOG window at the model's working width
-  int work_width_px = 384;        // frames are scaled to this width (384: the cholec footage)
+  int work_width_px = 384;        // frames are scaled to this width (the training footage's)
   std::vector<double> scales{1.0};  // image scales searched at detection time
   int positives_per_tip = 6;      // augmented copies of each labelled tip
   double jitter_px = 2.0;         // positive shifts (working pixels)
