@@ -168,7 +168,7 @@ TEST_F(OpencvChessboards, WrittenFilesLoadBack) {
   EXPECT_LT(cv::norm(rig.R - stereo_->rig.R), 1e-9);
   EXPECT_LT(cv::norm(rig.T - stereo_->rig.T), 1e-9);
   EXPECT_EQ(rig.right.width, 640);
-  // Every key the issue names is in the file.
+  // Every key of the stereo calibration file's format is in the file.
   cv::FileStorage fs(stereo_path.string(), cv::FileStorage::READ);
   for (const char* key : {"M1", "D1", "M2", "D2", "R", "T", "E", "F", "R1", "R2", "P1", "P2", "Q",
                           "rms", "image_width", "image_height"})
