@@ -19,7 +19,7 @@ target_link_libraries(eval_anchors PRIVATE lapar_synth)
 # executable (bench/eval_tips.sh drives it over lapar synth sequences and the cholec footage) ----
 add_executable(eval_tips eval_tips.cpp)
 target_include_directories(eval_tips PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(eval_tips PRIVATE lapar_tracking)
+target_link_libraries(eval_tips PRIVATE lapar_tracking nlohmann_json::nlohmann_json)
 
 # ---- calibration and stereo (issue 4): does a calibration rectify its stereo video? ----
 add_executable(stereo_check stereo_check.cpp)

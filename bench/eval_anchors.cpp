@@ -1,7 +1,8 @@
 // eval_anchors: accuracy of lapar's anchors against the thesis baseline, CSRT and KCF on
 // sequences with exact ground truth (see eval_anchors_scenes.h for the sequences and
 // eval_anchors_metrics.h for what is counted). Prints one markdown table; --csv writes the same
-// numbers machine-readably, --plot an error-vs-time plot (PNG) of the drift sequence.
+// numbers machine-readably, --json too (with a run header), --plot an error-vs-time plot (PNG)
+// of the drift sequence.
 //
 //   eval_anchors --data ../shared/data [--synth-dir DIR] [--groups pan,zoom] [--methods lapar]
 #include <CLI/CLI.hpp>
@@ -23,6 +24,7 @@
 #include "app/synth/synth_scene.h"
 #include "bench/eval_anchors_metrics.h"
 #include "bench/eval_anchors_scenes.h"
+#include "bench/run_info.h"
 #include "media/error.h"
 #include "media/frame_source.h"
 #include "media/geometry.h"
@@ -40,6 +42,7 @@ struct Args {
   std::string size = "1920x1080", csv, plot, plot_group = "drift60";
   std::string dump_dir;  // PNGs of lapar's failing anchor-frames
   std::string label;     // appended to the group names of the output (a second set of runs)
+  std::string json, commit;  // --json output and the commit named in its run header
   std::string synth_size = "1280x720", textures = "endovis,opencv,surgt";
   double seconds = 10.0, synth_seconds = 10.0, radius = 60.0;
   int anchors = 4;
@@ -471,6 +474,41 @@ void writeCsv(const Results& results, const std::vector<TrackerMethod>& methods,
   }
 }
 
+// The CSV's rows as JSON objects (NaN becomes null), for bench/benchmarks_doc.py.
+nlohmann::json jsonRows(const Results& results, const std::vector<TrackerMethod>& methods,
+                        const std::vector<Group>& groups, const std::string& label) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t g = 0; g < kGroups.size(); ++g) {
+    if (std::none_of(groups.begin(), groups.end(),
+                     [&](const Group& x) { return x.name == kGroups[g].name; }))
+      continue;
+    auto it = results.by_group.find(kGroups[g].name);
+    if (it == results.by_group.end()) continue;
+    for (TrackerMethod m : methods) {
+      auto sit = it->second.find(toString(m));
+      if (sit == it->second.end()) continue;
+      const MethodScore& s = sit->second;
+      rows.push_back({{"order", g * 10 + static_cast<int>(m) + (label.empty() ? 0 : 5)},
+                      {"group", kGroups[g].name + label},
+                      {"camera_motion", kGroups[g].camera_motion},
+                      {"method", toString(m)},
+                      {"anchor_frames", s.frames},
+                      {"trackable", s.trackable},
+                      {"success_rate", s.successRate()},
+                      {"median_px", s.percentile(0.5)},
+                      {"p95_px", s.percentile(0.95)},
+                      {"delta_avg", s.deltaAvg()},
+                      {"wrong_frames", s.wrong_tracking},
+                      {"wrong_rate", s.wrongRate()},
+                      {"reacquire", reacquireText(s)},
+                      {"drift", driftText(s)},
+                      {"ms_per_frame", 1e3 * s.seconds / std::max<int64_t>(1, s.updates)},
+                      {"ms_per_anchor", 1e3 * s.seconds / std::max<int64_t>(1, s.anchor_updates)}});
+    }
+  }
+  return rows;
+}
+
 // Error against time for each method (PNG), log scale, frames without a position left blank.
 void writePlot(const Results& results, const std::string& path, const std::string& title) {
   const int w = 1000, h = 460, left = 70, right = 120, top = 44, bottom = 46;
@@ -516,7 +554,7 @@ void writePlot(const Results& results, const std::string& path, const std::strin
   if (!cv::imwrite(path, img)) throw Error(path + ": cannot write the plot");
 }
 
-int run(const Args& args) {
+int run(const Args& args, nlohmann::json& doc) {
   cv::setNumThreads(1);
   std::vector<TrackerMethod> methods;
   for (const auto& m : split(args.methods)) methods.push_back(parseTrackerMethod(m));
@@ -580,6 +618,10 @@ int run(const Args& args) {
   }
   printTable(results, methods, groups, stdout);
   if (!args.csv.empty()) writeCsv(results, methods, groups, args.label, args.csv);
+  if (!args.json.empty()) {
+    doc["rows"] = jsonRows(results, methods, groups, args.label);
+    writeJsonFile(args.json, doc);
+  }
   if (!args.plot.empty() && !results.traces.empty())
     writePlot(results, args.plot,
              "Anchor error (px, log scale): " + args.plot_group + ", EndoVis texture, " +
@@ -615,9 +657,13 @@ int main(int argc, char** argv) {
   app.add_option("--dump-failures", args.dump_dir,
                  "With --log-failures: PNGs of the first of lapar's failing anchor-frames per "
                  "sequence (true region green, reported red) into this folder");
+  app.add_option("--json", args.json, "Also write the scores and a run header as JSON");
+  app.add_option("--commit", args.commit, "The source's commit, for --json's run header");
   CLI11_PARSE(app, argc, argv);
   try {
-    return lapar::run(args);
+    nlohmann::json doc = {{"program", "eval_anchors"},
+                          {"run", lapar::runInfo(argc, argv, args.commit)}};
+    return lapar::run(args, doc);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "eval_anchors: %s\n", e.what());
     return 1;

@@ -9,7 +9,9 @@
 #     instruments over up to half of a region, full occlusion, leaving the view and returning,
 #     60 s back to the start pose (drift);
 #   - graf1 -> graf3 with its true homography H1to3p.
-# Prints one markdown table (group x method) and leaves per-run CSVs and an error-vs-time plot.
+# Prints one markdown table (group x method) and leaves per-run CSVs and an error-vs-time plot;
+# the runs' JSON is collected into bench/results/anchors.json (part "accuracy", see
+# bench/benchmarks_doc.py).
 #
 #   bench/eval_anchors.sh [BUILD_DIR] [OUT_DIR]      (env: LAPAR_DATA, EVAL_SECONDS, EVAL_SIZE,
 #                                                     EVAL_METHODS, EVAL_TEXTURES, EVAL_PLAN)
@@ -34,6 +36,9 @@ EVAL=$BUILD/bench/eval_anchors
   exit 1
 }
 [ -d "$DATA" ] || { echo "no data folder $DATA (set LAPAR_DATA)" >&2; exit 1; }
+STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+LOAD_START=$(cat /proc/loadavg)
+COMMIT=$(git -C "$ROOT" rev-parse --short HEAD)
 mkdir -p "$OUT"
 
 # The synthetic scenes, made once (seed 1, two instruments; the truth CSV is exact).
@@ -48,15 +53,15 @@ for motion in pan tilt diagonal zoom roll shake mixed; do
 done
 
 common=(--data "$DATA" --synth-dir "$OUT" --synth-size "$SYNTH_SIZE" --synth-seconds "$SECS"
-        --size "$SIZE" --log-failures)
-rm -f "$OUT"/part*.csv
+        --size "$SIZE" --log-failures --commit "$COMMIT")
+rm -f "$OUT"/part*.csv "$OUT"/part*.json
 if [ "${EVAL_PLAN:-full}" = full ]; then
   # Two halves of about equal cost (CSRT dominates), one core each.
   all=(--seconds "$SECS" --methods "$METHODS" --textures "$TEXTURES")
-  "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part1.csv" \
+  "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part1.csv" --json "$OUT/part1.json" \
     --groups pan,tilt,diagonal,zoom,roll,shake,occlusion,full-occlusion,out-of-view,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
     > "$OUT/part1.md" 2> "$OUT/part1.log" &
-  "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part2.csv" --plot "$OUT/drift60.png" \
+  "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part2.csv" --json "$OUT/part2.json" --plot "$OUT/drift60.png" \
     --groups light,blur,noise,drift60,graf,synth-roll,synth-shake,synth-mixed \
     > "$OUT/part2.md" 2> "$OUT/part2.log" &
 else
@@ -66,20 +71,20 @@ else
   # graf.
   one=(--textures endovis --methods lapar,thesis,csrt,kcf)
   cheap=(--textures endovis --methods lapar,thesis,kcf)
-  "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part1.csv" \
+  "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part1.csv" --json "$OUT/part1.json" \
     --groups pan,tilt,diagonal,zoom,roll,shake,graf > "$OUT/part1.md" 2> "$OUT/part1.log" &
-  "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part2.csv" \
+  "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part2.csv" --json "$OUT/part2.json" \
     --groups light,blur,noise,occlusion > "$OUT/part2.md" 2> "$OUT/part2.log" &
-  "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part3.csv" \
+  "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part3.csv" --json "$OUT/part3.json" \
     --groups synth-pan,synth-tilt,synth-diagonal,synth-zoom,synth-roll,synth-shake,synth-mixed \
     > "$OUT/part3.md" 2> "$OUT/part3.log" &
-  "$EVAL" "${common[@]}" "${cheap[@]}" --seconds 10 --csv "$OUT/part5.csv" \
+  "$EVAL" "${common[@]}" "${cheap[@]}" --seconds 10 --csv "$OUT/part5.csv" --json "$OUT/part5.json" \
     --groups full-occlusion,out-of-view > "$OUT/part5.md" 2> "$OUT/part5.log" &
-  "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part6.csv" --plot "$OUT/drift60.png" \
+  "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part6.csv" --json "$OUT/part6.json" --plot "$OUT/drift60.png" \
     --groups drift60 > "$OUT/part6.md" 2> "$OUT/part6.log" &
   # lapar alone on the other two textures (rows labelled [opencv+surgt]).
   "$EVAL" "${common[@]}" --textures opencv,surgt --methods lapar --seconds 6 \
-    --label " [opencv+surgt]" --csv "$OUT/part4.csv" \
+    --label " [opencv+surgt]" --csv "$OUT/part4.csv" --json "$OUT/part4.json" \
     --groups pan,tilt,diagonal,zoom,roll,shake,light,blur,noise,occlusion \
     > "$OUT/part4.md" 2> "$OUT/part4.log" &
 fi
@@ -96,4 +101,8 @@ wait
   }'
 } | tee "$OUT/table.md"
 echo "(* camera-motion class: the issue's accuracy targets apply)" | tee -a "$OUT/table.md"
+python3 "$ROOT/bench/collect_results.py" --area anchors --part accuracy \
+  --command "EVAL_PLAN=${EVAL_PLAN:-full} bench/eval_anchors.sh $*" --started "$STARTED" \
+  --load-start "$LOAD_START" --commit "$COMMIT" --set "plan=${EVAL_PLAN:-full}" \
+  --set "seconds=$SECS" --set "size=$SIZE" --set "synth_size=$SYNTH_SIZE" "$OUT"/part*.json
 echo "results in $OUT (table.md, part*.csv, part*.log with every failing anchor-frame, drift60.png)" >&2

@@ -5,6 +5,7 @@
 //   eval_tips --video V --truth truth.csv   [--detector D] [--frames A:B] [--name N] [--csv F]
 //   eval_tips --video V --labels labels.csv [--detector D] [--frames A:B] ...
 //   eval_tips --timing --video V [--detector D] [--frames N]   (384x288, 1280x720, 1920x1080)
+//   any of them: [--json F [--commit HASH]] also writes the rows and a run header as JSON
 //
 // --truth is `lapar synth --truth` (exact tips, per tool id); --labels the training-label CSV
 // (frame,tool,x_px,y_px; tool numbers need not be stable identities, so identity switches are
@@ -28,6 +29,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench/run_info.h"
 #include "media/error.h"
 #include "media/ffmpeg/image_io.h"
 #include "media/frame_source.h"
@@ -40,6 +42,7 @@ namespace {
 
 struct Args {
   std::string video, truth, labels, detector = "shaft", frames, name, csv, dump, show;
+  std::string json, commit;
   double show_min_px = 3;
   int tools = 2;
   double min_score = -1;  // < 0: the tracker's default
@@ -196,7 +199,7 @@ double threadSeconds() {
   return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-void report(const Args& args, const std::string& mode, const Score& s) {
+void report(const Args& args, const std::string& mode, const Score& s, nlohmann::json& rows) {
   const double rx = rms(s.dx), ry = rms(s.dy), radius = std::hypot(rx, ry);
   const Rates r0 = ratesAt(s, radius), r10 = ratesAt(s, 10), r20 = ratesAt(s, 20),
               r30 = ratesAt(s, 30);
@@ -211,6 +214,17 @@ void report(const Args& args, const std::string& mode, const Score& s) {
               args.name.c_str(), mode.c_str(), static_cast<long long>(s.frames),
               static_cast<long long>(s.truths), rx, ry, percentileOf(s.d, 0.5), radius, r0.tpr,
               r0.ppv, r10.tpr, r10.ppv, r20.tpr, r20.ppv, r30.tpr, r30.ppv, ids.c_str(), ms);
+  nlohmann::json row = {{"name", args.name}, {"mode", mode}, {"frames", s.frames},
+                        {"truths", s.truths}, {"predictions", s.predictions},
+                        {"pairs", s.d.size()}, {"rmse_x", rx},
+                        {"rmse_y", ry}, {"median_px", percentileOf(s.d, 0.5)},
+                        {"radius_px", radius}, {"ms_per_frame", ms}};
+  const std::pair<const char*, Rates> radii[] = {{"r", r0}, {"10", r10}, {"20", r20}, {"30", r30}};
+  for (const auto& [key, r] : radii) row["within"][key] = {{"tpr", r.tpr}, {"ppv", r.ppv}};
+  if (!args.truth.empty() && mode != "detector")
+    row["identity"] = {{"switches", s.id_switches}, {"swapped_frames", s.id_mismatch},
+                       {"matched_frames", s.id_frames}};
+  rows.push_back(row);
   if (args.csv.empty()) return;
   std::ofstream out(args.csv, std::ios::app);
   out << args.name << "," << mode << "," << s.frames << "," << s.truths << "," << s.predictions
@@ -257,7 +271,7 @@ void showFrame(const Args& args, const Frame& frame, const std::vector<Truth>& t
   writePng(std::filesystem::path(args.show) / name, big);
 }
 
-int runAccuracy(const Args& args) {
+int runAccuracy(const Args& args, nlohmann::json& rows) {
   const FrameTruths truths = !args.truth.empty() ? readSynthTruth(args.truth)
                                                  : fromLabels(readTipLabels(args.labels));
   const FrameRange range = parseFrameRange("--frames", args.frames);
@@ -321,13 +335,13 @@ int runAccuracy(const Args& args) {
       }
     }
   }
-  report(args, "detector", det);
-  report(args, "tracker", trk);
+  report(args, "detector", det, rows);
+  report(args, "tracker", trk, rows);
   return 0;
 }
 
 // Time per frame of the full tracker at three sizes, on frames of the video resized to each.
-int runTiming(const Args& args) {
+int runTiming(const Args& args, nlohmann::json& rows) {
   cv::setNumThreads(1);  // one core, as the target says
   std::vector<cv::Mat> frames;
   std::vector<int64_t> pts;
@@ -362,6 +376,12 @@ int runTiming(const Args& args) {
     std::printf("| %s | %dx%d | %zu | %.2f | %.2f | %.2f |\n", args.detector.c_str(), size.width,
                 size.height, resized.size(), 1000 * det_s / resized.size(),
                 1000 * trk_s / resized.size(), percentileOf(per_frame, 0.95));
+    rows.push_back({{"detector", args.detector},
+                    {"size", std::to_string(size.width) + "x" + std::to_string(size.height)},
+                    {"frames", resized.size()},
+                    {"detector_ms", 1000 * det_s / resized.size()},
+                    {"tracker_ms", 1000 * trk_s / resized.size()},
+                    {"tracker_p95_ms", percentileOf(per_frame, 0.95)}});
   }
   return 0;
 }
@@ -395,12 +415,20 @@ int main(int argc, char** argv) {
   app.add_option("--show-min-px", args.show_min_px, "--show: a miss is farther than this (3)");
   app.add_flag("--timing", args.timing, "Time the tracker at 384x288, 720p and 1080p");
   app.add_option("--timing-frames", args.timing_frames, "Frames timed (default 60)");
+  app.add_option("--json", args.json, "Also write the rows and a run header to this JSON file");
+  app.add_option("--commit", args.commit, "The source's commit, for --json's run header");
   CLI11_PARSE(app, argc, argv);
   try {
-    if (args.timing) return lapar::runTiming(args);
-    if (args.truth.empty() == args.labels.empty())
+    nlohmann::json doc = {{"program", "eval_tips"},
+                          {"run", lapar::runInfo(argc, argv, args.commit)},
+                          {"kind", args.timing ? "timing" : "accuracy"},
+                          {"rows", nlohmann::json::array()}};
+    if (!args.timing && args.truth.empty() == args.labels.empty())
       throw lapar::UsageError("give exactly one of --truth and --labels");
-    return lapar::runAccuracy(args);
+    const int rc = args.timing ? lapar::runTiming(args, doc["rows"])
+                               : lapar::runAccuracy(args, doc["rows"]);
+    if (!args.json.empty()) lapar::writeJsonFile(args.json, doc);
+    return rc;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "eval_tips: %s\n", e.what());
     return 1;

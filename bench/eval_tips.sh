@@ -7,7 +7,9 @@
 #     then trained on 220..399 and scored on 0..179 (never trained on; 20 frames kept apart
 #     so that neighbours of a training frame are not scored);
 #   - time per frame of detector and tracker at 384x288, 1280x720 and 1920x1080 on one core.
-# Prints markdown rows (see eval_tips.cpp for the columns) and leaves CSVs and models in OUT.
+# Prints markdown rows (see eval_tips.cpp for the columns) and leaves CSVs and models in OUT;
+# the runs' JSON is collected into bench/results/tips.json (part "accuracy", see
+# bench/benchmarks_doc.py, which makes docs/BENCHMARKS.md from it).
 #
 #   bench/eval_tips.sh [BUILD_DIR] [OUT_DIR]        (env: LAPAR_DATA, EVAL_SECONDS, EVAL_SIZE)
 #
@@ -27,8 +29,17 @@ EVAL=$BUILD/bench/eval_tips
 }
 CHOLEC=$DATA/cholec-train
 [ -f "$CHOLEC/video.mp4" ] || { echo "no $CHOLEC/video.mp4 (set LAPAR_DATA)" >&2; exit 1; }
-mkdir -p "$OUT"
-rm -f "$OUT/results.csv"
+STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+LOAD_START=$(cat /proc/loadavg)
+COMMIT=$(git -C "$ROOT" rev-parse --short HEAD)
+mkdir -p "$OUT/json"
+rm -f "$OUT/results.csv" "$OUT"/json/*.json
+RUN=0
+# eval_tips with its JSON written to the next numbered file in $OUT/json.
+eval_tips() {
+  RUN=$((RUN + 1))
+  "$EVAL" "$@" --json "$(printf '%s/json/%02d.json' "$OUT" "$RUN")" --commit "$COMMIT"
+}
 
 # synth truth (left_x_px,left_y_px,left_visible,...) -> labels (frame,tool,x_px,y_px)
 truth_to_labels() {
@@ -55,21 +66,26 @@ echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for seed in 1 2; do
   for det in shaft "$OUT/synth_model.yml"; do
     name="synth$seed $( [ "$det" = shaft ] && echo shaft || echo trained)"
-    "$EVAL" --video "$OUT/synth$seed.mp4" --truth "$OUT/synth$seed.csv" --detector "$det" \
+    eval_tips --video "$OUT/synth$seed.mp4" --truth "$OUT/synth$seed.csv" --detector "$det" \
       --name "$name" --csv "$OUT/results.csv"
   done
 done
 for det in shaft "$OUT/cholec_model.yml"; do
   name="cholec 220-399 $( [ "$det" = shaft ] && echo shaft || echo trained)"
-  "$EVAL" --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" --frames 220:400 \
+  eval_tips --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" --frames 220:400 \
     --detector "$det" --name "$name" --csv "$OUT/results.csv" --dump "$OUT/cholec_$(basename "$det" .yml).csv"
 done
-"$EVAL" --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" --frames 0:180 \
+eval_tips --video "$CHOLEC/video.mp4" --labels "$CHOLEC/labels.csv" --frames 0:180 \
   --detector "$OUT/cholec_late_model.yml" --name "cholec 0-179 trained (on 220-399)" \
   --csv "$OUT/results.csv" --dump "$OUT/cholec_late_model.csv"
 
 echo
 echo "| detector | size | frames | detector ms/frame | tracker ms/frame | tracker p95 ms |"
 echo "|---|---|---|---|---|---|"
-"$EVAL" --timing --video "$CHOLEC/video.mp4" --detector shaft --timing-frames 60
-"$EVAL" --timing --video "$CHOLEC/video.mp4" --detector "$OUT/cholec_model.yml" --timing-frames 30
+eval_tips --timing --video "$CHOLEC/video.mp4" --detector shaft --timing-frames 60
+eval_tips --timing --video "$CHOLEC/video.mp4" --detector "$OUT/cholec_model.yml" \
+  --timing-frames 30
+
+python3 "$ROOT/bench/collect_results.py" --area tips --part accuracy \
+  --command "bench/eval_tips.sh $*" --started "$STARTED" --load-start "$LOAD_START" \
+  --commit "$COMMIT" --set "seconds=$SECS" --set "size=$SIZE" "$OUT"/json/*.json

@@ -3,8 +3,8 @@
 // Generator's positive models must load, its "should fail to load" ones must be refused; the
 // validator's files must be refused or loaded without harm (lapar checks what drawing needs,
 // not all of the spec; an ASan build of this tool checks "without harm"). Prints one line per
-// mismatch, then a table per set.
-//   gltf_conformance [--root ../shared/data/gltf-samples] [--verbose]
+// mismatch, then a table per set; --json writes the table and a run header as JSON.
+//   gltf_conformance [--root ../shared/data/gltf-samples] [--verbose] [--json F [--commit HASH]]
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/run_info.h"
 #include "media/error.h"
 #include "render/models/gltf_model.h"
 
@@ -32,13 +33,23 @@ bool mustFail(const std::string& expect) { return expect == "should-fail-to-load
 
 int main(int argc, char** argv) {
   std::string root = "../shared/data/gltf-samples";
+  std::string json_path, commit;
   bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--root" && i + 1 < argc) root = argv[++i];
     else if (a == "--verbose") verbose = true;
-    else { std::fprintf(stderr, "usage: gltf_conformance [--root DIR] [--verbose]\n"); return 2; }
+    else if (a == "--json" && i + 1 < argc) json_path = argv[++i];
+    else if (a == "--commit" && i + 1 < argc) commit = argv[++i];
+    else {
+      std::fprintf(stderr,
+                   "usage: gltf_conformance [--root DIR] [--verbose] [--json F [--commit HASH]]\n");
+      return 2;
+    }
   }
+  nlohmann::json doc = {{"program", "gltf_conformance"},
+                        {"run", lapar::runInfo(argc, argv, commit)},
+                        {"rows", nlohmann::json::array()}};
   std::ifstream in(root + "/index.json");
   if (!in) { std::fprintf(stderr, "%s/index.json: cannot open\n", root.c_str()); return 1; }
   const nlohmann::json index = nlohmann::json::parse(in);
@@ -76,6 +87,17 @@ int main(int argc, char** argv) {
     std::printf("| %s | %d | %d | %d | %d | %.1f |\n", name.c_str(), t.files, t.loaded, t.refused,
                 t.mismatched, t.ms / t.files);
     mismatches += t.mismatched;
+    doc["rows"].push_back({{"set", name}, {"files", t.files}, {"loaded", t.loaded},
+                           {"refused", t.refused}, {"mismatches", t.mismatched},
+                           {"ms_per_file", t.ms / t.files}});
+  }
+  if (!json_path.empty()) {
+    try {
+      lapar::writeJsonFile(json_path, doc);
+    } catch (const lapar::Error& e) {
+      std::fprintf(stderr, "gltf_conformance: %s\n", e.what());
+      return 1;
+    }
   }
   return mismatches == 0 ? 0 : 1;
 }

@@ -8,7 +8,8 @@
 # All three use libx264 with the same preset and crf. Each runs REPEATS times; medians are
 # reported with fps, peak RSS and the ratios a/b and a/c; runs are interleaved so background
 # load falls on all three alike. Results: a table on stdout and one JSON object in
-# $OUT/results.json; the outputs' quality is compared with ffmpeg's psnr filter.
+# $OUT/results.json; the outputs' quality is compared with ffmpeg's psnr filter. Both are
+# collected into bench/results/render.json (see bench/benchmarks_doc.py).
 #
 #   bench/render_vs_ffmpeg.sh [--preset medium] [--crf 20] [--repeats 3] [--seconds 10]
 set -euo pipefail
@@ -25,6 +26,9 @@ while [ $# -gt 0 ]; do
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
+STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+LOAD_START=$(cat /proc/loadavg)
+COMMAND="bench/render_vs_ffmpeg.sh $*"
 mkdir -p "$OUT"
 [ -x "$LAPAR" ] || { echo "build lapar first (./run build)" >&2; exit 1; }
 
@@ -109,16 +113,29 @@ awk -v f="$FRAMES" -v of="$OUT_FRAMES" -v a="$A_WALL" -v b="$B_WALL" -v c="$C_WA
          "\"a_over_b\": %.4f, \"a_over_c\": %.4f, \"cpu_a_over_b\": %.4f, \"cpu_a_over_c\": %.4f, " \
          "\"lapar_peak_rss_mb\": %.1f, " \
          "\"ffmpeg_overlay_peak_rss_mb\": %.1f, \"ffmpeg_plain_peak_rss_mb\": %.1f, " \
-         "\"lesson_s\": %.3f, \"d_over_b\": %.4f, \"cpu_d_over_b\": %.4f, \"lesson_peak_rss_mb\": %.1f}\n",
+         "\"lesson_s\": %.3f, \"d_over_b\": %.4f, \"cpu_d_over_b\": %.4f, \"lesson_peak_rss_mb\": %.1f, " \
+         "\"lapar_cpu_s\": %.2f, \"ffmpeg_overlay_cpu_s\": %.2f, \"ffmpeg_plain_cpu_s\": %.2f, " \
+         "\"lesson_cpu_s\": %.2f}\n",
          f, of, preset, crf, reps, a, b, c, a / b, a / c, ac / bc, ac / cc, ar / 1024, br / 1024,
-         cr / 1024, d, d / b, dc / bc, dr / 1024 > out
+         cr / 1024, d, d / b, dc / bc, dr / 1024, ac, bc, cc, dc > out
 }'
 echo "quality against the input, outside the overlay (Y PSNR, dB):"
+PSNR_JSON=""
 for f in a_lapar b_ffmpeg_overlay c_ffmpeg_plain; do
-  printf '  %-18s ' "$f"
-  ffmpeg -hide_banner -i "$OUT/$f.mp4" -i "$INPUT" \
+  psnr=$(ffmpeg -hide_banner -i "$OUT/$f.mp4" -i "$INPUT" \
     -lavfi "[0]crop=1200:900:0:0[x];[1]crop=1200:900:0:0[y];[x][y]psnr" -f null - 2>&1 |
-    grep -o 'y:[0-9.]*' | head -1
+    grep -o 'y:[0-9.]*' | head -1)
+  printf '  %-18s %s\n' "$f" "$psnr"
+  value=${psnr#y:}
+  PSNR_JSON="$PSNR_JSON${PSNR_JSON:+, }\"$f\": ${value:-null}"
 done
+echo "{\"psnr_y_db\": {$PSNR_JSON}}" > "$OUT/psnr.json"
 echo "lapar --profile (one run):"
 grep -A9 "^stage" "$OUT/profile.txt" || true
+echo "lesson tips against the synthetic truth:"
+python3 bench/score_tips.py "$OUT/input_truth.csv" "$OUT/d_lesson_tips.csv" \
+  --json "$OUT/lesson_tips.json"
+python3 bench/collect_results.py --area render --part render --command "$COMMAND" \
+  --started "$STARTED" --load-start "$LOAD_START" --set "seconds=$SECONDS_" \
+  --set "repeats=$REPEATS" --set "preset=$PRESET" --set "crf=$CRF" \
+  "$OUT/results.json" "$OUT/psnr.json" "$OUT/lesson_tips.json"

@@ -4,9 +4,10 @@
 (median, p90, share of true tips within 10 / 20 px). Tool ids must be left / right, as synth
 names its hands.
 
-    bench/score_tips.py TRUTH.csv TIPS.csv
+    bench/score_tips.py TRUTH.csv TIPS.csv [--json OUT.json]
 """
 import csv
+import json
 import math
 import sys
 
@@ -20,7 +21,7 @@ def truths(path):
     return out
 
 
-def main(truth_csv, tips_csv):
+def main(truth_csv, tips_csv, json_path=None):
     truth = truths(truth_csv)
     errors, reported, unmatched = [], 0, 0
     for row in csv.DictReader(open(tips_csv)):
@@ -41,9 +42,18 @@ def main(truth_csv, tips_csv):
     print(f'true tips {len(truth)}, reported {reported} ({unmatched} where none is), '
           f'median {at(0.5):.2f} px, p90 {at(0.9):.2f} px, '
           f'within 10 px {within(10):.3f}, within 20 px {within(20):.3f}')
+    if json_path:
+        with open(json_path, 'w') as out:
+            json.dump({'lesson_tips': {'true_tips': len(truth), 'reported': reported,
+                                       'unmatched': unmatched, 'median_px': at(0.5),
+                                       'p90_px': at(0.9), 'within_10px': within(10),
+                                       'within_20px': within(20)}}, out)
 
 
 if __name__ == '__main__':
-    if len(sys.argv) != 3:
+    if len(sys.argv) == 5 and sys.argv[3] == '--json':
+        main(sys.argv[1], sys.argv[2], sys.argv[4])
+    elif len(sys.argv) == 3:
+        main(sys.argv[1], sys.argv[2])
+    else:
         sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])

@@ -1,0 +1,745 @@
+#!/usr/bin/env python3
+"""Writes docs/BENCHMARKS.md from the bench runs' JSON in bench/results/*.json.
+
+    python3 bench/benchmarks_doc.py            # regenerate docs/BENCHMARKS.md
+    python3 bench/benchmarks_doc.py --check    # exit 1 if docs/BENCHMARKS.md differs
+
+Every figure in the document comes from a results file; the prose here (what is measured, the
+known gaps) carries no measured figure, only targets and fixed facts of the set-up. An area
+whose results file is missing says so, with the command that makes it. Python standard library
+only.
+"""
+import argparse
+import copy
+import difflib
+import json
+import math
+import pathlib
+import re
+import shutil
+import sys
+import tempfile
+import textwrap
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "bench" / "results"
+OUTPUT = ROOT / "docs" / "BENCHMARKS.md"
+SHARED_LOAD = 0.5  # load average per core above which a run is called "shared"
+WIDTH = 100
+
+
+# ---------------------------------------------------------------------------------------------
+# Formatting
+
+def num(value, digits=2):
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    return f"{value:.{digits}f}"
+
+
+def pct(value, digits=2):
+    return "-" if value is None else f"{100 * value:.{digits}f} %"
+
+
+def met(ok):
+    return "-" if ok is None else ("yes" if ok else "**no**")
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+def targets_table(rows):
+    """rows: (target, result text, ok or None)."""
+    return table(["target", "result", "met?"], [(t, r, met(ok)) for t, r, ok in rows])
+
+
+def run_lines(part):
+    """Machine, date, commit and command of one part of an area's results."""
+    run = part["run"]
+    machine = run.get("machine", {})
+    load = machine.get("load_average_start") or [0.0]
+    nproc = machine.get("nproc") or 1
+    shared = load[0] / nproc > SHARED_LOAD
+    settings = run.get("settings") or {}
+    text = (f"Run {run.get('date_utc', '?')} on commit `{run.get('commit') or '?'}`, "
+            f"{nproc} cores ({machine.get('cpu', '?')}), load average {num(load[0])} at the start")
+    text += (": **a shared machine**, so times are upper bounds." if shared else ".")
+    if settings:
+        text += " Settings: " + ", ".join(f"{k} {v}" for k, v in sorted(settings.items())) + "."
+    return [text + f" Command: `{run['command']}`", ""]
+
+
+def not_rerun(command):
+    return [f"Not rerun in this version: `{command}`.", ""]
+
+
+def gbench(part):
+    """Google Benchmark results of a part: name -> benchmark."""
+    out = {}
+    for doc in part["runs"]:
+        for b in doc.get("benchmarks", []):
+            out[b["name"]] = b
+    return out
+
+
+def ms(bench, key="cpu_time"):
+    """A Google Benchmark time in milliseconds."""
+    if bench is None:
+        return None
+    scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[bench.get("time_unit", "ns")]
+    return bench[key] * scale
+
+
+def le(value, limit):
+    return None if value is None else value <= limit
+
+
+# ---------------------------------------------------------------------------------------------
+# Rendering and lessons against ffmpeg (bench/render_vs_ffmpeg.sh)
+
+RENDER_CMD = "bash bench/render_vs_ffmpeg.sh --repeats 3"
+
+
+def render_numbers(results):
+    part = results.get("render", {}).get("parts", {}).get("render")
+    if not part:
+        return None, {}
+    merged = {}
+    for doc in part["runs"]:
+        merged.update(doc)
+    return part, merged
+
+
+def section_render(results):
+    lines = ["## Rendering against ffmpeg", "",
+             "The same 1080p30 H.264 input made by `lapar synth --seed 1`, libx264 with the same "
+             "preset and crf for all, runs interleaved, medians: (a) `lapar render` with a 640x360 "
+             "picture-in-picture clip and a caption; (b) ffmpeg's overlay + drawtext filters doing "
+             "the same; (c) a plain ffmpeg transcode. Synthetic input only; nothing is tuned on it.",
+             ""]
+    part, r = render_numbers(results)
+    if not part:
+        return lines + not_rerun(RENDER_CMD)
+    lines += run_lines(part)
+    lines += targets_table([
+        ("a/b wall time <= 1.0", num(r["a_over_b"], 3), le(r["a_over_b"], 1.0)),
+        ("a/c wall time <= 1.10", num(r["a_over_c"], 3), le(r["a_over_c"], 1.10)),
+        ("lapar peak RSS <= 500 MB at 1080p", f"{num(r['lapar_peak_rss_mb'], 0)} MB",
+         le(r["lapar_peak_rss_mb"], 500))])
+    frames = r["frames"]
+    rows = []
+    for label, key in (("(a) lapar render (pip + caption)", "lapar"),
+                       ("(b) ffmpeg overlay + drawtext", "ffmpeg_overlay"),
+                       ("(c) ffmpeg plain transcode", "ffmpeg_plain")):
+        wall = r[f"{key}_s"]
+        rows.append((label, num(wall), num(frames / wall, 1), num(r[f"{key}_peak_rss_mb"], 0),
+                     num(r.get(f"{key}_cpu_s"), 1)))
+    psnr = r.get("psnr_y_db", {})
+    lines += [""] + table(["run", "wall s", "fps", "peak RSS MB", "CPU s"], rows)
+    lines += ["", f"CPU time a/b {num(r['cpu_a_over_b'], 3)}, a/c {num(r['cpu_a_over_c'], 3)}; "
+              f"{frames} frames in, {r['output_frames']} out. Y PSNR against the input outside "
+              f"the overlay: lapar {num(psnr.get('a_lapar'))} dB, ffmpeg overlay "
+              f"{num(psnr.get('b_ffmpeg_overlay'))}, plain {num(psnr.get('c_ffmpeg_plain'))}.", ""]
+    lines += ["Known gaps:",
+              "- x264 at preset medium holds most of the memory at 1080p on its own (see (c)), so "
+              "the 500 MB target cannot be met with the same encoder settings; lapar's extra is "
+              "Mesa/LLVM's code and JIT, llvmpipe's textures and framebuffers, the readback ring "
+              "and the decode/encode queues.",
+              "- The encoder bounds the wall time; lapar's extra CPU is GL work on llvmpipe, "
+              "which on two cores competes with x264. Runs on a 2-core machine spread by several "
+              "per cent between repeats, so a/b near 1.0 is within the noise of one run.",
+              "- Where the time goes: `lapar render --profile` (per stage: decode, upload, draw, "
+              "convert, readback, encode).", ""]
+    return lines
+
+
+def section_lessons(results):
+    lines = ["## Lessons against ffmpeg", "",
+             "Run (d) of the same `render_vs_ffmpeg.sh` run: `lapar render --lesson "
+             "tutorials/pattern-cutting` on the same 1080p input (two anchors tracked, the demo "
+             "clip decoded on its own thread, outlines, the HUD, the 3D scissors, instrument tips "
+             "tracked), against (b) of the same run. The lesson is authored on this synthetic "
+             "scene (seed 1).", ""]
+    part, r = render_numbers(results)
+    if not part:
+        return lines + not_rerun(RENDER_CMD)
+    lines += ["Same run as the section above (its machine, date and command).", ""]
+    lines += targets_table([
+        ("d/b wall time <= 1.25", num(r["d_over_b"], 3), le(r["d_over_b"], 1.25))])
+    frames = r["frames"]
+    rows = [("(d) lapar render --lesson pattern-cutting", num(r["lesson_s"]),
+             num(frames / r["lesson_s"], 1), num(r["lesson_peak_rss_mb"], 0),
+             num(r.get("lesson_cpu_s"), 1)),
+            ("(b) ffmpeg overlay + drawtext", num(r["ffmpeg_overlay_s"]),
+             num(frames / r["ffmpeg_overlay_s"], 1), num(r["ffmpeg_overlay_peak_rss_mb"], 0),
+             num(r.get("ffmpeg_overlay_cpu_s"), 1))]
+    lines += [""] + table(["run", "wall s", "fps", "peak RSS MB", "CPU s"], rows)
+    lines += ["", f"CPU time d/b {num(r['cpu_d_over_b'], 3)}.", ""]
+    tips = r.get("lesson_tips")
+    if tips:
+        lines += [f"The lesson's tips CSV against the synthetic truth (`bench/score_tips.py`, "
+                  f"1080p tracked at 960x540): {tips['reported']} tips reported of "
+                  f"{tips['true_tips']} true, median error {num(tips['median_px'])} px, p90 "
+                  f"{num(tips['p90_px'])} px, {num(tips['within_20px'], 3)} of the true tips "
+                  f"within 20 px.", ""]
+    lines += ["Known gaps:",
+              "- The extra work over ffmpeg is anchor and tip tracking (1080p is tracked at "
+              "960x540), the HUD and outlines on llvmpipe, and the clip's decode; on two cores "
+              "it all competes with x264. What would help: the tip tracker sharing the anchors' "
+              "pyramid, and less GL fill (the HUD drawn at a lower rate into a cached texture).",
+              ""]
+    return lines
+
+
+# ---------------------------------------------------------------------------------------------
+# Motion metrics and HUD (bench/run_benchmarks.sh motion)
+
+def section_motion(results):
+    lines = ["## Motion metrics and HUD", "",
+             "`metrics_bench`: the final metrics of a one-hour, 60 Hz, two-instrument run "
+             "(Kalman + RTS smoothing, derivatives, hulls, three steps) and the live update per "
+             "sample. `hud_bench`: the export path `lapar render` runs for a 1080p I420 frame "
+             "with and without the HUD (clock, two tool panels, banner) on single-threaded "
+             "llvmpipe; CPU time per frame. Synthetic tracks and frames.", ""]
+    parts = results.get("motion", {}).get("parts", {})
+    metrics, hud = parts.get("metrics"), parts.get("hud")
+    if not metrics and not hud:
+        return lines + not_rerun("bench/run_benchmarks.sh build motion")
+    rows = []
+    if metrics:
+        lines += run_lines(metrics)
+        b = gbench(metrics)
+        final = ms(b.get("BM_FinalValuesOneHourTwoTools/iterations:3"), "real_time")
+        live = b.get("BM_LiveUpdateOneHour/iterations:1")
+        per_sample_us = 1e6 / live["items_per_second"] if live else None
+        growth = live.get("rss_growth_rest_of_hour_kB") if live else None
+        rows += [("final values of 1 h, two tools, <= 1 s", f"{num(final, 0)} ms wall",
+                  le(final, 1000)),
+                 ("live update <= 5 us per sample", f"{num(per_sample_us, 3)} us",
+                  le(per_sample_us, 5)),
+                 ("live memory bounded (no growth after the first minute)",
+                  f"{num(growth, 0)} kB over the rest of the hour", le(growth, 0))]
+    hud_rows = []
+    if hud:
+        lines += run_lines(hud)
+        b = gbench(hud)
+        with_hud, without = ms(b.get("BM_Frame1080pWithHud")), ms(b.get("BM_Frame1080pWithoutHud"))
+        cost = with_hud - without if with_hud is not None and without is not None else None
+        rows.append(("HUD drawn on a 1080p frame <= 1 ms", f"{num(cost)} ms CPU", le(cost, 1.0)))
+        for name, label in (("BM_HudLayout", "HUD layout (CPU, draw list)"),
+                            ("BM_Frame1080pWithoutHud", "export frame without the HUD"),
+                            ("BM_Frame1080pWithHud", "export frame with the HUD"),
+                            ("BM_Frame1080pHudPart/0", "panels alone"),
+                            ("BM_Frame1080pHudPart/1", "texts alone"),
+                            ("BM_Frame1080pHudPart/2", "sparklines alone")):
+            if name in b:
+                hud_rows.append((label, num(ms(b[name]), 3)))
+    lines += targets_table(rows)
+    if hud_rows:
+        lines += [""] + table(["hud_bench", "ms CPU per frame"], hud_rows)
+    lines += ["", "Known gaps:",
+              "- The HUD's cost is fill rate on single-threaded llvmpipe: its panels, text and "
+              "sparklines cover a large part of the frame's planes; 1 ms needs a HUD of a "
+              "fraction of that area (for example text with a shadow and no panels) or a GPU.",
+              ""]
+    return lines
+
+
+# ---------------------------------------------------------------------------------------------
+# Calibration and stereo (bench/run_benchmarks.sh stereo)
+
+def section_stereo(results):
+    lines = ["## Calibration and stereo", "",
+             "`lapar calibrate` on opencv-doc's stereo chessboards (9x6 inner corners, 25 mm), "
+             "then `stereo_check`: the vertical disparity |y_left - y_right| of ORB matches "
+             "(cross-checked, RANSAC fundamental matrix, refined to sub-pixel by Lucas-Kanade) "
+             "before and after rectification, and the tip matcher (`matchAlongRow`) against those "
+             "matches. Real data: opencv-doc's pairs and SurgT's tissue video with its own "
+             "`calibration.yaml`; nothing is tuned on them. The calibration's agreement with "
+             "OpenCV's reference values is a unit test (`tests/tracking/calibration_test.cpp`).",
+             ""]
+    part = results.get("stereo", {}).get("parts", {}).get("rectification")
+    if not part:
+        return lines + not_rerun("bench/run_benchmarks.sh build stereo")
+    lines += run_lines(part)
+    rows, ok = [], True
+    for doc in part["runs"]:
+        name = f"{pathlib.Path(doc['video']).name} frame {doc['frame']} ({doc['view']})"
+        raw, rect, rm = doc["raw"], doc["rectified"], doc["row_match"]
+        ok = ok and rect["median_px"] <= 1.0
+        rows.append((name, f"{raw['matches']} / {rect['matches']}",
+                     f"{num(raw['median_px'])} / {num(raw['p90_px'])}",
+                     f"{num(rect['median_px'])} / {num(rect['p90_px'])}",
+                     f"{rm['found']} of {rm['tried']}, {rm['within_1px']} within 1 px",
+                     num(doc["baseline_mm"])))
+    lines += targets_table([("rectified rows agree within 1 px (median, every pair)",
+                             "see the table", ok)])
+    lines += [""] + table(["pair", "matches raw / rectified", "raw median / p90 px",
+                           "rectified median / p90 px", "row matcher", "baseline mm"], rows)
+    lines += ["", "Known gaps:",
+              "- SurgT's views are row-aligned as recorded, so rectifying them cannot help; it "
+              "only has to keep the rows aligned. SurgT has no instrument tip truth, so stereo "
+              "tips are scored on the synthetic rig of `tests/app/tips_test.cpp` "
+              "(`TipsMillimetres`), not here.",
+              "- The principal point is the weak parameter of opencv-doc's chessboard set.", ""]
+    return lines
+
+
+# ---------------------------------------------------------------------------------------------
+# glTF models (bench/run_benchmarks.sh gltf)
+
+def section_gltf(results):
+    lines = ["## glTF models", "",
+             "`gltf_conformance` loads every file of the shared conformance set (Khronos sample "
+             "models, the glTF-Asset-Generator, the glTF-Validator's test files; its "
+             "`index.json`) and checks that each loads or is refused as expected. `model_bench` "
+             "draws a generated textured, lit sphere into a 1080p colour + depth target on "
+             "single-threaded llvmpipe, CPU time per frame. The contact sheets "
+             "([sample models](gltf_contact_sheet_samples.jpg), "
+             "[Asset Generator](gltf_contact_sheet_generator.jpg)) are made by `xvfb-run -a "
+             "build/bench/gltf_contact_sheet --root ../shared/data/gltf-samples --output "
+             "docs/gltf_contact_sheet`.", ""]
+    parts = results.get("gltf", {}).get("parts", {})
+    conf, draw = parts.get("conformance"), parts.get("drawing")
+    if not conf and not draw:
+        return lines + not_rerun("bench/run_benchmarks.sh build gltf")
+    targets, detail = [], []
+    if conf:
+        lines += run_lines(conf)
+        rows = conf["runs"][0]["rows"]
+        mismatches = sum(r["mismatches"] for r in rows)
+        files = sum(r["files"] for r in rows)
+        targets.append(("every file loads or is refused as its set expects",
+                        f"{mismatches} mismatches in {files} files", mismatches == 0))
+        detail = table(["set (expected)", "files", "loaded", "refused", "mismatches",
+                        "ms per file"],
+                       [(r["set"], r["files"], r["loaded"], r["refused"], r["mismatches"],
+                         num(r["ms_per_file"], 1)) for r in rows])
+    draw_rows = []
+    if draw:
+        lines += run_lines(draw)
+        b = gbench(draw)
+        big = ms(b.get("BM_Model1080p/158/150"))
+        targets.append(("100k textured triangles over 1080p <= 8 ms a frame (llvmpipe)",
+                        f"{num(big, 1)} ms CPU", le(big, 8.0)))
+        for dist, cover in (("150", "~420k px covered"), ("600", "~26k px"),
+                            ("2400", "~1.6k px")):
+            draw_rows.append((cover, num(ms(b.get(f"BM_Model1080p/158/{dist}")), 1),
+                              num(ms(b.get(f"BM_Model1080p/50/{dist}")), 1)))
+        draw_rows.append(("the clear alone", num(ms(b.get("BM_Clear1080p")), 1), ""))
+    lines += targets_table(targets)
+    if detail:
+        lines += [""] + detail
+    if draw_rows:
+        lines += [""] + table(["model_bench, ms CPU", "100k triangles", "10k triangles"],
+                              draw_rows)
+    lines += ["", "Known gaps:",
+              "- llvmpipe runs its front end (vertex shading, clipping, binning) on the calling "
+              "thread whatever LP_NUM_THREADS says, so a 100k-triangle model cannot fit 8 ms on "
+              "it; what would: a scissored clear, level-of-detail meshes, shading over several "
+              "worker threads. The bundled instrument models are a few thousand triangles.",
+              "- Against the contact sheets' references: no image-based lighting (metals come "
+              "out darker), points and lines 1 px wide, no EXT_mesh_gpu_instancing.",
+              "- Validator files that break rules drawing does not depend on are loaded; valid "
+              "files tinygltf cannot read are refused with its reason.", ""]
+    return lines
+
+
+# ---------------------------------------------------------------------------------------------
+# Instrument tips (bench/eval_tips.sh, bench/run_benchmarks.sh tips)
+
+TIPS_CMD = "bench/eval_tips.sh build"
+
+
+def tip_rows(part, kind):
+    return [row for doc in part["runs"] if doc.get("kind") == kind for row in doc["rows"]]
+
+
+def pooled(rows):
+    """TPR / PPV within 20 px and RMSE over several rows (the held-out folds together)."""
+    truths = sum(r["truths"] for r in rows)
+    preds = sum(r["predictions"] for r in rows)
+    tp = sum(r["within"]["20"]["tpr"] * r["truths"] for r in rows)
+    pairs = sum(r["pairs"] for r in rows)
+    rx = math.sqrt(sum(r["rmse_x"] ** 2 * r["pairs"] for r in rows) / pairs) if pairs else None
+    ry = math.sqrt(sum(r["rmse_y"] ** 2 * r["pairs"] for r in rows) / pairs) if pairs else None
+    return {"tpr": tp / truths if truths else None, "ppv": tp / preds if preds else None,
+            "rmse_x": rx, "rmse_y": ry, "truths": truths}
+
+
+def tips_targets(acc, timing):
+    real = [r for r in acc if r["mode"] == "tracker" and r["name"].startswith("cholec")
+            and "trained" in r["name"]]
+    synth = [r for r in acc if r["mode"] == "tracker" and r["name"].endswith("shaft")
+             and r["name"].startswith("synth")]
+    p = pooled(real)
+    rows = [(f"real footage TPR >= 0.95 within 20 px (both held-out folds, {p['truths']} tips)",
+             num(p["tpr"], 3), None if p["tpr"] is None else p["tpr"] >= 0.95),
+            ("real footage PPV >= 0.95 within 20 px", num(p["ppv"], 3),
+             None if p["ppv"] is None else p["ppv"] >= 0.95),
+            ("real footage RMSE <= 8 px (x / y)", f"{num(p['rmse_x'])} / {num(p['rmse_y'])}",
+             None if p["rmse_x"] is None else max(p["rmse_x"], p["rmse_y"]) <= 8)]
+    for r in synth:
+        rows.append((f"synth RMSE <= 2 px, {r['name']} tracker (x / y)",
+                     f"{num(r['rmse_x'])} / {num(r['rmse_y'])}",
+                     max(r["rmse_x"], r["rmse_y"]) <= 2))
+    t720 = [r for r in timing if r["detector"] == "shaft" and r["size"] == "1280x720"]
+    if t720:
+        rows.append(("full tracker, default detector, <= 8 ms a frame at 720p, one core",
+                     f"{num(t720[0]['tracker_ms'])} ms (p95 {num(t720[0]['tracker_p95_ms'])})",
+                     t720[0]["tracker_ms"] <= 8))
+    return rows
+
+
+def section_tips(results):
+    lines = ["## Instrument tips", "",
+             "`eval_tips` scores the detectors and the full tracker as the thesis's table 22 "
+             "does: RMSE in x and y, TPR and PPV within 10 / 20 / 30 px (predictions matched to "
+             "truths by the smallest summed distance), identity switches, time per frame. Data: "
+             "`lapar synth` sequences (exact tips, two instruments, mixed camera motion) and the "
+             "real cholecystectomy footage (`../shared/data/cholec-train`, 384x288, labels at "
+             "the instrument's joint), both ways round: trained on frames 0-199 and scored on "
+             "220-399, trained on 220-399 and scored on 0-179 (20 frames kept apart). The "
+             "trained detector never sees the frames it is scored on, but the tracker's rules "
+             "were developed looking at both folds and at synth seeds 1-44: no real footage here "
+             "is held out from that development. cholec-train is the training half of its data "
+             "set; the test half is not in `../shared/data`. Timing: thread CPU time, "
+             "`cv::setNumThreads(1)`.", ""]
+    parts = results.get("tips", {}).get("parts", {})
+    acc_part, bench = parts.get("accuracy"), parts.get("bench")
+    if not acc_part:
+        lines += not_rerun(TIPS_CMD)
+    else:
+        lines += run_lines(acc_part)
+        acc, timing = tip_rows(acc_part, "accuracy"), tip_rows(acc_part, "timing")
+        lines += targets_table(tips_targets(acc, timing))
+        lines += [""] + table(
+            ["data", "mode", "tips", "RMSE x / y", "median px", "TPR / PPV 10 px",
+             "TPR / PPV 20 px", "id switches", "ms/frame"],
+            [(r["name"], r["mode"], r["truths"], f"{num(r['rmse_x'])} / {num(r['rmse_y'])}",
+              num(r["median_px"]),
+              f"{num(r['within']['10']['tpr'], 3)} / {num(r['within']['10']['ppv'], 3)}",
+              f"{num(r['within']['20']['tpr'], 3)} / {num(r['within']['20']['ppv'], 3)}",
+              r["identity"]["switches"] if "identity" in r else "-", num(r["ms_per_frame"]))
+             for r in acc])
+        lines += [""] + table(
+            ["detector", "size", "frames", "detector ms", "tracker ms", "tracker p95 ms"],
+            [(pathlib.Path(r["detector"]).name, r["size"], r["frames"], num(r["detector_ms"]),
+              num(r["tracker_ms"]), num(r["tracker_p95_ms"])) for r in timing])
+        lines.append("")
+    if bench:
+        lines += run_lines(bench)
+        b = gbench(bench)
+        lines += table(["tips_bench: working frame to 320 px, ms CPU", "720p", "1080p"],
+                       [("one INTER_AREA resize", num(ms(b.get("BM_WorkingFrameOneResize/720")), 3),
+                         num(ms(b.get("BM_WorkingFrameOneResize/1080")), 3)),
+                        ("areaDownscale (halvings, then one resize)",
+                         num(ms(b.get("BM_WorkingFrameAreaDownscale/720")), 3),
+                         num(ms(b.get("BM_WorkingFrameAreaDownscale/1080")), 3))])
+        lines.append("")
+    lines += ["Known gaps:",
+              "- The trained detector (one HOG + linear SVM per instrument) on a view it never "
+              "saw: after the camera zooms out near the end of 220-399, the left instrument is "
+              "seen by no detection and is carried only for the second the tracker allows.",
+              "- The labels mark each visible instrument's joint but skip an instrument under "
+              "the burnt-in caption and in a few single frames; the tracker's reports there count "
+              "as false, and a frame with one label and one report of another instrument counts "
+              "as one large error. Their tool column is the order of annotation, not the hand.",
+              "- The shaft detector's tip is the jaws' end, not the labelled joint, so its rows "
+              "on the real footage are not comparable with the targets; use the trained model "
+              "on such footage.",
+              "- On synth what is left is a few frames per sequence: holds of one blade, fast "
+              "withdrawals, tips within a few pixels of the border, along-axis jitter.",
+              "- 3D tips (stereo and monocular depth) are scored by unit tests on a synthetic "
+              "rig (`TipsMillimetres`, `StereoTips`, `LessonDepth`), not here.", ""]
+    return lines
+
+
+# ---------------------------------------------------------------------------------------------
+# Anchors (bench/eval_anchors.sh, bench/run_benchmarks.sh anchors)
+
+ANCHORS_CMD = "EVAL_PLAN=shared bench/eval_anchors.sh build"
+
+
+def reacquire_max(text):
+    """The largest re-acquisition delay in eval_anchors' text ("0 / 3 (1 never)"), inf if never."""
+    if text in ("-", ""):
+        return None
+    if "never" in text:
+        return math.inf
+    m = re.match(r"(\d+) / (\d+)", text)
+    return int(m.group(2)) if m else None
+
+
+def anchor_targets(rows):
+    lapar = [r for r in rows if r["method"] == "lapar"]
+    motion = [r for r in lapar if r["camera_motion"]]
+    lowest = min(motion, key=lambda r: r["success_rate"]) if motion else None
+    medians = [r for r in lapar if r["median_px"] is not None]
+    worst_median = max(medians, key=lambda r: r["median_px"]) if medians else None
+    worst_wrong = max(lapar, key=lambda r: r["wrong_rate"]) if lapar else None
+    delays = [d for d in (reacquire_max(r["reacquire"]) for r in lapar) if d is not None]
+    behind = []
+    for r in lapar:
+        peers = [p for p in rows if p["group"] == r["group"] and p["method"] in ("csrt", "kcf")]
+        if any(p["success_rate"] > r["success_rate"] for p in peers):
+            behind.append(r["group"])
+    drift = [r for r in lapar if r["drift"] != "-"]
+    out = []
+    if lowest:
+        out.append((">= 99 % within 24 px in every camera-motion class",
+                    f"lowest {pct(lowest['success_rate'])} ({lowest['group']})",
+                    lowest["success_rate"] >= 0.99))
+    if worst_median:
+        out.append(("median error <= 1.5 px",
+                    f"largest {num(worst_median['median_px'])} px ({worst_median['group']})",
+                    worst_median["median_px"] <= 1.5))
+    if worst_wrong:
+        out.append(("tracking while wrong by > 24 px in <= 0.5 % of frames",
+                    f"largest {pct(worst_wrong['wrong_rate'])} ({worst_wrong['group']})",
+                    worst_wrong["wrong_rate"] <= 0.005))
+    if delays:
+        worst = max(delays)
+        out.append(("re-acquired within 5 frames of the region returning",
+                    "never, in a group" if worst == math.inf else f"at most {worst} frames",
+                    worst <= 5))
+    out.append(("ahead of CSRT and KCF (within 24 px) in every group they ran",
+                "behind in " + ", ".join(behind) if behind else "ahead or tied everywhere",
+                not behind))
+    for r in drift:
+        out.append((f"drift after 60 s ({r['group']}; no number set)",
+                    f"{r['drift']} px (median / max)", None))
+    return out
+
+
+def anchor_detail(rows):
+    """One row per group: lapar's figures and the best baseline's success rate."""
+    out = []
+    for r in (r for r in rows if r["method"] == "lapar"):
+        peers = [p for p in rows if p["group"] == r["group"] and p["method"] != "lapar"]
+        best = max(peers, key=lambda p: p["success_rate"]) if peers else None
+        out.append((r["group"] + (" *" if r["camera_motion"] else ""), pct(r["success_rate"]),
+                    num(r["median_px"]), num(r["p95_px"]), f"{r['wrong_frames']}",
+                    r["reacquire"], r["drift"], num(r["ms_per_frame"]),
+                    f"{best['method']} {pct(best['success_rate'])}" if best else "-"))
+    return out
+
+
+def anchor_cost(part):
+    b = gbench(part)
+    pyr = ms(b.get("BM_SharedPyramid/1080"))
+    four = ms(b.get("BM_TrackAnchors/lapar/1080/4"))
+    sixteen = ms(b.get("BM_TrackAnchors/lapar/1080/16"))
+    per4 = (four - pyr) / 4 if four is not None and pyr is not None else None
+    per16 = (sixteen - pyr) / 16 if sixteen is not None and pyr is not None else None
+    targets = [("shared pyramid <= 4 ms at 1080p", f"{num(pyr)} ms", le(pyr, 4)),
+               ("4 anchors <= 10 ms at 1080p (pyramid included)", f"{num(four)} ms", le(four, 10)),
+               ("each anchor <= 1.5 ms at 1080p, 4 anchors", f"{num(per4)} ms", le(per4, 1.5)),
+               ("each anchor <= 1.5 ms at 1080p, 16 anchors", f"{num(per16)} ms", le(per16, 1.5))]
+    rows = []
+    for label, name in (("shared pyramid", "BM_SharedPyramid/{}"),
+                        ("update, 1 anchor", "BM_TrackAnchors/lapar/{}/1"),
+                        ("update, 4 anchors", "BM_TrackAnchors/lapar/{}/4"),
+                        ("update, 16 anchors", "BM_TrackAnchors/lapar/{}/16"),
+                        ("one registration", "BM_Registration/{}"),
+                        ("ORB over the frame (an anchor lost)", "BM_FrameKeypoints/{}"),
+                        ("matching one lost anchor", "BM_MatchAnchor/{}")):
+        rows.append((label, num(ms(b.get(name.format(720)))), num(ms(b.get(name.format(1080))))))
+    for m in ("thesis", "kcf", "csrt"):
+        rows.append((f"{m}, 4 anchors", "", num(ms(b.get(f"BM_TrackAnchors/{m}/1080/4")))))
+    return targets, rows
+
+
+def section_anchors(results):
+    lines = ["## Anchors", "",
+             "`eval_anchors` tracks 4 anchors per sequence with lapar, the 2014 thesis's point "
+             "LK, CSRT and KCF, on sequences with exact truth: real textures (the EndoVis'17 "
+             "frame; SurgT's tissue frame and OpenCV's sample mosaic in the `[opencv+surgt]` "
+             "rows) warped along known camera paths (pan, tilt, diagonal, zoom, roll, shake; "
+             "lighting, blur, noise; instruments over up to half a region; full occlusion; "
+             "leaving the view; 60 s back to the start pose for drift), graf1 -> graf3 with its "
+             "true homography, and `lapar synth` scenes. A frame counts when >= 98 % of the "
+             "region is in view and instruments cover <= 50 % of it; definitions in "
+             "`bench/eval_anchors_metrics.h`. The tracker was developed on these sequences: "
+             "none is held out. Times are the tracking thread's CPU time. `*`: a camera-motion "
+             "class (the 99 % target applies).", ""]
+    parts = results.get("anchors", {}).get("parts", {})
+    acc, cost = parts.get("accuracy"), parts.get("cost")
+    if not acc:
+        lines += not_rerun(ANCHORS_CMD)
+    else:
+        lines += run_lines(acc)
+        rows = sorted((r for doc in acc["runs"] for r in doc["rows"]), key=lambda r: r["order"])
+        lines += targets_table(anchor_targets(rows))
+        lines += [""] + table(["group", "within 24 px", "median px", "p95 px", "wrong frames",
+                               "re-acquire (median / max)", "drift px", "ms/frame",
+                               "best baseline"], anchor_detail(rows))
+        lines += ["", "Error against time over the 60 s drift sequence (lapar green, thesis "
+                  "grey, KCF orange): ![drift60](anchors_drift60.png)", ""]
+    if cost:
+        lines += run_lines(cost)
+        targets, rows = anchor_cost(cost)
+        lines += targets_table(targets)
+        lines += [""] + table(["anchor_bench, ms CPU per update", "720p", "1080p"], rows)
+        lines.append("")
+    else:
+        lines += not_rerun("bench/run_benchmarks.sh build anchors")
+    lines += ["Known gaps:",
+              "- Every lapar failure is an anchor reported lost (never a wrong position) while "
+              "an instrument covers a third to a half of it; most likely the registration's "
+              "checks on the covered half fail. Loosening them would risk tracking a wrong "
+              "place, which ranks worse.",
+              "- The full plan (three textures, 10 s sequences, CSRT everywhere) needs about an "
+              "hour of CPU; on a shared 2-core machine the reduced plan named above is run.",
+              "- Cost per anchor is near its target at 1080p and over it with 16 anchors.", ""]
+    return lines
+
+
+# ---------------------------------------------------------------------------------------------
+
+SECTIONS = (section_render, section_lessons, section_motion, section_stereo, section_gltf,
+            section_tips, section_anchors)
+
+
+def wrap(lines):
+    """Prose and list items wrapped at WIDTH; tables, headings and code kept as they are."""
+    out, code = [], False
+    for line in lines:
+        if line.startswith("```"):
+            code = not code
+        if code or line.startswith(("```", "|", "#")) or len(line) <= WIDTH:
+            out.append(line)
+        elif line.startswith("- "):
+            out += textwrap.wrap(line, WIDTH, subsequent_indent="  ", break_long_words=False,
+                                 break_on_hyphens=False)
+        else:
+            out += textwrap.wrap(line, WIDTH, break_long_words=False, break_on_hyphens=False)
+    return out
+
+
+def load_results(folder):
+    results = {}
+    for path in sorted(pathlib.Path(folder).glob("*.json")):
+        try:
+            results[path.stem] = json.loads(path.read_text())
+        except json.JSONDecodeError as e:
+            sys.exit(f"benchmarks_doc: {path}: {e}")
+    return results
+
+
+def render_doc(results):
+    lines = ["# Benchmarks", "",
+             "Generated by `python3 bench/benchmarks_doc.py` from `bench/results/*.json`; do not "
+             "edit by hand (`ctest -R Benchmarks` fails when this file and the results differ). "
+             "Each section names the machine, date and commit of its run, and the command; the "
+             "drivers in `bench/` write the results files. OpenGL is Mesa llvmpipe (no GPU). "
+             "A run whose load average per core was above "
+             f"{SHARED_LOAD} at its start is marked as on a shared machine. Sections:", ""]
+    for fn in SECTIONS:
+        title = fn({})[0][3:]
+        anchor = re.sub(r"[^a-z0-9 -]", "", title.lower()).replace(" ", "-")
+        lines.append(f"- [{title}](#{anchor})")
+    lines.append("")
+    for fn in SECTIONS:
+        try:
+            lines += fn(results)
+        except (KeyError, TypeError, IndexError) as e:
+            sys.exit(f"benchmarks_doc: {fn.__name__}: the results lack {e!r}")
+    while lines and lines[-1] == "":
+        lines.pop()
+    return "\n".join(wrap(lines)) + "\n"
+
+
+def check(results_dir, output):
+    """0 when output is what the results give, else 1 (with a diff on stdout)."""
+    doc = render_doc(load_results(results_dir))
+    out = pathlib.Path(output)
+    current = out.read_text() if out.exists() else ""
+    if current == doc:
+        return 0
+    sys.stdout.writelines(difflib.unified_diff(
+        current.splitlines(True), doc.splitlines(True), str(out), "from the results"))
+    print(f"{out} differs from {results_dir}: run python3 bench/benchmarks_doc.py",
+          file=sys.stderr)
+    return 1
+
+
+def numeric_leaves(node, path=()):
+    if isinstance(node, bool):
+        return
+    if isinstance(node, (int, float)):
+        yield path
+    elif isinstance(node, dict):
+        for key, value in node.items():
+            yield from numeric_leaves(value, path + (key,))
+    elif isinstance(node, list):
+        for i, value in enumerate(node):
+            yield from numeric_leaves(value, path + (i,))
+
+
+def changed_figure(results):
+    """A copy of the results with the first figure changed that the document shows."""
+    baseline = render_doc(results)
+    for area, doc in results.items():
+        for path in numeric_leaves(doc):
+            changed = copy.deepcopy(results)
+            node = changed[area]
+            for key in path[:-1]:
+                node = node[key]
+            node[path[-1]] = node[path[-1]] * 2 + 1
+            try:
+                if render_doc(changed) != baseline:
+                    return area, path, changed
+            except SystemExit:
+                continue
+    return None, None, None
+
+
+def self_test():
+    """--check passes on a generated document and fails once one figure of its results changes."""
+    with tempfile.TemporaryDirectory() as tmp:
+        results_dir, doc = pathlib.Path(tmp) / "results", pathlib.Path(tmp) / "BENCHMARKS.md"
+        shutil.copytree(RESULTS, results_dir)
+        doc.write_text(render_doc(load_results(results_dir)))
+        if check(results_dir, doc) != 0:
+            print("self-test: --check fails on a document just generated", file=sys.stderr)
+            return 1
+        area, path, changed = changed_figure(load_results(results_dir))
+        if area is None:
+            print("self-test: no figure of the results shows in the document", file=sys.stderr)
+            return 1
+        (results_dir / f"{area}.json").write_text(json.dumps(changed[area]))
+        if check(results_dir, doc) != 1:
+            print(f"self-test: {area}.json {list(path)} changed, --check still passes",
+                  file=sys.stderr)
+            return 1
+        print(f"self-test: {area}.json {list(path)} changed: --check failed, as it should",
+              file=sys.stderr)
+    return 0
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--results", default=str(RESULTS), help="folder of <area>.json")
+    ap.add_argument("--output", default=str(OUTPUT))
+    ap.add_argument("--check", action="store_true",
+                    help="do not write: exit 1 when --output differs from what the results give")
+    ap.add_argument("--self-test", action="store_true",
+                    help="show that --check fails when one figure of a copy of the results changes")
+    args = ap.parse_args(argv)
+    if args.self_test:
+        return self_test()
+    if args.check:
+        return check(args.results, args.output)
+    doc = render_doc(load_results(args.results))
+    out = pathlib.Path(args.output)
+    out.write_text(doc)
+    print(f"benchmarks_doc: wrote {out} ({doc.count(chr(10))} lines)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
