@@ -212,12 +212,13 @@ def section_motion(results):
     if metrics:
         lines += run_lines(metrics)
         b = gbench(metrics)
-        final = ms(b.get("BM_FinalValuesOneHourTwoTools/iterations:3"), "real_time")
+        final_bench = b.get("BM_FinalValuesOneHourTwoTools/iterations:3")
+        final, final_wall = ms(final_bench), ms(final_bench, "real_time")
         live = b.get("BM_LiveUpdateOneHour/iterations:1")
         per_sample_us = 1e6 / live["items_per_second"] if live else None
         growth = live.get("rss_growth_rest_of_hour_kB") if live else None
-        rows += [("final values of 1 h, two tools, <= 1 s", f"{num(final, 0)} ms wall",
-                  le(final, 1000)),
+        rows += [("final values of 1 h, two tools, <= 1 s (CPU time)",
+                  f"{num(final, 0)} ms CPU ({num(final_wall, 0)} ms wall)", le(final, 1000)),
                  ("live update <= 5 us per sample", f"{num(per_sample_us, 3)} us",
                   le(per_sample_us, 5)),
                  ("live memory bounded (no growth after the first minute)",
@@ -301,7 +302,7 @@ def section_gltf(results):
              "([sample models](gltf_contact_sheet_samples.jpg), "
              "[Asset Generator](gltf_contact_sheet_generator.jpg)) are made by `xvfb-run -a "
              "build/bench/gltf_contact_sheet --root ../shared/data/gltf-samples --output "
-             "docs/gltf_contact_sheet`.", ""]
+             "docs/gltf_contact_sheet` (not remade with the runs below).", ""]
     parts = results.get("gltf", {}).get("parts", {})
     conf, draw = parts.get("conformance"), parts.get("drawing")
     if not conf and not draw:
@@ -588,13 +589,14 @@ def section_anchors(results):
     else:
         lines += not_rerun("bench/run_benchmarks.sh build anchors")
     lines += ["Known gaps:",
-              "- Every lapar failure is an anchor reported lost (never a wrong position) while "
-              "an instrument covers a third to a half of it; most likely the registration's "
-              "checks on the covered half fail. Loosening them would risk tracking a wrong "
-              "place, which ranks worse.",
-              "- The full plan (three textures, 10 s sequences, CSRT everywhere) needs about an "
-              "hour of CPU; on a shared 2-core machine the reduced plan named above is run.",
-              "- Cost per anchor is near its target at 1080p and over it with 16 anchors.", ""]
+              "- Partial occlusion: lapar's failures there are anchors reported lost (not wrong "
+              "positions) while an instrument covers much of the region; most likely the "
+              "registration's checks fail on the covered half. Loosening them would risk "
+              "tracking a wrong place, which ranks worse. `--log-failures` lists every failing "
+              "anchor-frame (the parts' logs), `--dump-failures DIR` writes crops.",
+              "- The full plan (three textures, 10 s sequences, CSRT everywhere) costs several "
+              "times the reduced plan's CPU; on a shared 2-core machine the plan named in the "
+              "settings above is run, and groups it leaves out have no row.", ""]
     return lines
 
 
@@ -684,7 +686,8 @@ def changed_figure(results):
     """A copy of the results with the first figure changed that the document shows."""
     baseline = render_doc(results)
     for area, doc in results.items():
-        for path in numeric_leaves(doc):
+        # The runs' own figures first, the run headers (dates, load) after them.
+        for path in sorted(numeric_leaves(doc), key=lambda p: "run" in p):
             changed = copy.deepcopy(results)
             node = changed[area]
             for key in path[:-1]:

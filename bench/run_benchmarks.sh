@@ -8,7 +8,8 @@
 #   stereo   lapar calibrate on opencv-doc's chessboards, stereo_check on them and on SurgT
 #
 #   bench/run_benchmarks.sh [BUILD_DIR] [AREA...]     (env: MIN_TIME, default 0.3 s a benchmark;
-#                                                      LAPAR_DATA)
+#                                                      WARMUP, default 0.2 s; LAPAR_DATA)
+# The warm-up keeps first-frame costs (shader compiles, llvmpipe's JIT) out of the GL figures.
 # The GL benchmarks need a display: run under xvfb-run -a. Then python3 bench/benchmarks_doc.py.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,6 +19,7 @@ AREAS=("$@")
 [ ${#AREAS[@]} -gt 0 ] || AREAS=(motion anchors tips gltf stereo)
 DATA=${LAPAR_DATA:-$ROOT/../shared/data}
 MIN_TIME=${MIN_TIME:-0.3}
+WARMUP=${WARMUP:-0.2}
 WORK=$BUILD/bench_results
 COMMIT=$(git -C "$ROOT" rev-parse --short HEAD)
 mkdir -p "$WORK"
@@ -32,6 +34,7 @@ need() {
 gbench() {
   local name=$1; shift
   env "$@" "$BUILD/bench/$name" --benchmark_min_time="$MIN_TIME" \
+    --benchmark_min_warmup_time="$WARMUP" \
     --benchmark_out="$WORK/$name.json" --benchmark_out_format=json
 }
 
@@ -40,7 +43,7 @@ collect() {
   local area=$1 part=$2 command=$3; shift 3
   python3 "$ROOT/bench/collect_results.py" --area "$area" --part "$part" --command "$command" \
     --started "$STARTED" --load-start "$LOAD_START" --commit "$COMMIT" \
-    --set "min_time=$MIN_TIME" "$@"
+    --set "min_time=$MIN_TIME" --set "warmup=$WARMUP" "$@"
 }
 
 start() { STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ); LOAD_START=$(cat /proc/loadavg); }
@@ -48,22 +51,22 @@ start() { STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ); LOAD_START=$(cat /proc/loadavg
 motion() {
   need bench/metrics_bench bench/hud_bench
   start; gbench metrics_bench
-  collect motion metrics "metrics_bench --benchmark_min_time=$MIN_TIME" "$WORK/metrics_bench.json"
+  collect motion metrics "metrics_bench --benchmark_min_time=$MIN_TIME --benchmark_min_warmup_time=$WARMUP" "$WORK/metrics_bench.json"
   start; gbench hud_bench LP_NUM_THREADS=0
-  collect motion hud "LP_NUM_THREADS=0 xvfb-run -a hud_bench --benchmark_min_time=$MIN_TIME" \
+  collect motion hud "LP_NUM_THREADS=0 xvfb-run -a hud_bench --benchmark_min_time=$MIN_TIME --benchmark_min_warmup_time=$WARMUP" \
     "$WORK/hud_bench.json"
 }
 
 anchors() {
   need bench/anchor_bench
   start; gbench anchor_bench
-  collect anchors cost "anchor_bench --benchmark_min_time=$MIN_TIME" "$WORK/anchor_bench.json"
+  collect anchors cost "anchor_bench --benchmark_min_time=$MIN_TIME --benchmark_min_warmup_time=$WARMUP" "$WORK/anchor_bench.json"
 }
 
 tips() {
   need bench/tips_bench
   start; gbench tips_bench
-  collect tips bench "tips_bench --benchmark_min_time=$MIN_TIME" "$WORK/tips_bench.json"
+  collect tips bench "tips_bench --benchmark_min_time=$MIN_TIME --benchmark_min_warmup_time=$WARMUP" "$WORK/tips_bench.json"
 }
 
 gltf() {
@@ -74,7 +77,7 @@ gltf() {
   collect gltf conformance "gltf_conformance --root ../shared/data/gltf-samples" \
     "$WORK/gltf_conformance.json"
   start; gbench model_bench LP_NUM_THREADS=0
-  collect gltf drawing "LP_NUM_THREADS=0 xvfb-run -a model_bench --benchmark_min_time=$MIN_TIME" \
+  collect gltf drawing "LP_NUM_THREADS=0 xvfb-run -a model_bench --benchmark_min_time=$MIN_TIME --benchmark_min_warmup_time=$WARMUP" \
     "$WORK/model_bench.json"
 }
 

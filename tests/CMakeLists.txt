@@ -73,3 +73,12 @@ add_test(NAME Architecture.ALongFunctionIsCaught
   --self-test)
 set_tests_properties(Architecture.LibraryFunctionsAreShort Architecture.ALongFunctionIsCaught
   PROPERTIES LABELS unit)
+
+# docs/BENCHMARKS.md is generated from bench/results/*.json by bench/benchmarks_doc.py; the
+# self-test changes one figure in a copy of the results and expects the check to fail.
+add_test(NAME Benchmarks.DocMatchesResults
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/bench/benchmarks_doc.py --check)
+add_test(NAME Benchmarks.AChangedFigureIsCaught
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/bench/benchmarks_doc.py --self-test)
+set_tests_properties(Benchmarks.DocMatchesResults Benchmarks.AChangedFigureIsCaught
+  PROPERTIES LABELS unit)
