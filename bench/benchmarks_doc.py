@@ -223,24 +223,21 @@ def section_motion(results):
                   le(per_sample_us, 5)),
                  ("live memory bounded (no growth after the first minute)",
                   f"{num(growth, 0)} kB over the rest of the hour", le(growth, 0))]
-    hud_rows = []
+    hud_text = ""
     if hud:
         lines += run_lines(hud)
         b = gbench(hud)
         with_hud, without = ms(b.get("BM_Frame1080pWithHud")), ms(b.get("BM_Frame1080pWithoutHud"))
         cost = with_hud - without if with_hud is not None and without is not None else None
         rows.append(("HUD drawn on a 1080p frame <= 1 ms", f"{num(cost)} ms CPU", le(cost, 1.0)))
-        for name, label in (("BM_HudLayout", "HUD layout (CPU, draw list)"),
-                            ("BM_Frame1080pWithoutHud", "export frame without the HUD"),
-                            ("BM_Frame1080pWithHud", "export frame with the HUD"),
-                            ("BM_Frame1080pHudPart/0", "panels alone"),
-                            ("BM_Frame1080pHudPart/1", "texts alone"),
-                            ("BM_Frame1080pHudPart/2", "sparklines alone")):
-            if name in b:
-                hud_rows.append((label, num(ms(b[name]), 3)))
+        part_ms = " / ".join(num(ms(b.get(f"BM_Frame1080pHudPart/{k}"))) for k in range(3))
+        hud_text = (f"hud_bench, ms CPU a frame: the HUD's layout "
+                    f"{num(ms(b.get('BM_HudLayout')), 3)}; the export frame without the HUD "
+                    f"{num(without, 3)}, with it {num(with_hud)}; its panels / texts / sparklines "
+                    f"alone {part_ms}.")
     lines += targets_table(rows)
-    if hud_rows:
-        lines += [""] + table(["hud_bench", "ms CPU per frame"], hud_rows)
+    if hud_text:
+        lines += ["", hud_text]
     lines += ["", "Known gaps:",
               "- The HUD's cost is fill rate on single-threaded llvmpipe: its panels, text and "
               "sparklines cover a large part of the frame's planes; 1 ms needs a HUD of a "
@@ -252,6 +249,33 @@ def section_motion(results):
 # ---------------------------------------------------------------------------------------------
 # Calibration and stereo (bench/run_benchmarks.sh stereo)
 
+def calibration_targets(c):
+    """lapar's calibrations against OpenCV's own results for the same chessboards."""
+    rows = []
+    mono, ref = c["mono"]["matrices"]["camera_matrix"], c["opencv_left"]["matrices"]["camera_matrix"]
+    f_err = mono[0] / ref[0] - 1
+    pp = max(abs(mono[2] - ref[2]), abs(mono[5] - ref[5]))
+    rms = c["mono"]["scalars"]["rms"]
+    rows += [(f"mono fx within 1 % of `left_intrinsics.yml`'s ({num(ref[0])})",
+              f"{num(mono[0])} ({num(100 * f_err)} %)", abs(f_err) <= 0.01),
+             ("mono principal point within 3 px of it", f"{num(pp)} px (larger of cx, cy)",
+              pp <= 3),
+             ("mono RMS < 0.5 px", f"{num(rms, 3)} px", rms < 0.5)]
+    for cam in ("M1", "M2"):
+        m, r = c["stereo"]["matrices"][cam], c["opencv_stereo"]["matrices"][cam]
+        f_err = m[0] / r[0] - 1
+        pp = max(abs(m[2] - r[2]), abs(m[5] - r[5]))
+        rows += [(f"stereo {cam} f within 1 % of `intrinsics.yml`'s ({num(r[0])}), "
+                  "principal point within 10 px",
+                  f"{num(m[0])} ({num(100 * f_err)} %), {num(pp)} px",
+                  abs(f_err) <= 0.01 and pp <= 10)]
+    rms = c["stereo"]["scalars"]["rms"]
+    rows.append(("stereo RMS < 0.6 px", f"{num(rms, 3)} px", rms < 0.6))
+    rows.append(("(no reference file) baseline length",
+                 f"{num(c['stereo']['scalars'].get('baseline_mm'))} mm", None))
+    return rows
+
+
 def section_stereo(results):
     lines = ["## Calibration and stereo", "",
              "`lapar calibrate` on opencv-doc's stereo chessboards (9x6 inner corners, 25 mm), "
@@ -259,10 +283,15 @@ def section_stereo(results):
              "(cross-checked, RANSAC fundamental matrix, refined to sub-pixel by Lucas-Kanade) "
              "before and after rectification, and the tip matcher (`matchAlongRow`) against those "
              "matches. Real data: opencv-doc's pairs and SurgT's tissue video with its own "
-             "`calibration.yaml`; nothing is tuned on them. The calibration's agreement with "
-             "OpenCV's reference values is a unit test (`tests/tracking/calibration_test.cpp`).",
+             "`calibration.yaml`; nothing is tuned on them. The tolerances are those of "
+             "`tests/tracking/calibration_test.cpp`.",
              ""]
-    part = results.get("stereo", {}).get("parts", {}).get("rectification")
+    parts = results.get("stereo", {}).get("parts", {})
+    calib, part = parts.get("calibration"), parts.get("rectification")
+    if calib:
+        lines += run_lines(calib)
+        lines += targets_table(calibration_targets(calib["runs"][0]["calibrations"]))
+        lines.append("")
     if not part:
         return lines + not_rerun("bench/run_benchmarks.sh build stereo")
     lines += run_lines(part)
@@ -276,8 +305,8 @@ def section_stereo(results):
                      f"{num(rect['median_px'])} / {num(rect['p90_px'])}",
                      f"{rm['found']} of {rm['tried']}, {rm['within_1px']} within 1 px",
                      num(doc["baseline_mm"])))
-    lines += targets_table([("rectified rows agree within 1 px (median, every pair)",
-                             "see the table", ok)])
+    lines += targets_table([("(a check, no target in the issue) rectified rows agree within "
+                             "1 px, median of every pair", "see the table", ok)])
     lines += [""] + table(["pair", "matches raw / rectified", "raw median / p90 px",
                            "rectified median / p90 px", "row matcher", "baseline mm"], rows)
     lines += ["", "Known gaps:",
@@ -434,13 +463,12 @@ def section_tips(results):
     if bench:
         lines += run_lines(bench)
         b = gbench(bench)
-        lines += table(["tips_bench: working frame to 320 px, ms CPU", "720p", "1080p"],
-                       [("one INTER_AREA resize", num(ms(b.get("BM_WorkingFrameOneResize/720")), 3),
-                         num(ms(b.get("BM_WorkingFrameOneResize/1080")), 3)),
-                        ("areaDownscale (halvings, then one resize)",
-                         num(ms(b.get("BM_WorkingFrameAreaDownscale/720")), 3),
-                         num(ms(b.get("BM_WorkingFrameAreaDownscale/1080")), 3))])
-        lines.append("")
+        cell = lambda name: num(ms(b.get(name)), 3)
+        lines += [f"tips_bench, the shaft detector's working frame (to 320 px wide), ms CPU at "
+                  f"720p / 1080p: lapar's areaDownscale {cell('BM_WorkingFrameAreaDownscale/720')}"
+                  f" / {cell('BM_WorkingFrameAreaDownscale/1080')}, one OpenCV INTER_AREA resize "
+                  f"{cell('BM_WorkingFrameOneResize/720')} / "
+                  f"{cell('BM_WorkingFrameOneResize/1080')}.", ""]
     lines += ["Known gaps:",
               "- The trained detector (one HOG + linear SVM per instrument) on a view it never "
               "saw: after the camera zooms out near the end of 220-399, the left instrument is "
@@ -516,10 +544,25 @@ def anchor_targets(rows):
     return out
 
 
+def labelled_summary(rows):
+    """lapar alone on the other textures (groups with a "[...]" label), in one sentence."""
+    extra = [r for r in rows if r["method"] == "lapar" and "[" in r["group"]]
+    if not extra:
+        return []
+    label = extra[0]["group"][extra[0]["group"].index("["):]
+    low = min(extra, key=lambda r: r["success_rate"])
+    high = max((r for r in extra if r["median_px"] is not None), key=lambda r: r["median_px"])
+    times = [r["ms_per_frame"] for r in extra]
+    return [f"lapar alone on the other textures (`{label}`, {len(extra)} groups): within 24 px "
+            f"at least {pct(low['success_rate'])} ({low['group']}), median at most "
+            f"{num(high['median_px'])} px, {sum(r['wrong_frames'] for r in extra)} anchor-frames "
+            f"tracking while wrong, {num(min(times))}-{num(max(times))} ms a frame.", ""]
+
+
 def anchor_detail(rows):
     """One row per group: lapar's figures and the best baseline's success rate."""
     out = []
-    for r in (r for r in rows if r["method"] == "lapar"):
+    for r in (r for r in rows if r["method"] == "lapar" and "[" not in r["group"]):
         peers = [p for p in rows if p["group"] == r["group"] and p["method"] != "lapar"]
         best = max(peers, key=lambda p: p["success_rate"]) if peers else None
         out.append((r["group"] + (" *" if r["camera_motion"] else ""), pct(r["success_rate"]),
@@ -578,7 +621,8 @@ def section_anchors(results):
         lines += [""] + table(["group", "within 24 px", "median px", "p95 px", "wrong frames",
                                "re-acquire (median / max)", "drift px", "ms/frame",
                                "best baseline"], anchor_detail(rows))
-        lines += ["", "Error against time over the 60 s drift sequence (lapar green, thesis "
+        lines += [""] + labelled_summary(rows)
+        lines += ["Error against time over the 60 s drift sequence (lapar green, thesis "
                   "grey, KCF orange): ![drift60](anchors_drift60.png)", ""]
     if cost:
         lines += run_lines(cost)

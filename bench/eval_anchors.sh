@@ -38,7 +38,7 @@ EVAL=$BUILD/bench/eval_anchors
 [ -d "$DATA" ] || { echo "no data folder $DATA (set LAPAR_DATA)" >&2; exit 1; }
 STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 LOAD_START=$(cat /proc/loadavg)
-COMMIT=$(git -C "$ROOT" rev-parse --short HEAD)
+COMMIT=${LAPAR_COMMIT:-$(git -C "$ROOT" rev-parse --short HEAD)}  # the binaries' source
 mkdir -p "$OUT"
 
 # The synthetic scenes, made once (seed 1, two instruments; the truth CSV is exact).

@@ -31,7 +31,7 @@ CHOLEC=$DATA/cholec-train
 [ -f "$CHOLEC/video.mp4" ] || { echo "no $CHOLEC/video.mp4 (set LAPAR_DATA)" >&2; exit 1; }
 STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 LOAD_START=$(cat /proc/loadavg)
-COMMIT=$(git -C "$ROOT" rev-parse --short HEAD)
+COMMIT=${LAPAR_COMMIT:-$(git -C "$ROOT" rev-parse --short HEAD)}  # the binaries' source
 mkdir -p "$OUT/json"
 rm -f "$OUT/results.csv" "$OUT"/json/*.json
 RUN=0

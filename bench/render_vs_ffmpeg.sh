@@ -29,6 +29,7 @@ done
 STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 LOAD_START=$(cat /proc/loadavg)
 COMMAND="bench/render_vs_ffmpeg.sh $*"
+COMMIT=${LAPAR_COMMIT:-$(git rev-parse --short HEAD)}  # the source $LAPAR was built from
 mkdir -p "$OUT"
 [ -x "$LAPAR" ] || { echo "build lapar first (./run build)" >&2; exit 1; }
 
@@ -136,6 +137,6 @@ echo "lesson tips against the synthetic truth:"
 python3 bench/score_tips.py "$OUT/input_truth.csv" "$OUT/d_lesson_tips.csv" \
   --json "$OUT/lesson_tips.json"
 python3 bench/collect_results.py --area render --part render --command "$COMMAND" \
-  --started "$STARTED" --load-start "$LOAD_START" --set "seconds=$SECONDS_" \
+  --started "$STARTED" --load-start "$LOAD_START" --commit "$COMMIT" --set "seconds=$SECONDS_" \
   --set "repeats=$REPEATS" --set "preset=$PRESET" --set "crf=$CRF" \
   "$OUT/results.json" "$OUT/psnr.json" "$OUT/lesson_tips.json"
