@@ -14,7 +14,8 @@
 # bench/benchmarks_doc.py).
 #
 #   bench/eval_anchors.sh [BUILD_DIR] [OUT_DIR]      (env: LAPAR_DATA, EVAL_SECONDS, EVAL_SIZE,
-#                                                     EVAL_METHODS, EVAL_TEXTURES, EVAL_PLAN)
+#                                                     EVAL_METHODS, EVAL_TEXTURES, EVAL_PLAN,
+#                                                     EVAL_SYNTH_MOTIONS)
 #
 # The data is read from ../shared/data (LAPAR_DATA overrides); the project's tests never do.
 # Two evaluation processes run side by side (six with EVAL_PLAN=shared, see below); timings
@@ -41,8 +42,12 @@ LOAD_START=$(cat /proc/loadavg)
 COMMIT=${LAPAR_COMMIT:-$(git -C "$ROOT" rev-parse --short HEAD)}  # the binaries' source
 mkdir -p "$OUT"
 
-# The synthetic scenes, made once (seed 1, two instruments; the truth CSV is exact).
-for motion in pan tilt diagonal zoom roll shake mixed; do
+# The synthetic scenes, made once (seed 1, two instruments; the truth CSV is exact). Making them
+# is the costliest step on a busy machine: EVAL_SYNTH_MOTIONS picks fewer.
+SYNTH_MOTIONS=${EVAL_SYNTH_MOTIONS:-pan tilt diagonal zoom roll shake mixed}
+SYNTH_GROUPS=$(for m in $SYNTH_MOTIONS; do printf 'synth-%s,' "$m"; done)
+SYNTH_GROUPS=${SYNTH_GROUPS%,}
+for motion in $SYNTH_MOTIONS; do
   if [ ! -s "$OUT/synth_$motion.csv" ]; then
     echo "lapar synth --motion $motion ($SYNTH_SIZE, $SECS s)" >&2
     "$LAPAR" synth --output "$OUT/partial_$motion.mp4" --truth "$OUT/partial_$motion.csv" \
@@ -59,24 +64,27 @@ if [ "${EVAL_PLAN:-full}" = full ]; then
   # Two halves of about equal cost (CSRT dominates), one core each.
   all=(--seconds "$SECS" --methods "$METHODS" --textures "$TEXTURES")
   "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part1.csv" --json "$OUT/part1.json" \
-    --groups pan,tilt,diagonal,zoom,roll,shake,occlusion,full-occlusion,out-of-view,synth-pan,synth-tilt,synth-diagonal,synth-zoom \
+    --groups pan,tilt,diagonal,zoom,roll,shake,occlusion,full-occlusion,out-of-view,"$SYNTH_GROUPS" \
     > "$OUT/part1.md" 2> "$OUT/part1.log" &
   "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part2.csv" --json "$OUT/part2.json" --plot "$OUT/drift60.png" \
-    --groups light,blur,noise,drift60,graf,synth-roll,synth-shake,synth-mixed \
+    --groups light,blur,noise,drift60,graf \
     > "$OUT/part2.md" 2> "$OUT/part2.log" &
 else
   # EVAL_PLAN=shared, for a busy machine (about a fifth of the full run's CPU time): every
-  # method on the EndoVis texture only, 6 s per warped sequence (10 s where an event needs it); CSRT (150 ms
-  # per frame) only on the warped camera motions, lighting, blur, noise, partial occlusion and
-  # graf.
+  # method on the EndoVis texture only, 6 s per warped sequence (10 s where an event needs it);
+  # CSRT (150 ms per frame) only on the warped camera motions, lighting, blur, noise, partial
+  # occlusion and graf. EVAL_PLAN=quick: the same without CSRT on lighting, blur, noise and
+  # partial occlusion.
   one=(--textures endovis --methods lapar,thesis,csrt,kcf)
   cheap=(--textures endovis --methods lapar,thesis,kcf)
+  second=("${one[@]}")
+  [ "${EVAL_PLAN}" = quick ] && second=("${cheap[@]}")
   "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part1.csv" --json "$OUT/part1.json" \
     --groups pan,tilt,diagonal,zoom,roll,shake,graf > "$OUT/part1.md" 2> "$OUT/part1.log" &
-  "$EVAL" "${common[@]}" "${one[@]}" --seconds 6 --csv "$OUT/part2.csv" --json "$OUT/part2.json" \
+  "$EVAL" "${common[@]}" "${second[@]}" --seconds 6 --csv "$OUT/part2.csv" --json "$OUT/part2.json" \
     --groups light,blur,noise,occlusion > "$OUT/part2.md" 2> "$OUT/part2.log" &
   "$EVAL" "${common[@]}" "${cheap[@]}" --csv "$OUT/part3.csv" --json "$OUT/part3.json" \
-    --groups synth-pan,synth-tilt,synth-diagonal,synth-zoom,synth-roll,synth-shake,synth-mixed \
+    --groups "$SYNTH_GROUPS" \
     > "$OUT/part3.md" 2> "$OUT/part3.log" &
   "$EVAL" "${common[@]}" "${cheap[@]}" --seconds 10 --csv "$OUT/part5.csv" --json "$OUT/part5.json" \
     --groups full-occlusion,out-of-view > "$OUT/part5.md" 2> "$OUT/part5.log" &
@@ -104,5 +112,6 @@ echo "(* camera-motion class: the issue's accuracy targets apply)" | tee -a "$OU
 python3 "$ROOT/bench/collect_results.py" --area anchors --part accuracy \
   --command "EVAL_PLAN=${EVAL_PLAN:-full} bench/eval_anchors.sh $*" --started "$STARTED" \
   --load-start "$LOAD_START" --commit "$COMMIT" --set "plan=${EVAL_PLAN:-full}" \
-  --set "seconds=$SECS" --set "size=$SIZE" --set "synth_size=$SYNTH_SIZE" "$OUT"/part*.json
+  --set "seconds=$SECS" --set "size=$SIZE" --set "synth_size=$SYNTH_SIZE" \
+  --set "synth_motions=$SYNTH_MOTIONS" "$OUT"/part*.json
 echo "results in $OUT (table.md, part*.csv, part*.log with every failing anchor-frame, drift60.png)" >&2
