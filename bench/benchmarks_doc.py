@@ -66,7 +66,7 @@ def run_lines(part):
     settings = run.get("settings") or {}
     text = (f"Run {run.get('date_utc', '?')} on commit `{run.get('commit') or '?'}`, "
             f"{nproc} cores ({machine.get('cpu', '?')}), load average {num(load[0])} at the start")
-    text += (": **a shared machine**, so times are upper bounds." if shared else ".")
+    text += (" (**shared machine**: times are upper bounds)." if shared else ".")
     if settings:
         text += " Settings: " + ", ".join(f"{k} {v}" for k, v in sorted(settings.items())) + "."
     return [text + f" Command: `{run['command']}`", ""]
@@ -427,17 +427,15 @@ def tips_targets(acc, timing):
 def section_tips(results):
     lines = ["## Instrument tips", "",
              "`eval_tips` scores the detectors and the full tracker as the thesis's table 22 "
-             "does: RMSE in x and y, TPR and PPV within 10 / 20 / 30 px (predictions matched to "
-             "truths by the smallest summed distance), identity switches, time per frame. Data: "
-             "`lapar synth` sequences (exact tips, two instruments, mixed camera motion) and the "
-             "real cholecystectomy footage (`../shared/data/cholec-train`, 384x288, labels at "
-             "the instrument's joint), both ways round: trained on frames 0-199 and scored on "
-             "220-399, trained on 220-399 and scored on 0-179 (20 frames kept apart). The "
-             "trained detector never sees the frames it is scored on, but the tracker's rules "
-             "were developed looking at both folds and at synth seeds 1-44: no real footage here "
-             "is held out from that development. cholec-train is the training half of its data "
-             "set; the test half is not in `../shared/data`. Timing: thread CPU time, "
-             "`cv::setNumThreads(1)`.", ""]
+             "does (predictions matched to truths by the smallest summed distance) on `lapar "
+             "synth` sequences (exact tips, two instruments, mixed camera motion) and on the real "
+             "cholecystectomy footage (`cholec-train`, 384x288, labels at the instrument's "
+             "joint) both ways round: trained on frames 0-199 and scored on 220-399, trained on "
+             "220-399 and scored on 0-179. The trained detector never sees the frames it is "
+             "scored on, but the tracker's rules were developed looking at both folds and at "
+             "synth seeds 1-44, so no real footage here is held out from development (the data "
+             "set's test half is not in `../shared/data`). Times: thread CPU time, one core.",
+             ""]
     parts = results.get("tips", {}).get("parts", {})
     acc_part, bench = parts.get("accuracy"), parts.get("bench")
     if not acc_part:
@@ -455,10 +453,15 @@ def section_tips(results):
               f"{num(r['within']['20']['tpr'], 3)} / {num(r['within']['20']['ppv'], 3)}",
               r["identity"]["switches"] if "identity" in r else "-", num(r["ms_per_frame"]))
              for r in acc])
+        sizes = list(dict.fromkeys(r["size"] for r in timing))
+        detectors = list(dict.fromkeys(r["detector"] for r in timing))
+        cells = {(r["detector"], r["size"]): r for r in timing}
         lines += [""] + table(
-            ["detector", "size", "frames", "detector ms", "tracker ms", "tracker p95 ms"],
-            [(pathlib.Path(r["detector"]).name, r["size"], r["frames"], num(r["detector_ms"]),
-              num(r["tracker_ms"]), num(r["tracker_p95_ms"])) for r in timing])
+            ["ms a frame: detector / tracker (tracker p95)"] + sizes,
+            [[f"{pathlib.Path(d).name} ({cells[(d, sizes[0])]['frames']} frames)"] +
+             [f"{num(cells[(d, z)]['detector_ms'])} / {num(cells[(d, z)]['tracker_ms'])} "
+              f"({num(cells[(d, z)]['tracker_p95_ms'])})" if (d, z) in cells else "-"
+              for z in sizes] for d in detectors])
         lines.append("")
     if bench:
         lines += run_lines(bench)
@@ -471,15 +474,12 @@ def section_tips(results):
                   f"{cell('BM_WorkingFrameOneResize/1080')}.", ""]
     lines += ["Known gaps:",
               "- The trained detector (one HOG + linear SVM per instrument) on a view it never "
-              "saw: after the camera zooms out near the end of 220-399, the left instrument is "
-              "seen by no detection and is carried only for the second the tracker allows.",
-              "- The labels mark each visible instrument's joint but skip an instrument under "
-              "the burnt-in caption and in a few single frames; the tracker's reports there count "
-              "as false, and a frame with one label and one report of another instrument counts "
-              "as one large error. Their tool column is the order of annotation, not the hand.",
-              "- The shaft detector's tip is the jaws' end, not the labelled joint, so its rows "
-              "on the real footage are not comparable with the targets; use the trained model "
-              "on such footage.",
+              "saw: after the camera zooms out late in 220-399 the left instrument is seen by no "
+              "detection; trained on one synth sequence it does not generalise to others.",
+              "- The labels skip an instrument under the burnt-in caption and in a few single "
+              "frames (the tracker's reports there count as false); their tool column is the "
+              "order of annotation, not the hand. The shaft detector's tip is the jaws' end, not "
+              "the labelled joint, so its cholec rows are not comparable with the targets.",
               "- On synth what is left is a few frames per sequence: holds of one blade, fast "
               "withdrawals, tips within a few pixels of the border, along-axis jitter.",
               "- 3D tips (stereo and monocular depth) are scored by unit tests on a synthetic "
@@ -592,8 +592,8 @@ def anchor_cost(part):
                         ("ORB over the frame (an anchor lost)", "BM_FrameKeypoints/{}"),
                         ("matching one lost anchor", "BM_MatchAnchor/{}")):
         rows.append((label, num(ms(b.get(name.format(720)))), num(ms(b.get(name.format(1080))))))
-    for m in ("thesis", "kcf", "csrt"):
-        rows.append((f"{m}, 4 anchors", "", num(ms(b.get(f"BM_TrackAnchors/{m}/1080/4")))))
+    rows.append(("thesis / KCF / CSRT, 4 anchors", "", " / ".join(
+        num(ms(b.get(f"BM_TrackAnchors/{m}/1080/4"))) for m in ("thesis", "kcf", "csrt"))))
     return targets, rows
 
 
@@ -683,12 +683,13 @@ def render_doc(results):
              "Each section names the machine, date and commit of its run, and the command; the "
              "drivers in `bench/` write the results files. OpenGL is Mesa llvmpipe (no GPU). "
              "A run whose load average per core was above "
-             f"{SHARED_LOAD} at its start is marked as on a shared machine. Sections:", ""]
+             f"{SHARED_LOAD} at its start is marked as on a shared machine.", ""]
+    links = []
     for fn in SECTIONS:
         title = fn({})[0][3:]
         anchor = re.sub(r"[^a-z0-9 -]", "", title.lower()).replace(" ", "-")
-        lines.append(f"- [{title}](#{anchor})")
-    lines.append("")
+        links.append(f"[{title}](#{anchor})")
+    lines += ["Sections: " + " · ".join(links) + ".", ""]
     for fn in SECTIONS:
         try:
             lines += fn(results)
