@@ -60,14 +60,10 @@ set_tests_properties(Architecture.IncludesFollowTheModuleGraph
   Architecture.AnEdgeOutsideTheGraphIsCaught PROPERTIES LABELS unit)
 
 # Library functions stay short (brace matching on the sources); the self-test shows that a long
-# function in a temporary file is caught. The three CLI runners in the exclusion are being
-# rewritten around the shared frame loop.
+# function in a temporary file is caught.
 add_test(NAME Architecture.LibraryFunctionsAreShort
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/long_functions.py
-  --max 80 --root ${PROJECT_SOURCE_DIR}
-  --exclude app/cli/cmd_render.cpp --exclude app/cli/cmd_play.cpp
-  --exclude app/cli/cmd_synth.cpp
-  tracking lesson render media app)
+  --max 80 --root ${PROJECT_SOURCE_DIR} tracking lesson render media app)
 add_test(NAME Architecture.ALongFunctionIsCaught
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/architecture/long_functions.py
   --self-test)

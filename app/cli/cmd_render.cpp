@@ -10,6 +10,7 @@
 #include "app/cli/anchor_overlays.h"
 #include "app/cli/cli_util.h"
 #include "app/cli/commands.h"
+#include "app/session/frame_loop.h"
 #include "app/session/lesson_session.h"
 #include "app/session/overlay_clip.h"
 #include "app/session/pipeline.h"
@@ -20,12 +21,8 @@
 #include "media/ffmpeg/video_reader.h"
 #include "media/ffmpeg/video_writer.h"
 #include "media/stereo_source.h"
-#include "render/compositor/compositor.h"
-#include "render/compositor/i420_readback.h"
 #include "render/gl/gl_context.h"
 #include "render/gl/glfw_window.h"
-
-#include <epoxy/gl.h>
 
 namespace lapar {
 namespace {
@@ -136,10 +133,6 @@ cv::Size outputSize(const RenderArgs& args, const StreamInfo& in) {
   return {in.width & ~1, in.height & ~1};
 }
 
-void finishGl(bool profile) {
-  if (profile) glFinish();  // attribute llvmpipe's deferred work to the stage that queued it
-}
-
 // `--lesson DIR` plays a lesson instead of --overlay/--text/--anchor.
 std::unique_ptr<LessonSession> startLesson(const RenderArgs& args, cv::Size frame) {
   if (args.lesson.empty() && (!args.depth.calibration.empty() || args.depth.marker_width_mm != 0 ||
@@ -155,39 +148,72 @@ std::unique_ptr<LessonSession> startLesson(const RenderArgs& args, cv::Size fram
                                          parseTrackerMethod(args.anchors.method), args.depth);
 }
 
-int runRender(const RenderArgs& args) {
-  installInterruptHandler();
-  if (args.crf < 0 || args.crf > 51) throw UsageError("--crf must be 0..51");
+// What `lapar render` puts over each frame: a lesson, or --overlay/--text, and --anchor's
+// pinned overlays. A side-by-side stereo input shows its left view; the right one only
+// measures.
+class RenderScene : public FrameScene {
+ public:
+  RenderScene(const RenderArgs& args, const StreamInfo& in)
+      : anchors_(args.anchors, args.overlay, args.at, {in.width, in.height}),
+        overlays_(args, {in.width, in.height}, anchors_.attached()),
+        lesson_(startLesson(args, {in.width, in.height})),
+        keys_(args.keys),
+        stereo_(!args.depth.stereo.empty()) {
+    if (!args.keys.empty() && !lesson_) throw UsageError("--keys needs --lesson");
+  }
+
+  ShownFrame prepare(Frame& frame, const WindowInput& input) override {
+    const bool q = std::find(input.keys.begin(), input.keys.end(), "q") != input.keys.end();
+    if (input.quit || (q && !lesson_)) g_interrupted.store(true);  // with a lesson q is its key
+    if (stereo_) views_ = splitSideBySide(frame);
+    Frame& shown = stereo_ ? views_->left : frame;
+    ShownFrame out{&shown, {}, false};
+    out.list = lesson_ ? lesson_->frame(shown, lessonKeys(keys_.due(frame.pts_us), input.keys),
+                                        stereo_ ? &views_->right : nullptr)
+                       : overlays_.at(frame.pts_us);
+    if (anchors_.enabled()) {
+      // Tracking runs on this thread: it needs the frame before anything is drawn.
+      DrawList pinned = anchors_.items(shown);
+      out.list.items.insert(out.list.items.begin(), std::make_move_iterator(pinned.items.begin()),
+                            std::make_move_iterator(pinned.items.end()));
+    }
+    return out;
+  }
+
+  LessonSession* lesson() { return lesson_.get(); }
+
+ private:
+  AnchorOverlays anchors_;
+  SimpleOverlays overlays_;
+  std::unique_ptr<LessonSession> lesson_;
+  ScriptedKeys keys_;
+  const bool stereo_;
+  std::optional<StereoFrame> views_;
+};
+
+std::unique_ptr<FrameSource> openRenderInput(const RenderArgs& args) {
   SourceOptions source_options;
   source_options.want_image = false;  // a lesson tracks on images it makes from the planes
   source_options.want_yuv = true;
   auto reader = openFrameSource(args.input, source_options);
-  const bool stereo = !args.depth.stereo.empty();
-  const StreamInfo in = shownView(reader->info(), stereo);
   if (args.start_s > 0) {
     auto* video = dynamic_cast<VideoReader*>(reader.get());
     if (!video) throw UsageError("--start needs a video file input, not " + args.input);
     video->seek(static_cast<int64_t>(args.start_s * 1e6));
   }
-  const cv::Size size = outputSize(args, in);
-  AnchorOverlays anchors(args.anchors, args.overlay, args.at, {in.width, in.height});
-  SimpleOverlays overlays(args, {in.width, in.height}, anchors.attached());
-  std::unique_ptr<LessonSession> lesson = startLesson(args, {in.width, in.height});
-  ScriptedKeys keys(args.keys);
-  if (!args.keys.empty() && !lesson) throw UsageError("--keys needs --lesson");
+  return reader;
+}
 
-  std::unique_ptr<GlfwWindow> window;
-  std::unique_ptr<GlContext> headless;
-  if (args.window) {
-    WindowOptions wo;
-    wo.title = "lapar render: " + std::filesystem::path(args.output).filename().string();
-    wo.width = std::min(size.width, 1280);
-    wo.height = wo.width * size.height / size.width;
-    wo.vsync = false;
-    window = GlfwWindow::open(wo);
-  } else {
-    headless = createHeadlessContext();
-  }
+std::unique_ptr<GlfwWindow> openRenderWindow(const RenderArgs& args, cv::Size size) {
+  WindowOptions wo;
+  wo.title = "lapar render: " + std::filesystem::path(args.output).filename().string();
+  wo.width = std::min(size.width, 1280);
+  wo.height = wo.width * size.height / size.width;
+  wo.vsync = false;
+  return GlfwWindow::open(wo);
+}
+
+CompositorOptions renderCompositor(const RenderArgs& args, const StreamInfo& in, cv::Size size) {
   CompositorOptions co;
   co.width = size.width;
   co.height = size.height;
@@ -195,101 +221,54 @@ int runRender(const RenderArgs& args) {
   co.output_range = in.range;
   co.rgba_output = args.window;
   co.blend_on_cpu = true;  // two copies of the video through GL cost more than the blend
-  Compositor compositor(co);
-  I420Readback readback(size, in.matrix, in.range);
-  auto writer = VideoWriter::open(args.output, writerOptions(args, in, size));
+  return co;
+}
 
+void printProfile(const StageProfiler& profiler, const CompositorStats& cs, int64_t frames,
+                  double wall_s) {
+  std::fprintf(stderr,
+               "%s(glFinish after each GL stage while profiling)\n"
+               "compositor: %lld of %lld frames on the I420 fast path, %.0f overlay px blended "
+               "per frame\n",
+               profiler.report(frames, wall_s).c_str(), static_cast<long long>(cs.fast_path_frames),
+               static_cast<long long>(cs.frames),
+               cs.frames > 0 ? static_cast<double>(cs.blended_px) / cs.frames : 0.0);
+}
+
+int runRender(const RenderArgs& args) {
+  installInterruptHandler();
+  if (args.crf < 0 || args.crf > 51) throw UsageError("--crf must be 0..51");
+  auto reader = openRenderInput(args);
+  const StreamInfo in = shownView(reader->info(), !args.depth.stereo.empty());
+  const cv::Size size = outputSize(args, in);
+  RenderScene scene(args, in);
+  std::unique_ptr<GlfwWindow> window = args.window ? openRenderWindow(args, size) : nullptr;
+  std::unique_ptr<GlContext> headless = args.window ? nullptr : createHeadlessContext();
+  auto writer = VideoWriter::open(args.output, writerOptions(args, in, size));
   StageProfiler profiler;
   StageProfiler* prof = args.profile ? &profiler : nullptr;
-  const int64_t total = args.frames >= 0 ? args.frames : in.frame_count;
-  ProgressReporter progress("render", total);
+  FrameLoop loop(renderCompositor(args, in, size), {writer.get(), window.get(), prof});
+
+  ProgressReporter progress("render", args.frames >= 0 ? args.frames : in.frame_count);
   const auto started = std::chrono::steady_clock::now();
   DecodeThread decode(*reader, prof, args.frames);
-  EncodeThread encode(*writer, prof);
-  int64_t count = 0, first_pts = -1;
-  std::vector<std::string> window_keys;
-  while (auto decoded = decode.next()) {
-    if (first_pts < 0) first_pts = decoded->pts_us;
-    const int64_t t_us = decoded->pts_us - first_pts;
-    decoded->pts_us = t_us;
-    decoded->index = count;
-    // A side-by-side stereo input shows its left view; the right one only measures.
-    std::optional<StereoFrame> views;
-    if (stereo) views = splitSideBySide(*decoded);
-    Frame* frame = stereo ? &views->left : &*decoded;
-    DrawList list;
-    {
-      ScopedStage s(prof, Stage::kTrack);
-      list = lesson ? lesson->frame(*frame, lessonKeys(keys.due(t_us), window_keys),
-                                    stereo ? &views->right : nullptr)
-                    : overlays.at(t_us);
-      if (anchors.enabled()) {
-        // Tracking runs on this thread: it needs the frame before anything is drawn.
-        DrawList pinned = anchors.items(*frame);
-        list.items.insert(list.items.begin(), std::make_move_iterator(pinned.items.begin()),
-                          std::make_move_iterator(pinned.items.end()));
-      }
-    }
-    compositor.beginFrame(*frame);
-    {
-      ScopedStage s(prof, Stage::kUpload);
-      compositor.uploadBackground();
-      finishGl(args.profile);
-    }
-    {
-      ScopedStage s(prof, Stage::kDraw);
-      compositor.draw(list);
-      finishGl(args.profile);
-    }
-    {
-      ScopedStage s(prof, Stage::kConvert);
-      compositor.composeI420();
-      finishGl(args.profile);
-    }
-    std::optional<Frame> done;
-    {
-      ScopedStage s(prof, Stage::kReadback);
-      done = readback.push(compositor, t_us, count);
-    }
-    if (done) encode.push(std::move(*done));
-    if (window) {
-      showInWindow(compositor, *window);
-      WindowInput input = pollWindowInput(*window);
-      const bool q = std::find(input.keys.begin(), input.keys.end(), "q") != input.keys.end();
-      if (input.quit || (q && !lesson)) g_interrupted.store(true);  // with a lesson q is its key
-      window_keys = std::move(input.keys);  // the lesson sees them with the next frame
-    }
-    progress.update(++count);
-  }
-  while (auto done = readback.drain()) encode.push(std::move(*done));
+  DecodedFeed feed(decode);
+  const int64_t count = loop.run(feed, scene, &progress);
+  loop.finish();
   decode.finish();
-  encode.finish();
-  if (lesson) lesson->writeOutputs();
+  if (scene.lesson()) scene.lesson()->writeOutputs();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   progress.finish(count);
-  const DecodeStats stats = reader->stats();
-  if (stats.damaged_packets > 0 || stats.damaged_frames > 0)
-    std::fprintf(stderr, "warning: %s: %lld damaged packets, %lld damaged frames\n",
-                 args.input.c_str(), static_cast<long long>(stats.damaged_packets),
-                 static_cast<long long>(stats.damaged_frames));
-  if (args.profile) {
-    const CompositorStats& cs = compositor.stats();
-    std::fprintf(stderr,
-                 "%s(glFinish after each GL stage while profiling)\n"
-                 "compositor: %lld of %lld frames on the I420 fast path, %.0f overlay px blended "
-                 "per frame\n",
-                 profiler.report(count, wall_s).c_str(), static_cast<long long>(cs.fast_path_frames),
-                 static_cast<long long>(cs.frames),
-                 cs.frames > 0 ? static_cast<double>(cs.blended_px) / cs.frames : 0.0);
-  }
+  warnAboutDecoding(args.input, reader->stats());
+  if (args.profile) printProfile(profiler, loop.compositor().stats(), count, wall_s);
   if (g_interrupted.load()) {
     std::fprintf(stderr, "interrupted: %s holds the %lld frames rendered so far\n",
-                 args.output.c_str(), static_cast<long long>(encode.framesWritten()));
+                 args.output.c_str(), static_cast<long long>(loop.framesWritten()));
     return 130;
   }
   std::fprintf(stderr, "wrote %lld frames to %s (%.1f fps)\n",
-               static_cast<long long>(encode.framesWritten()), args.output.c_str(),
+               static_cast<long long>(loop.framesWritten()), args.output.c_str(),
                wall_s > 0 ? count / wall_s : 0.0);
   return 0;
 }

@@ -3,12 +3,15 @@
 
 #include <cstdio>
 #include <fstream>
+#include <optional>
+#include <ostream>
 
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/cli/cli_util.h"
 #include "app/cli/commands.h"
+#include "app/session/frame_loop.h"
 #include "app/session/pipeline.h"
 #include "app/session/progress.h"
 #include "app/synth/endoscope_look.h"
@@ -16,8 +19,6 @@
 #include "media/error.h"
 #include "media/ffmpeg/image_io.h"
 #include "media/ffmpeg/video_writer.h"
-#include "render/compositor/compositor.h"
-#include "render/compositor/i420_readback.h"
 #include "render/gl/gl_context.h"
 
 namespace lapar {
@@ -70,30 +71,8 @@ PlateView plateView(const SynthScene& scene, const SceneSample& sample) {
   return view;
 }
 
-int runSynth(const SynthArgs& args) {
-  installInterruptHandler();
-  const SynthScene scene(sceneOptions(args));
+EndoscopeLookParams lookParams(const SynthScene& scene, const CompositorOptions& co) {
   const SynthOptions& o = scene.options();
-  const cv::Size size(o.width, o.height);
-  std::ofstream truth(args.truth);
-  if (!truth) throw Error("--truth " + args.truth + ": cannot write the file");
-  std::vector<std::string> tool_ids;
-  for (const ToolPose& t : scene.sample(0).tools) tool_ids.push_back(t.id);
-  truth << truthCsvHeader(tool_ids);
-  if (!args.reference.empty()) {
-    cv::Mat bgr;
-    cv::cvtColor(scene.plateImage().rgba, bgr, cv::COLOR_RGBA2BGR);
-    writePng(args.reference, bgr);
-  }
-  if (!args.camera.empty()) writeCameraFile(args.camera, scene);
-
-  auto context = createHeadlessContext();
-  CompositorOptions co;
-  co.width = size.width;
-  co.height = size.height;
-  co.letterbox = {0.09f, 0.08f, 0.08f, 1};  // the trainer box's dark floor
-  co.output_matrix = defaultMatrixForHeight(size.height);
-  Compositor compositor(co);
   EndoscopeLookParams lp;
   lp.camera_matrix = scene.cameraMatrix();
   lp.distortion_k1 = o.distortion_k1;
@@ -104,48 +83,113 @@ int runSynth(const SynthArgs& args) {
   lp.seed = o.seed;
   lp.floor = co.letterbox;
   lp.glint_mask = makeGlintMask(scene.plate(), o.seed);
-  EndoscopeLook look(size.width, size.height, lp);
-  I420Readback readback(size, co.output_matrix, co.output_range);
+  return lp;
+}
+
+CompositorOptions synthCompositor(cv::Size size) {
+  CompositorOptions co;
+  co.width = size.width;
+  co.height = size.height;
+  co.letterbox = {0.09f, 0.08f, 0.08f, 1};  // the trainer box's dark floor
+  co.output_matrix = defaultMatrixForHeight(size.height);
+  return co;
+}
+
+WriterOptions synthWriter(const SynthArgs& args, const SynthOptions& o,
+                          const CompositorOptions& co) {
   WriterOptions wo;
-  wo.width = size.width;
-  wo.height = size.height;
+  wo.width = o.width;
+  wo.height = o.height;
   wo.frame_rate = o.frame_rate;
   wo.codec = parseVideoCodec(args.codec);
   wo.crf = args.crf;
   wo.preset = args.preset;
   wo.matrix = co.output_matrix;
-  auto writer = VideoWriter::open(args.output, wo);
-  EncodeThread encode(*writer, nullptr);
+  return wo;
+}
 
-  const int64_t frames = scene.frameCount();
-  ProgressReporter progress("synth", frames);
-  int64_t frame = 0;
-  for (; frame < frames && !g_interrupted.load(); ++frame) {
-    const std::vector<double> times = scene.exposureTimes(frame);
-    look.beginExposures(static_cast<int>(times.size()));
+// The scene's frames, each drawn in several exposures (motion blur) through the endoscope's
+// look; every frame's truth goes to the CSV as it is drawn.
+class SynthFrames : public FrameFeed, public FrameScene {
+ public:
+  SynthFrames(const SynthScene& scene, EndoscopeLook& look, std::ostream& truth)
+      : scene_(scene), look_(look), truth_(truth) {}
+
+  std::optional<Frame> next() override {
+    if (next_ >= scene_.frameCount()) return std::nullopt;
+    Frame frame;
+    frame.pts_us = static_cast<int64_t>(std::llround(scene_.frameTime(next_) * 1e6));
+    frame.index = next_++;
+    return frame;
+  }
+
+  ShownFrame prepare(Frame& frame, const WindowInput&) override {
+    truth_ << truthCsvRow(scene_.truth(frame.index));
+    return {&frame, {}, false};
+  }
+
+  const gl::Texture* paint(Compositor& compositor, const ShownFrame& shown,
+                           StageProfiler*) override {
+    const cv::Size size(scene_.options().width, scene_.options().height);
+    const std::vector<double> times = scene_.exposureTimes(shown.frame->index);
+    look_.beginExposures(static_cast<int>(times.size()));
     for (const double t : times) {
       // The plate gets its glints first, so instruments drawn over it stay dry.
-      const SceneSample sample = scene.sample(t);
+      const SceneSample sample = scene_.sample(t);
       compositor.beginFrame(size);
-      compositor.draw(scene.plateDrawList(sample));
-      const gl::Texture& wet = look.addSpecular(compositor.overlay(), plateView(scene, sample));
+      compositor.draw(scene_.plateDrawList(sample));
+      const gl::Texture& wet = look_.addSpecular(compositor.overlay(), plateView(scene_, sample));
       compositor.beginFrame(wet);
-      compositor.draw(scene.toolDrawList(sample));
-      look.addExposure(wet, compositor.overlay());
+      compositor.draw(scene_.toolDrawList(sample));
+      look_.addExposure(wet, compositor.overlay());
     }
-    compositor.composeI420(look.finish(frame));
-    const int64_t pts_us = static_cast<int64_t>(std::llround(scene.frameTime(frame) * 1e6));
-    if (auto done = readback.push(compositor, pts_us, frame)) encode.push(std::move(*done));
-    truth << truthCsvRow(scene.truth(frame));
-    progress.update(frame + 1);
+    return &look_.finish(shown.frame->index);
   }
-  while (auto done = readback.drain()) encode.push(std::move(*done));
-  encode.finish();
+
+ private:
+  const SynthScene& scene_;
+  EndoscopeLook& look_;
+  std::ostream& truth_;
+  int64_t next_ = 0;
+};
+
+void writeTruthHeader(std::ostream& truth, const SynthScene& scene) {
+  std::vector<std::string> tool_ids;
+  for (const ToolPose& t : scene.sample(0).tools) tool_ids.push_back(t.id);
+  truth << truthCsvHeader(tool_ids);
+}
+
+void writeReference(const std::string& path, const SynthScene& scene) {
+  cv::Mat bgr;
+  cv::cvtColor(scene.plateImage().rgba, bgr, cv::COLOR_RGBA2BGR);
+  writePng(path, bgr);
+}
+
+int runSynth(const SynthArgs& args) {
+  installInterruptHandler();
+  const SynthScene scene(sceneOptions(args));
+  const SynthOptions& o = scene.options();
+  const cv::Size size(o.width, o.height);
+  std::ofstream truth(args.truth);
+  if (!truth) throw Error("--truth " + args.truth + ": cannot write the file");
+  writeTruthHeader(truth, scene);
+  if (!args.reference.empty()) writeReference(args.reference, scene);
+  if (!args.camera.empty()) writeCameraFile(args.camera, scene);
+
+  auto context = createHeadlessContext();
+  const CompositorOptions co = synthCompositor(size);
+  auto writer = VideoWriter::open(args.output, synthWriter(args, o, co));
+  FrameLoop loop(co, {writer.get(), nullptr, nullptr});
+  EndoscopeLook look(size.width, size.height, lookParams(scene, co));
+  SynthFrames frames(scene, look, truth);
+  ProgressReporter progress("synth", scene.frameCount());
+  const int64_t made = loop.run(frames, frames, &progress);
+  loop.finish();
   truth.close();
   if (!truth) throw Error("--truth " + args.truth + ": write failed");
-  progress.finish(frame);
+  progress.finish(made);
   std::fprintf(stderr, "wrote %lld frames to %s, ground truth to %s\n",
-               static_cast<long long>(frame), args.output.c_str(), args.truth.c_str());
+               static_cast<long long>(made), args.output.c_str(), args.truth.c_str());
   return g_interrupted.load() ? 130 : 0;
 }
 
