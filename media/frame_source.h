@@ -51,7 +51,15 @@ struct DecodeStats {
   int64_t damaged_packets = 0;  // packets the decoder rejected (skipped, decoding went on)
   int64_t damaged_frames = 0;   // frames the decoder flagged corrupt (still returned)
   bool truncated = false;       // the container ended early (read error before a clean EOF)
+  int64_t last_good_index = -1;    // the last frame read whole (not flagged corrupt); -1: none
+  int64_t last_good_pts_us = -1;   // its pts_us
+  std::string reason;              // why: FFmpeg's words for the last error, or how the file ended
 };
+
+// A one-line warning for a source that was read as far as it could be ("" when it was read
+// cleanly): names the input, the last good frame and the reason. Pipelines print it and still
+// exit 0 with what they made of the readable part.
+std::string decodeWarning(const std::string& input, const DecodeStats& stats);
 
 class FrameSource {
  public:

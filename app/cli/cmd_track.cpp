@@ -110,6 +110,7 @@ int runTrack(const TrackArgs& args) {
   out.close();
   if (!out) throw Error("--output " + args.output + ": write failed");
   progress.finish(count);
+  warnAboutDecoding(args.input, source->stats());
   for (const auto& a : file.anchors)
     std::fprintf(stderr, "%s: tracked in %lld of %lld frames\n", a.id.c_str(),
                  static_cast<long long>(tracked[a.id]), static_cast<long long>(count));

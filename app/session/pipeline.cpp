@@ -1,6 +1,7 @@
 #include "app/session/pipeline.h"
 
 #include <csignal>
+#include <cstdio>
 
 #include "media/error.h"
 #include "render/compositor/compositor.h"
@@ -15,6 +16,11 @@ void showInWindow(Compositor& compositor, GlfwWindow& window) {
   window.framebufferSize(&w, &h);
   compositor.present(w, h);
   window.swapBuffers();
+}
+
+void warnAboutDecoding(const std::string& input, const DecodeStats& stats) {
+  const std::string warning = decodeWarning(input, stats);
+  if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
 }
 
 std::atomic<bool> g_interrupted{false};
@@ -62,6 +68,7 @@ void DecodeThread::run() {
 void DecodeThread::stop() { queue_.close(); }
 
 void DecodeThread::finish() {
+  queue_.close();  // a consumer that stopped early (an interrupt) must not leave it blocked
   if (thread_.joinable()) thread_.join();
   if (error_) std::rethrow_exception(error_);
 }

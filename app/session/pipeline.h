@@ -8,6 +8,7 @@
 #include <exception>
 #include <memory>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "app/session/stage_profiler.h"
@@ -22,6 +23,9 @@ class GlfwWindow;
 // Shows the frame just composed in the window (composes the RGBA view, letterboxed to the
 // window's framebuffer) and swaps its buffers.
 void showInWindow(Compositor& compositor, GlfwWindow& window);
+
+// Prints decodeWarning's line for a source read as far as it could be (nothing when clean).
+void warnAboutDecoding(const std::string& input, const DecodeStats& stats);
 
 // Set by SIGINT / SIGTERM (see installInterruptHandler): pipelines stop reading and finish the
 // output cleanly with the frames so far.
@@ -39,7 +43,7 @@ class DecodeThread {
   std::optional<Frame> next() { return queue_.pop(); }
   // Stops early (the consumer has had enough); safe to call twice.
   void stop();
-  // Joins and rethrows a decode error, if any.
+  // Stops, joins and rethrows a decode error, if any.
   void finish();
 
  private:

@@ -138,6 +138,10 @@ class TipInput {
     right = cv::Mat();
     return true;
   }
+  // A file read as far as it could be says so (a stereo pair stops at its shorter view).
+  void warnAboutDecoding(const std::string& input) const {
+    if (mono_) lapar::warnAboutDecoding(input, mono_->stats());
+  }
 
  private:
   std::unique_ptr<FrameSource> mono_;
@@ -173,6 +177,7 @@ int trackTips(const TipTrackOptions& o) {
   }
   out.close();
   progress.finish(count);
+  input.warnAboutDecoding(o.input);
   for (const std::string& id : tracker.params().tools) {
     std::fprintf(stderr, "%s: tip visible in %lld of %lld frames", id.c_str(),
                  static_cast<long long>(visible[id]), static_cast<long long>(count));

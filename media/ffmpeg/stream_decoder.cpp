@@ -5,7 +5,10 @@ extern "C" {
 #include <libavutil/pixdesc.h>
 }
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "media/error.h"
@@ -176,14 +179,17 @@ void StreamDecoder::feedDecoder() {
 
 bool StreamDecoder::readPacket() {
   const auto give_up = std::chrono::steady_clock::now() + options_.read_timeout;
+  ff::LogCapture log;  // FFmpeg's words for a cut file, e.g. "File ended prematurely"
   while (true) {
     deadline_->arm(options_.read_timeout);
     int ret = av_read_frame(input_.get(), packet_.get());
     deadline_->disarm();
     if (ret == AVERROR(EAGAIN) && std::chrono::steady_clock::now() > give_up) ret = AVERROR_EXIT;
     if (ret == AVERROR_EOF) {
-      if (!options_.live && (last_packet_short_ || indexPointsPastTheEnd()))
-        stats_.truncated = true;
+      if (!options_.live && last_packet_short_) endEarly("the file ends inside a packet", log);
+      if (!options_.live && !last_packet_short_ && indexPointsPastTheEnd())
+        endEarly("the file ends before packets its index lists", log);
+      if (!options_.live && !stats_.truncated) endsBeforeItsDuration(log);
       return false;
     }
     if (ret == AVERROR_EXIT) {
@@ -197,7 +203,7 @@ bool StreamDecoder::readPacket() {
     if (ret < 0) {
       if (options_.live) throw Error(ff::avError("av_read_frame", path_, ret));
       if (atEndOfFile()) {
-        stats_.truncated = true;  // the index points past the end of the file
+        endEarly("a read error at the end of the file", log);
         return false;
       }
       noteError("av_read_frame", ret);
@@ -206,6 +212,7 @@ bool StreamDecoder::readPacket() {
     }
     if (packet_->stream_index == stream_->index) {
       last_packet_short_ = (packet_->flags & AV_PKT_FLAG_CORRUPT) != 0;
+      notePacketEnd();
       return true;
     }
     av_packet_unref(packet_.get());
@@ -249,8 +256,47 @@ void StreamDecoder::noteError(const std::string& op, int code) {
                 std::to_string(consecutive_errors_) + " errors in a row; last: " + last_error_ +
                 ")");
   }
-  stats_.truncated = true;  // the rest is undecodable: end the stream here
+  // The rest is undecodable: end the stream here.
+  stats_.truncated = true;
+  ending_ = "decoding gave up after " + std::to_string(consecutive_errors_) + " errors in a row";
   finished_ = true;
+}
+
+void StreamDecoder::notePacketEnd() {
+  if (packet_->pts == AV_NOPTS_VALUE) return;
+  const int64_t start = stream_->start_time != AV_NOPTS_VALUE ? stream_->start_time : 0;
+  const int64_t end = packet_->pts + std::max<int64_t>(packet_->duration, 0) - start;
+  packets_end_us_ = std::max(packets_end_us_, av_rescale_q(end, stream_->time_base, AV_TIME_BASE_Q));
+}
+
+// A file cut short often ends with a clean EOF (Matroska, MPEG-TS); its header still gives the
+// whole duration. Only the video stream's own duration counts, or the container's when the
+// video is its only stream (an audio track may run longer).
+void StreamDecoder::endsBeforeItsDuration(const ff::LogCapture& log) {
+  int64_t promised_us = -1;
+  if (stream_->duration > 0 && stream_->duration != AV_NOPTS_VALUE)
+    promised_us = av_rescale_q(stream_->duration, stream_->time_base, AV_TIME_BASE_Q);
+  else if (input_->nb_streams == 1 && input_->duration > 0)
+    promised_us = input_->duration;
+  if (promised_us <= 0 || packets_end_us_ < 0) return;
+  const double missing_s = (promised_us - packets_end_us_) / 1e6;
+  if (missing_s <= std::max(kEndTolerance_s, kEndTolerance_fraction * promised_us / 1e6)) return;
+  char how[128];
+  std::snprintf(how, sizeof(how), "the file ends at %.3f s of the %.3f s its header gives",
+                packets_end_us_ / 1e6, promised_us / 1e6);
+  endEarly(how, log);
+}
+
+void StreamDecoder::endEarly(const std::string& how, const ff::LogCapture& log) {
+  stats_.truncated = true;
+  ending_ = how + log.suffix();
+}
+
+DecodeStats StreamDecoder::stats() const {
+  DecodeStats stats = stats_;
+  stats.reason = ending_;
+  if (!last_error_.empty()) stats.reason += (ending_.empty() ? "" : "; last error: ") + last_error_;
+  return stats;
 }
 
 void StreamDecoder::startDrain() {

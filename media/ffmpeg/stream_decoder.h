@@ -45,7 +45,7 @@ class StreamDecoder {
   void seek(int64_t stream_ts);
 
   const AVStream& stream() const { return *stream_; }
-  const DecodeStats& stats() const { return stats_; }
+  DecodeStats stats() const;
   // Clockwise rotation (0/90/180/270) the display matrix asks for.
   int rotationClockwise() const { return rotation_cw_; }
   // StreamInfo with the size after `applied_rotation_cw`.
@@ -59,6 +59,14 @@ class StreamDecoder {
   bool indexPointsPastTheEnd() const;
   void noteFrame();
   void noteError(const std::string& op, int code);
+  void endEarly(const std::string& how, const ff::LogCapture& log);
+  void notePacketEnd();
+  void endsBeforeItsDuration(const ff::LogCapture& log);
+
+  // A clean EOF this far before the header's duration is a cut file: more than the rounding of
+  // container durations and the last frame's length, less than a lost second of video.
+  static constexpr double kEndTolerance_s = 0.25;
+  static constexpr double kEndTolerance_fraction = 0.02;
   void startDrain();
 
   std::unique_ptr<ff::Deadline> deadline_;
@@ -75,6 +83,8 @@ class StreamDecoder {
   bool last_packet_short_ = false;  // the demuxer hit the end of the file inside it
   int consecutive_errors_ = 0;
   std::string last_error_;
+  int64_t packets_end_us_ = -1;  // the latest end of a video packet read, from the stream start
+  std::string ending_;  // how the file ended early, with FFmpeg's own words
   int rotation_cw_ = 0;
   DecodeStats stats_;
 };

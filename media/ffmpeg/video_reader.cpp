@@ -121,6 +121,10 @@ struct VideoReader::Impl {
     frame.pts_us = nextPtsUs(decoded);
     frame.index = next_index++;
     if (index_exact) remember(frame.index, frame.pts_us);
+    if (!(decoded.flags & AV_FRAME_FLAG_CORRUPT) && decoded.decode_error_flags == 0) {
+      last_good_index = frame.index;
+      last_good_pts_us = frame.pts_us;
+    }
     converter.convert(decoded, frame);
     return frame;
   }
@@ -183,6 +187,7 @@ struct VideoReader::Impl {
   double fps = 25.0;
   int64_t frame_duration_us = 40000;
   int64_t last_pts_us = kUnset;
+  int64_t last_good_index = -1, last_good_pts_us = -1;
   int64_t next_index = 0;
   bool index_exact = true;
   std::vector<int64_t> known_pts_us;  // pts_us of frames 0..n-1, read contiguously from the start
@@ -207,7 +212,12 @@ VideoReader::~VideoReader() = default;
 
 std::optional<Frame> VideoReader::read() { return impl_->read(); }
 const StreamInfo& VideoReader::info() const { return impl_->info; }
-DecodeStats VideoReader::stats() const { return impl_->decoder->stats(); }
+DecodeStats VideoReader::stats() const {
+  DecodeStats stats = impl_->decoder->stats();
+  stats.last_good_index = impl_->last_good_index;
+  stats.last_good_pts_us = impl_->last_good_pts_us;
+  return stats;
+}
 void VideoReader::seek(int64_t target_us) { impl_->seek(target_us); }
 
 }  // namespace lapar

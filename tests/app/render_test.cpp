@@ -3,6 +3,7 @@
 
 #include <csignal>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <cstdlib>
 
@@ -148,6 +149,28 @@ TEST(RenderCommand, ReportsBadInputAndUsage) {
                               (dir / "no" / "such" / "dir.mp4").string()}));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("dir.mp4"), std::string::npos) << r.output;
+}
+
+// A cut file is rendered as far as it can be read, exit code 0, with one warning of lapar's
+// own naming the file and the last good frame; FFmpeg's log stays quiet without --verbose.
+TEST(RenderCommand, RendersATruncatedInputAsFarAsItGoesAndSaysSo) {
+  const auto dir = test::scratchDir("render_truncated");
+  writeClip(dir / "whole.mkv", {160, 120}, 60, VideoCodec::kH264);
+  std::ifstream whole(dir / "whole.mkv", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(whole)), {});
+  const std::string cut = (dir / "cut.mkv").string();
+  std::ofstream(cut, std::ios::binary).write(bytes.data(), bytes.size() / 2);
+  const auto r = test::runCommand(
+      lapar({"render", "--input", cut, "--output", (dir / "out.mp4").string()}));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: " + cut + ": the input ends early"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("the last good frame is frame "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("\n["), std::string::npos) << "FFmpeg's own log line:\n" << r.output;
+  EXPECT_NE(r.output.rfind("[", 0), 0u) << r.output;
+  const size_t rendered = decodeAll(dir / "out.mp4").size();
+  EXPECT_GT(rendered, 5u);
+  EXPECT_LT(rendered, 60u);
 }
 
 TEST(RenderCommand, ReadsImageSequencesAndReportsMissingCameras) {

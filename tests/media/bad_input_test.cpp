@@ -81,8 +81,62 @@ TEST(BadInput, TruncatedFaststartMp4DecodesWhatIsThere) {
       EXPECT_EQ(test::readBarcode(frames[i].image), static_cast<int64_t>(i));
     }
   }
-  EXPECT_TRUE(reader->stats().truncated);
-  EXPECT_GT(reader->stats().damaged_packets + reader->stats().damaged_frames, 0);
+  const DecodeStats stats = reader->stats();
+  EXPECT_TRUE(stats.truncated);
+  EXPECT_GT(stats.damaged_packets + stats.damaged_frames, 0);
+  // The last frame read whole is one of those read, and the reason says how the file ended.
+  EXPECT_GE(stats.last_good_index, static_cast<int64_t>(frames.size()) - 2);
+  EXPECT_LT(stats.last_good_index, static_cast<int64_t>(frames.size()));
+  EXPECT_EQ(stats.last_good_pts_us, frames[stats.last_good_index].pts_us);
+  EXPECT_THAT(stats.reason, HasSubstr("the file ends"));
+  EXPECT_THAT(decodeWarning(cut.string(), stats),
+              AllOf(HasSubstr(cut.string()), HasSubstr("ends early"),
+                    HasSubstr("last good frame is frame " + std::to_string(stats.last_good_index)),
+                    HasSubstr("reason: the file ends")));
+}
+
+// Matroska cut short ends with a clean EOF; the header's duration tells that frames are missing.
+TEST(BadInput, TruncatedMatroskaEndsBeforeItsDuration) {
+  const auto dir = test::scratchDir("bad_truncated_mkv");
+  test::writePatternVideo(dir / "whole.mkv", {}, 60);
+  const auto cut = dir / "cut.mkv";
+  test::truncateTo(dir / "whole.mkv", cut, std::filesystem::file_size(dir / "whole.mkv") / 2);
+  auto reader = VideoReader::open(cut);
+  int64_t count = 0;
+  while (reader->read()) ++count;
+  EXPECT_GT(count, 5);
+  EXPECT_LT(count, 60);
+  const DecodeStats stats = reader->stats();
+  EXPECT_TRUE(stats.truncated);
+  EXPECT_THAT(stats.reason, HasSubstr("its header gives"));
+  EXPECT_THAT(decodeWarning(cut.string(), stats), HasSubstr("ends early"));
+}
+
+// The rule reads the video stream's own length: a longer audio track is not a cut video.
+TEST(BadInput, AnAudioTrackLongerThanTheVideoIsNotACut) {
+  const auto path = test::scratchDir("bad_long_audio") / "long_audio.mkv";
+  const auto made = test::runFfmpeg(
+      {"-f", "lavfi", "-i", "testsrc=duration=1:size=64x48:rate=30", "-f", "lavfi", "-i",
+       "sine=frequency=440:duration=3", "-c:v", "libx264", "-preset", "ultrafast", "-c:a", "aac",
+       path.string()});
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  auto reader = VideoReader::open(path);
+  int64_t count = 0;
+  while (reader->read()) ++count;
+  EXPECT_EQ(count, 30);
+  EXPECT_FALSE(reader->stats().truncated) << reader->stats().reason;
+}
+
+TEST(BadInput, AWholeFileGivesNoWarning) {
+  for (const char* name : {"whole.mp4", "whole.mkv"}) {
+    const auto path = test::scratchDir("bad_whole") / name;
+    test::writePatternVideo(path, {}, 10);
+    auto reader = VideoReader::open(path);
+    int64_t count = 0;
+    while (reader->read()) ++count;
+    EXPECT_EQ(reader->stats().last_good_index, count - 1) << name;
+    EXPECT_EQ(decodeWarning(path.string(), reader->stats()), "") << name;
+  }
 }
 
 TEST(BadInput, AudioOnlyFileListsWhatItHas) {
@@ -108,6 +162,8 @@ TEST(BadInput, CorruptPacketsInTheMiddleAreCountedAndSkipped) {
   EXPECT_GT(stats.damaged_packets + stats.damaged_frames, 0)
       << "packets " << stats.damaged_packets << ", frames " << stats.damaged_frames;
   EXPECT_FALSE(stats.truncated);
+  EXPECT_THAT(decodeWarning(path.string(), stats),
+              AllOf(HasSubstr(path.string()), HasSubstr("is damaged"), HasSubstr("reason: ")));
   int64_t readable = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     if (i > 0) {
