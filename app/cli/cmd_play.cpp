@@ -10,11 +10,11 @@
 #include <thread>
 
 #include "app/cli/commands.h"
-#include "app/session/frame_loop.h"
 #include "app/session/lesson_session.h"
-#include "app/session/live_frames.h"
-#include "app/session/pipeline.h"
-#include "app/session/window_keys.h"
+#include "app/session/loop/frame_loop.h"
+#include "app/session/loop/live_frames.h"
+#include "app/session/loop/pipeline.h"
+#include "app/session/loop/window_keys.h"
 #include "media/error.h"
 #include "media/ffmpeg/video_writer.h"
 #include "media/frame_source.h"

@@ -11,9 +11,9 @@
 
 #include "app/cli/cli_util.h"
 #include "app/cli/commands.h"
-#include "app/session/frame_loop.h"
-#include "app/session/pipeline.h"
-#include "app/session/progress.h"
+#include "app/session/loop/frame_loop.h"
+#include "app/session/loop/pipeline.h"
+#include "app/session/loop/progress.h"
 #include "app/synth/endoscope_look.h"
 #include "app/synth/synth_scene.h"
 #include "media/error.h"

@@ -9,8 +9,8 @@
 #include <map>
 
 #include "app/cli/commands.h"
-#include "app/session/pipeline.h"
-#include "app/session/progress.h"
+#include "app/session/loop/pipeline.h"
+#include "app/session/loop/progress.h"
 #include "app/session/tip_export.h"
 #include "lesson/format/anchor_file.h"
 #include "media/error.h"

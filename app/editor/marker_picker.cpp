@@ -7,7 +7,7 @@
 #include <sstream>
 #include <thread>
 
-#include "app/session/pipeline.h"
+#include "app/session/loop/pipeline.h"
 #include "lesson/draw/draw_list.h"
 #include "media/error.h"
 #include "media/frame_source.h"

@@ -4,8 +4,8 @@
 #include <map>
 #include <optional>
 
-#include "app/session/pipeline.h"
-#include "app/session/progress.h"
+#include "app/session/loop/pipeline.h"
+#include "app/session/loop/progress.h"
 #include "app/session/tip_depth.h"
 #include "media/error.h"
 #include "media/frame_source.h"

@@ -1,6 +1,6 @@
-#include "app/session/live_frames.h"
+#include "app/session/loop/live_frames.h"
 
-#include "app/session/pipeline.h"
+#include "app/session/loop/pipeline.h"
 
 namespace lapar {
 

@@ -1,6 +1,6 @@
-#include "app/session/frame_loop.h"
+#include "app/session/loop/frame_loop.h"
 
-#include "app/session/progress.h"
+#include "app/session/loop/progress.h"
 #include "render/gl/glfw_window.h"
 
 #include <epoxy/gl.h>

@@ -1,4 +1,4 @@
-#include "app/session/progress.h"
+#include "app/session/loop/progress.h"
 
 #include <unistd.h>
 

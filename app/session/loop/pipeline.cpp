@@ -1,4 +1,4 @@
-#include "app/session/pipeline.h"
+#include "app/session/loop/pipeline.h"
 
 #include <csignal>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "app/session/stage_profiler.h"
+#include "app/session/loop/stage_profiler.h"
 
 #include <cstdio>
 

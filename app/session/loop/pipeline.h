@@ -11,7 +11,7 @@
 #include <string>
 #include <thread>
 
-#include "app/session/stage_profiler.h"
+#include "app/session/loop/stage_profiler.h"
 #include "media/bounded_queue.h"
 #include "media/frame_source.h"
 

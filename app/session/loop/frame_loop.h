@@ -13,9 +13,9 @@
 #include <memory>
 #include <optional>
 
-#include "app/session/pipeline.h"
-#include "app/session/stage_profiler.h"
-#include "app/session/window_keys.h"
+#include "app/session/loop/pipeline.h"
+#include "app/session/loop/stage_profiler.h"
+#include "app/session/loop/window_keys.h"
 #include "lesson/draw/draw_list.h"
 #include "media/frame.h"
 #include "render/compositor/compositor.h"

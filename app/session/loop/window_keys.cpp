@@ -1,4 +1,4 @@
-#include "app/session/window_keys.h"
+#include "app/session/loop/window_keys.h"
 
 #include <GLFW/glfw3.h>
 
