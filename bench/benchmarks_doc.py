@@ -56,20 +56,25 @@ def targets_table(rows):
     return table(["target", "result", "met?"], [(t, r, met(ok)) for t, r, ok in rows])
 
 
-def run_lines(part):
-    """Machine, date, commit and command of one part of an area's results."""
+def run_lines(part, after=None):
+    """Machine, date, commit and command of one part of an area's results; shorter when it ran
+    right after part `after` of the same driver, commit and machine."""
     run = part["run"]
+    if after and after["run"].get("commit") == run.get("commit") and \
+            after["run"].get("machine", {}).get("cpu") == run.get("machine", {}).get("cpu"):
+        load = (run.get("machine", {}).get("load_average_start") or [0.0])[0]
+        return [f"*Then, {run.get('date_utc', '?')}, load {num(load)}:* `{run['command']}`", ""]
     machine = run.get("machine", {})
     load = machine.get("load_average_start") or [0.0]
     nproc = machine.get("nproc") or 1
     shared = load[0] / nproc > SHARED_LOAD
     settings = run.get("settings") or {}
-    text = (f"Run {run.get('date_utc', '?')} on commit `{run.get('commit') or '?'}`, "
-            f"{nproc} cores ({machine.get('cpu', '?')}), load average {num(load[0])} at the start")
-    text += (" (**shared machine**: times are upper bounds)." if shared else ".")
+    text = (f"*Run {run.get('date_utc', '?')}, `{run.get('commit') or '?'}`, {nproc} x "
+            f"{machine.get('cpu', '?')}, load {num(load[0])}"
+            + (" (**shared machine**: times are upper bounds)" if shared else ""))
     if settings:
-        text += " Settings: " + ", ".join(f"{k} {v}" for k, v in sorted(settings.items())) + "."
-    return [text + f" Command: `{run['command']}`", ""]
+        text += "; " + ", ".join(f"{k} {v}" for k, v in sorted(settings.items()))
+    return [text + f":* `{run['command']}`", ""]
 
 
 def not_rerun(command):
@@ -145,14 +150,11 @@ def section_render(results):
               f"{num(psnr.get('b_ffmpeg_overlay'))}, plain {num(psnr.get('c_ffmpeg_plain'))}.", ""]
     lines += ["Known gaps:",
               "- x264 at preset medium holds most of the memory at 1080p on its own (see (c)), so "
-              "the 500 MB target cannot be met with the same encoder settings; lapar's extra is "
-              "Mesa/LLVM's code and JIT, llvmpipe's textures and framebuffers, the readback ring "
-              "and the decode/encode queues.",
-              "- The encoder bounds the wall time; lapar's extra CPU is GL work on llvmpipe, "
-              "which on two cores competes with x264. Runs on a 2-core machine spread by several "
-              "per cent between repeats, so a/b near 1.0 is within the noise of one run.",
-              "- Where the time goes: `lapar render --profile` (per stage: decode, upload, draw, "
-              "convert, readback, encode).", ""]
+              "500 MB cannot be met with the same encoder; lapar adds Mesa/LLVM, llvmpipe's "
+              "buffers and the decode/encode queues.",
+              "- The encoder bounds the wall time; lapar's extra CPU is GL work on llvmpipe. On a "
+              "shared 2-core machine one run's wall ratios follow the load: read the CPU ratios "
+              "too. `lapar render --profile` splits the time by stage.", ""]
     return lines
 
 
@@ -161,23 +163,17 @@ def section_lessons(results):
              "Run (d) of the same `render_vs_ffmpeg.sh` run: `lapar render --lesson "
              "tutorials/pattern-cutting` on the same 1080p input (two anchors tracked, the demo "
              "clip decoded on its own thread, outlines, the HUD, the 3D scissors, instrument tips "
-             "tracked), against (b) of the same run. The lesson is authored on this synthetic "
-             "scene (seed 1).", ""]
+             "tracked), against (b) of the same run (the machine, date and command above). The "
+             "lesson is authored on this synthetic scene (seed 1).", ""]
     part, r = render_numbers(results)
     if not part:
         return lines + not_rerun(RENDER_CMD)
-    lines += ["Same run as the section above (its machine, date and command).", ""]
     lines += targets_table([
         ("d/b wall time <= 1.25", num(r["d_over_b"], 3), le(r["d_over_b"], 1.25))])
     frames = r["frames"]
-    rows = [("(d) lapar render --lesson pattern-cutting", num(r["lesson_s"]),
-             num(frames / r["lesson_s"], 1), num(r["lesson_peak_rss_mb"], 0),
-             num(r.get("lesson_cpu_s"), 1)),
-            ("(b) ffmpeg overlay + drawtext", num(r["ffmpeg_overlay_s"]),
-             num(frames / r["ffmpeg_overlay_s"], 1), num(r["ffmpeg_overlay_peak_rss_mb"], 0),
-             num(r.get("ffmpeg_overlay_cpu_s"), 1))]
-    lines += [""] + table(["run", "wall s", "fps", "peak RSS MB", "CPU s"], rows)
-    lines += ["", f"CPU time d/b {num(r['cpu_d_over_b'], 3)}.", ""]
+    lines += ["", f"(d): {num(r['lesson_s'])} s wall ({num(frames / r['lesson_s'], 1)} fps), "
+              f"peak RSS {num(r['lesson_peak_rss_mb'], 0)} MB, {num(r.get('lesson_cpu_s'), 1)} s "
+              f"CPU; CPU time d/b {num(r['cpu_d_over_b'], 3)}.", ""]
     tips = r.get("lesson_tips")
     if tips:
         lines += [f"The lesson's tips CSV against the synthetic truth (`bench/score_tips.py`, "
@@ -199,11 +195,10 @@ def section_lessons(results):
 
 def section_motion(results):
     lines = ["## Motion metrics and HUD", "",
-             "`metrics_bench`: the final metrics of a one-hour, 60 Hz, two-instrument run "
-             "(Kalman + RTS smoothing, derivatives, hulls, three steps) and the live update per "
-             "sample. `hud_bench`: the export path `lapar render` runs for a 1080p I420 frame "
+             "`metrics_bench`: the final metrics of a one-hour, 60 Hz, two-instrument run and the "
+             "live update per sample. `hud_bench`: `lapar render`'s export path for a 1080p frame "
              "with and without the HUD (clock, two tool panels, banner) on single-threaded "
-             "llvmpipe; CPU time per frame. Synthetic tracks and frames.", ""]
+             "llvmpipe. Synthetic tracks and frames.", ""]
     parts = results.get("motion", {}).get("parts", {})
     metrics, hud = parts.get("metrics"), parts.get("hud")
     if not metrics and not hud:
@@ -225,7 +220,7 @@ def section_motion(results):
                   f"{num(growth, 0)} kB over the rest of the hour", le(growth, 0))]
     hud_text = ""
     if hud:
-        lines += run_lines(hud)
+        lines += run_lines(hud, after=metrics)
         b = gbench(hud)
         with_hud, without = ms(b.get("BM_Frame1080pWithHud")), ms(b.get("BM_Frame1080pWithoutHud"))
         cost = with_hud - without if with_hud is not None and without is not None else None
@@ -278,14 +273,11 @@ def calibration_targets(c):
 
 def section_stereo(results):
     lines = ["## Calibration and stereo", "",
-             "`lapar calibrate` on opencv-doc's stereo chessboards (9x6 inner corners, 25 mm), "
-             "then `stereo_check`: the vertical disparity |y_left - y_right| of ORB matches "
-             "(cross-checked, RANSAC fundamental matrix, refined to sub-pixel by Lucas-Kanade) "
-             "before and after rectification, and the tip matcher (`matchAlongRow`) against those "
-             "matches. Real data: opencv-doc's pairs and SurgT's tissue video with its own "
-             "`calibration.yaml`; nothing is tuned on them. The tolerances are those of "
-             "`tests/tracking/calibration_test.cpp`.",
-             ""]
+             "`lapar calibrate` on opencv-doc's chessboards (9x6, 25 mm) against OpenCV's own "
+             "results (tolerances of `tests/tracking/calibration_test.cpp`); `stereo_check`: "
+             "the vertical disparity of ORB + Lucas-Kanade matches before and after "
+             "rectification, and the tip matcher (`matchAlongRow`) against them, on opencv-doc "
+             "and SurgT (its own `calibration.yaml`). Real data, nothing tuned on it.", ""]
     parts = results.get("stereo", {}).get("parts", {})
     calib, part = parts.get("calibration"), parts.get("rectification")
     if calib:
@@ -294,27 +286,23 @@ def section_stereo(results):
         lines.append("")
     if not part:
         return lines + not_rerun("bench/run_benchmarks.sh build stereo")
-    lines += run_lines(part)
-    rows, ok = [], True
+    lines += run_lines(part, after=calib)
+    rows = []
     for doc in part["runs"]:
         name = f"{pathlib.Path(doc['video']).name} frame {doc['frame']} ({doc['view']})"
         raw, rect, rm = doc["raw"], doc["rectified"], doc["row_match"]
-        ok = ok and rect["median_px"] <= 1.0
         rows.append((name, f"{raw['matches']} / {rect['matches']}",
                      f"{num(raw['median_px'])} / {num(raw['p90_px'])}",
                      f"{num(rect['median_px'])} / {num(rect['p90_px'])}",
                      f"{rm['found']} of {rm['tried']}, {rm['within_1px']} within 1 px",
                      num(doc["baseline_mm"])))
-    lines += targets_table([("(a check, no target in the issue) rectified rows agree within "
-                             "1 px, median of every pair", "see the table", ok)])
-    lines += [""] + table(["pair", "matches raw / rectified", "raw median / p90 px",
+    lines += table(["pair", "matches raw / rectified", "raw median / p90 px",
                            "rectified median / p90 px", "row matcher", "baseline mm"], rows)
     lines += ["", "Known gaps:",
-              "- SurgT's views are row-aligned as recorded, so rectifying them cannot help; it "
-              "only has to keep the rows aligned. SurgT has no instrument tip truth, so stereo "
-              "tips are scored on the synthetic rig of `tests/app/tips_test.cpp` "
-              "(`TipsMillimetres`), not here.",
-              "- The principal point is the weak parameter of opencv-doc's chessboard set.", ""]
+              "- SurgT's views are row-aligned as recorded, so rectifying cannot help there, and "
+              "it has no tip truth: stereo tips are scored on the synthetic rig of "
+              "`tests/app/tips_test.cpp`. The principal point is the chessboard set's weak "
+              "parameter.", ""]
     return lines
 
 
@@ -323,11 +311,9 @@ def section_stereo(results):
 
 def section_gltf(results):
     lines = ["## glTF models", "",
-             "`gltf_conformance` loads every file of the shared conformance set (Khronos sample "
-             "models, the glTF-Asset-Generator, the glTF-Validator's test files; its "
-             "`index.json`) and checks that each loads or is refused as expected. `model_bench` "
-             "draws a generated textured, lit sphere into a 1080p colour + depth target on "
-             "single-threaded llvmpipe, CPU time per frame. The contact sheets "
+             "`gltf_conformance` loads the shared conformance set (its `index.json`) and checks "
+             "that each file loads or is refused as expected; `model_bench` draws a textured, lit "
+             "sphere into a 1080p colour + depth target on single-threaded llvmpipe. The sheets "
              "([sample models](gltf_contact_sheet_samples.jpg), "
              "[Asset Generator](gltf_contact_sheet_generator.jpg)) are made by `xvfb-run -a "
              "build/bench/gltf_contact_sheet --root ../shared/data/gltf-samples --output "
@@ -350,7 +336,7 @@ def section_gltf(results):
                          num(r["ms_per_file"], 1)) for r in rows])
     draw_rows = []
     if draw:
-        lines += run_lines(draw)
+        lines += run_lines(draw, after=conf)
         b = gbench(draw)
         big = ms(b.get("BM_Model1080p/158/150"))
         targets.append(("100k textured triangles over 1080p <= 8 ms a frame (llvmpipe)",
@@ -367,14 +353,13 @@ def section_gltf(results):
         lines += [""] + table(["model_bench, ms CPU", "100k triangles", "10k triangles"],
                               draw_rows)
     lines += ["", "Known gaps:",
-              "- llvmpipe runs its front end (vertex shading, clipping, binning) on the calling "
-              "thread whatever LP_NUM_THREADS says, so a 100k-triangle model cannot fit 8 ms on "
-              "it; what would: a scissored clear, level-of-detail meshes, shading over several "
-              "worker threads. The bundled instrument models are a few thousand triangles.",
-              "- Against the contact sheets' references: no image-based lighting (metals come "
-              "out darker), points and lines 1 px wide, no EXT_mesh_gpu_instancing.",
-              "- Validator files that break rules drawing does not depend on are loaded; valid "
-              "files tinygltf cannot read are refused with its reason.", ""]
+              "- llvmpipe runs its front end on the calling thread whatever LP_NUM_THREADS says, "
+              "so 100k triangles cannot fit 8 ms on it; what would: a scissored clear, "
+              "level-of-detail meshes, more shading threads. The bundled instruments are a few "
+              "thousand triangles.",
+              "- Against the references: no image-based lighting (metals darker), 1 px points "
+              "and lines, no EXT_mesh_gpu_instancing. Valid files tinygltf cannot read are "
+              "refused with its reason.", ""]
     return lines
 
 
@@ -445,14 +430,15 @@ def section_tips(results):
         acc, timing = tip_rows(acc_part, "accuracy"), tip_rows(acc_part, "timing")
         lines += targets_table(tips_targets(acc, timing))
         lines += [""] + table(
-            ["data", "mode", "tips", "RMSE x / y", "median px", "TPR / PPV 10 px",
+            ["data", "tips", "mode", "RMSE x / y", "median px", "TPR / PPV 10 px",
              "TPR / PPV 20 px", "id switches", "ms/frame"],
-            [(r["name"], r["mode"], r["truths"], f"{num(r['rmse_x'])} / {num(r['rmse_y'])}",
+            [(r["name"], r["truths"], r["mode"], f"{num(r['rmse_x'])} / {num(r['rmse_y'])}",
               num(r["median_px"]),
               f"{num(r['within']['10']['tpr'], 3)} / {num(r['within']['10']['ppv'], 3)}",
               f"{num(r['within']['20']['tpr'], 3)} / {num(r['within']['20']['ppv'], 3)}",
               r["identity"]["switches"] if "identity" in r else "-", num(r["ms_per_frame"]))
-             for r in acc])
+             for r in acc if r["mode"] == "tracker"])
+        # The detectors' own rows (mode "detector") stay in tips.json.
         sizes = list(dict.fromkeys(r["size"] for r in timing))
         detectors = list(dict.fromkeys(r["detector"] for r in timing))
         cells = {(r["detector"], r["size"]): r for r in timing}
@@ -482,8 +468,8 @@ def section_tips(results):
               "the labelled joint, so its cholec rows are not comparable with the targets.",
               "- On synth what is left is a few frames per sequence: holds of one blade, fast "
               "withdrawals, tips within a few pixels of the border, along-axis jitter.",
-              "- 3D tips (stereo and monocular depth) are scored by unit tests on a synthetic "
-              "rig (`TipsMillimetres`, `StereoTips`, `LessonDepth`), not here.", ""]
+              "- 3D tips are scored by unit tests on a synthetic rig (`TipsMillimetres`), not "
+              "here.", ""]
     return lines
 
 
@@ -516,7 +502,6 @@ def anchor_targets(rows):
         peers = [p for p in rows if p["group"] == r["group"] and p["method"] in ("csrt", "kcf")]
         if any(p["success_rate"] > r["success_rate"] for p in peers):
             behind.append(r["group"])
-    drift = [r for r in lapar if r["drift"] != "-"]
     out = []
     if lowest:
         out.append((">= 99 % within 24 px in every camera-motion class",
@@ -538,9 +523,6 @@ def anchor_targets(rows):
     out.append(("ahead of CSRT and KCF (within 24 px) in every group they ran",
                 "behind in " + ", ".join(behind) if behind else "ahead or tied everywhere",
                 not behind))
-    for r in drift:
-        out.append((f"drift after 60 s ({r['group']}; no number set)",
-                    f"{r['drift']} px (median / max)", None))
     return out
 
 
@@ -587,29 +569,27 @@ def anchor_cost(part):
     for label, name in (("shared pyramid", "BM_SharedPyramid/{}"),
                         ("update, 1 anchor", "BM_TrackAnchors/lapar/{}/1"),
                         ("update, 4 anchors", "BM_TrackAnchors/lapar/{}/4"),
-                        ("update, 16 anchors", "BM_TrackAnchors/lapar/{}/16"),
-                        ("one registration", "BM_Registration/{}"),
-                        ("ORB over the frame (an anchor lost)", "BM_FrameKeypoints/{}"),
-                        ("matching one lost anchor", "BM_MatchAnchor/{}")):
+                        ("update, 16 anchors", "BM_TrackAnchors/lapar/{}/16")):
         rows.append((label, num(ms(b.get(name.format(720)))), num(ms(b.get(name.format(1080))))))
-    rows.append(("thesis / KCF / CSRT, 4 anchors", "", " / ".join(
-        num(ms(b.get(f"BM_TrackAnchors/{m}/1080/4"))) for m in ("thesis", "kcf", "csrt"))))
-    return targets, rows
+    at = lambda name: num(ms(b.get(name)))
+    text = (f"At 1080p: one registration {at('BM_Registration/1080')} ms, ORB over the frame "
+            f"while an anchor is lost {at('BM_FrameKeypoints/1080')}, matching one lost anchor "
+            f"{at('BM_MatchAnchor/1080')}; 4 anchors with thesis / KCF / CSRT "
+            + " / ".join(at(f"BM_TrackAnchors/{m}/1080/4") for m in ("thesis", "kcf", "csrt"))
+            + " ms.")
+    return targets, rows, text
 
 
 def section_anchors(results):
     lines = ["## Anchors", "",
-             "`eval_anchors` tracks 4 anchors per sequence with lapar, the 2014 thesis's point "
-             "LK, CSRT and KCF, on sequences with exact truth: real textures (the EndoVis'17 "
-             "frame; SurgT's tissue frame and OpenCV's sample mosaic in the `[opencv+surgt]` "
-             "rows) warped along known camera paths (pan, tilt, diagonal, zoom, roll, shake; "
-             "lighting, blur, noise; instruments over up to half a region; full occlusion; "
-             "leaving the view; 60 s back to the start pose for drift), graf1 -> graf3 with its "
-             "true homography, and `lapar synth` scenes. A frame counts when >= 98 % of the "
-             "region is in view and instruments cover <= 50 % of it; definitions in "
-             "`bench/eval_anchors_metrics.h`. The tracker was developed on these sequences: "
-             "none is held out. Times are the tracking thread's CPU time. `*`: a camera-motion "
-             "class (the 99 % target applies).", ""]
+             "`eval_anchors` tracks 4 anchors per sequence with lapar, the thesis's point LK, "
+             "CSRT and KCF on sequences with exact truth: real textures (EndoVis'17; SurgT and "
+             "OpenCV's mosaic in the `[opencv+surgt]` rows) warped along known camera paths, "
+             "with lighting, blur, noise, instruments over up to half a region, full occlusion, "
+             "leaving the view and 60 s of drift; graf1 -> graf3 with its true homography; "
+             "`lapar synth` scenes. Definitions: `bench/eval_anchors_metrics.h`. The tracker "
+             "was developed on these sequences: none is held out. Times: the tracking thread's "
+             "CPU time. `*`: a camera-motion class (the 99 % target applies).", ""]
     parts = results.get("anchors", {}).get("parts", {})
     acc, cost = parts.get("accuracy"), parts.get("cost")
     if not acc:
@@ -621,26 +601,27 @@ def section_anchors(results):
         lines += [""] + table(["group", "within 24 px", "median px", "p95 px", "wrong frames",
                                "re-acquire (median / max)", "drift px", "ms/frame",
                                "best baseline"], anchor_detail(rows))
-        lines += [""] + labelled_summary(rows)
-        lines += ["Error against time over the 60 s drift sequence (lapar green, thesis "
-                  "grey, KCF orange): ![drift60](anchors_drift60.png)", ""]
+        summary = labelled_summary(rows) or ["", ""]
+        if any(r["group"] == "drift60" for r in rows):
+            summary[0] += (" Error against time over the 60 s drift sequence (lapar green, "
+                           "thesis grey, KCF orange; `--plot` of this run): "
+                           "![drift60](anchors_drift60.png)")
+        lines += [""] + [line for line in summary if line] + [""]
     if cost:
         lines += run_lines(cost)
-        targets, rows = anchor_cost(cost)
+        targets, rows, text = anchor_cost(cost)
         lines += targets_table(targets)
         lines += [""] + table(["anchor_bench, ms CPU per update", "720p", "1080p"], rows)
-        lines.append("")
+        lines += ["", text, ""]
     else:
         lines += not_rerun("bench/run_benchmarks.sh build anchors")
     lines += ["Known gaps:",
-              "- Partial occlusion: lapar's failures there are anchors reported lost (not wrong "
-              "positions) while an instrument covers much of the region; most likely the "
-              "registration's checks fail on the covered half. Loosening them would risk "
-              "tracking a wrong place, which ranks worse. `--log-failures` lists every failing "
-              "anchor-frame (the parts' logs), `--dump-failures DIR` writes crops.",
-              "- The full plan (three textures, 10 s sequences, CSRT everywhere) costs several "
-              "times the reduced plan's CPU; on a shared 2-core machine the plan named in the "
-              "settings above is run, and groups it leaves out have no row.", ""]
+              "- Partial occlusion: lapar's failures are anchors reported lost (not wrong) while "
+              "an instrument covers much of the region; loosening the registration's checks "
+              "would risk tracking a wrong place. CSRT has come out ahead there (the quick plan "
+              "does not run it there); `--log-failures`, `--dump-failures DIR` show the frames.",
+              "- The full plan (three textures, 10 s, CSRT everywhere) costs several times the "
+              "reduced plans; groups a plan leaves out have no row.", ""]
     return lines
 
 
@@ -678,12 +659,10 @@ def load_results(folder):
 
 def render_doc(results):
     lines = ["# Benchmarks", "",
-             "Generated by `python3 bench/benchmarks_doc.py` from `bench/results/*.json`; do not "
-             "edit by hand (`ctest -R Benchmarks` fails when this file and the results differ). "
-             "Each section names the machine, date and commit of its run, and the command; the "
-             "drivers in `bench/` write the results files. OpenGL is Mesa llvmpipe (no GPU). "
-             "A run whose load average per core was above "
-             f"{SHARED_LOAD} at its start is marked as on a shared machine.", ""]
+             "Generated by `python3 bench/benchmarks_doc.py` from `bench/results/*.json` (written "
+             "by the drivers in `bench/`); `ctest -R Benchmarks` fails when they differ. Each run "
+             "gives its date, commit, machine, load average at the start (over "
+             f"{SHARED_LOAD} a core: a shared machine) and command. OpenGL is Mesa llvmpipe.", ""]
     links = []
     for fn in SECTIONS:
         title = fn({})[0][3:]

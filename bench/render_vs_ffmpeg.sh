@@ -14,6 +14,7 @@
 #   bench/render_vs_ffmpeg.sh [--preset medium] [--crf 20] [--repeats 3] [--seconds 10]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+COMMAND="bench/render_vs_ffmpeg.sh $*"
 LAPAR=${LAPAR:-build/lapar}
 OUT=${OUT:-out/bench}
 PRESET=medium CRF=20 REPEATS=3 SECONDS_=10
@@ -28,7 +29,6 @@ while [ $# -gt 0 ]; do
 done
 STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 LOAD_START=$(cat /proc/loadavg)
-COMMAND="bench/render_vs_ffmpeg.sh $*"
 COMMIT=${LAPAR_COMMIT:-$(git rev-parse --short HEAD)}  # the source $LAPAR was built from
 mkdir -p "$OUT"
 [ -x "$LAPAR" ] || { echo "build lapar first (./run build)" >&2; exit 1; }
