@@ -52,8 +52,16 @@ def table(header, rows):
 
 
 def targets_table(rows):
-    """rows: (target, result text, ok or None)."""
-    return table(["target", "result", "met?"], [(t, r, met(ok)) for t, r, ok in rows])
+    """rows: (target, result text, ok or None, [note after the verdict])."""
+    return table(["target", "result", "met?"],
+                 [(row[0], row[1], met(row[2]) + (f" ({row[3]})" if len(row) > 3 and row[3]
+                                                  else "")) for row in rows])
+
+
+def is_shared(part):
+    machine = part["run"].get("machine", {})
+    load = machine.get("load_average_start") or [0.0]
+    return load[0] / (machine.get("nproc") or 1) > SHARED_LOAD
 
 
 def run_lines(part, after=None):
@@ -129,9 +137,12 @@ def section_render(results):
     if not part:
         return lines + not_rerun(RENDER_CMD)
     lines += run_lines(part)
+    note = "one run on a shared machine: not conclusive" if is_shared(part) else ""
     lines += targets_table([
-        ("a/b wall time <= 1.0", num(r["a_over_b"], 3), le(r["a_over_b"], 1.0)),
-        ("a/c wall time <= 1.10", num(r["a_over_c"], 3), le(r["a_over_c"], 1.10)),
+        ("a/b wall time <= 1.0", f"{num(r['a_over_b'], 3)} (CPU {num(r['cpu_a_over_b'], 3)})",
+         le(r["a_over_b"], 1.0), note),
+        ("a/c wall time <= 1.10", f"{num(r['a_over_c'], 3)} (CPU {num(r['cpu_a_over_c'], 3)})",
+         le(r["a_over_c"], 1.10), note),
         ("lapar peak RSS <= 500 MB at 1080p", f"{num(r['lapar_peak_rss_mb'], 0)} MB",
          le(r["lapar_peak_rss_mb"], 500))])
     frames = r["frames"]
@@ -144,8 +155,7 @@ def section_render(results):
                      num(r.get(f"{key}_cpu_s"), 1)))
     psnr = r.get("psnr_y_db", {})
     lines += [""] + table(["run", "wall s", "fps", "peak RSS MB", "CPU s"], rows)
-    lines += ["", f"CPU time a/b {num(r['cpu_a_over_b'], 3)}, a/c {num(r['cpu_a_over_c'], 3)}; "
-              f"{frames} frames in, {r['output_frames']} out. Y PSNR against the input outside "
+    lines += ["", f"{frames} frames in, {r['output_frames']} out. Y PSNR against the input outside "
               f"the overlay: lapar {num(psnr.get('a_lapar'))} dB, ffmpeg overlay "
               f"{num(psnr.get('b_ffmpeg_overlay'))}, plain {num(psnr.get('c_ffmpeg_plain'))}.", ""]
     lines += ["Known gaps:",
@@ -168,12 +178,14 @@ def section_lessons(results):
     part, r = render_numbers(results)
     if not part:
         return lines + not_rerun(RENDER_CMD)
+    note = "one run on a shared machine: not conclusive" if is_shared(part) else ""
     lines += targets_table([
-        ("d/b wall time <= 1.25", num(r["d_over_b"], 3), le(r["d_over_b"], 1.25))])
+        ("d/b wall time <= 1.25", f"{num(r['d_over_b'], 3)} (CPU {num(r['cpu_d_over_b'], 3)})",
+         le(r["d_over_b"], 1.25), note)])
     frames = r["frames"]
     lines += ["", f"(d): {num(r['lesson_s'])} s wall ({num(frames / r['lesson_s'], 1)} fps), "
               f"peak RSS {num(r['lesson_peak_rss_mb'], 0)} MB, {num(r.get('lesson_cpu_s'), 1)} s "
-              f"CPU; CPU time d/b {num(r['cpu_d_over_b'], 3)}.", ""]
+              f"CPU.", ""]
     tips = r.get("lesson_tips")
     if tips:
         lines += [f"The lesson's tips CSV against the synthetic truth (`bench/score_tips.py`, "
