@@ -137,7 +137,7 @@ def section_render(results):
     if not part:
         return lines + not_rerun(RENDER_CMD)
     lines += run_lines(part)
-    note = "one run on a shared machine: not conclusive" if is_shared(part) else ""
+    note = "shared machine: not conclusive" if is_shared(part) else ""
     lines += targets_table([
         ("a/b wall time <= 1.0", f"{num(r['a_over_b'], 3)} (CPU {num(r['cpu_a_over_b'], 3)})",
          le(r["a_over_b"], 1.0), note),
@@ -178,7 +178,7 @@ def section_lessons(results):
     part, r = render_numbers(results)
     if not part:
         return lines + not_rerun(RENDER_CMD)
-    note = "one run on a shared machine: not conclusive" if is_shared(part) else ""
+    note = "shared machine: not conclusive" if is_shared(part) else ""
     lines += targets_table([
         ("d/b wall time <= 1.25", f"{num(r['d_over_b'], 3)} (CPU {num(r['cpu_d_over_b'], 3)})",
          le(r["d_over_b"], 1.25), note)])
