@@ -10,29 +10,29 @@ if(benchmark_FOUND AND BENCH_SRCS)
   endforeach()
 endif()
 
-# ---- anchors (issue 3): the accuracy evaluation, a plain executable (bench/eval_anchors.sh) ----
+# ---- anchors: the accuracy evaluation, a plain executable (bench/eval_anchors.sh) ----
 add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchors_metrics.cpp)
 target_include_directories(eval_anchors PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(eval_anchors PRIVATE lapar_synth)
 
-# ---- instrument tips (issue 4): accuracy and speed of the tip detectors and tracker, a plain
+# ---- instrument tips: accuracy and speed of the tip detectors and tracker, a plain
 # executable (bench/eval_tips.sh drives it over lapar synth sequences and the cholec footage) ----
 add_executable(eval_tips eval_tips.cpp)
 target_include_directories(eval_tips PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(eval_tips PRIVATE lapar_tracking nlohmann_json::nlohmann_json)
 
-# ---- calibration and stereo (issue 4): does a calibration rectify its stereo video? ----
+# ---- calibration and stereo: does a calibration rectify its stereo video? ----
 add_executable(stereo_check stereo_check.cpp)
 target_include_directories(stereo_check PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(stereo_check PRIVATE lapar_tracking)
 
-# ---- glTF models (issue 7): loads the shared conformance set, checks each loads or is refused
+# ---- glTF models: loads the shared conformance set, checks each loads or is refused
 # as expected (bench/, since it reads ../shared/data) ----
 add_executable(gltf_conformance gltf_conformance.cpp)
 target_include_directories(gltf_conformance PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gltf_conformance PRIVATE lapar_render)
 
-# ---- glTF contact sheet (issue 7): renders the conformance set's models beside their reference
+# ---- glTF contact sheet: renders the conformance set's models beside their reference
 # pictures into docs/ (a bench tool: reads ../shared/data; may use OpenCV's image codecs) ----
 add_executable(gltf_contact_sheet gltf_contact_sheet.cpp)
 target_include_directories(gltf_contact_sheet PRIVATE ${PROJECT_SOURCE_DIR})

@@ -154,7 +154,7 @@ CameraPath simplePath(cv::Point2d c0, std::function<void(double, CameraState&)> 
 
 struct Group {
   std::string name;
-  bool camera_motion = false;  // the accuracy targets apply
+  bool camera_motion = false;  // the camera-motion accuracy targets apply
 };
 
 const std::vector<Group> kGroups = {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Anchor accuracy evaluation (issue 3): lapar's anchors against the 2014 thesis's point LK, CSRT
+# Anchor accuracy evaluation: lapar's anchors against the 2014 thesis's point LK, CSRT
 # and KCF, on
 #   - `lapar synth` scenes, one per camera motion (pan tilt diagonal zoom roll shake mixed), with
 #     two instruments, glints, vignetting, motion blur and H.264;
@@ -108,7 +108,7 @@ wait
       $2, ($3 == 1 ? " *" : ""), $4, 100 * $7, median, p95, $10, 100 * $12, $11, $13, $14, $15
   }'
 } | tee "$OUT/table.md"
-echo "(* camera-motion class: the issue's accuracy targets apply)" | tee -a "$OUT/table.md"
+echo "(* camera-motion class: the accuracy targets for camera motion apply)" | tee -a "$OUT/table.md"
 python3 "$ROOT/bench/collect_results.py" --area anchors --part accuracy \
   --command "EVAL_PLAN=${EVAL_PLAN:-full} bench/eval_anchors.sh $*" --started "$STARTED" \
   --load-start "$LOAD_START" --commit "$COMMIT" --set "plan=${EVAL_PLAN:-full}" \

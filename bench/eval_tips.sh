@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Instrument-tip evaluation (issue 4): the shaft and trained detectors and the full tracker, on
+# Instrument-tip evaluation: the shaft and trained detectors and the full tracker, on
 #   - `lapar synth` sequences (exact tips, two instruments, mixed camera motion), the trained
 #     detector trained on a sequence of its own seed;
 #   - the real cholecystectomy footage (../shared/data/cholec-train, 384x288, labels at the

@@ -1,4 +1,4 @@
-// Cost of the motion metrics (issue 5): final values of a one-hour, 60 Hz, two-instrument run
+// Cost of the motion metrics: final values of a one-hour, 60 Hz, two-instrument run
 // (target <= 1 s), the live update per sample (target <= 5 us), and the live analyser's memory
 // over an hour (bounded: its resident size must not grow with the run).
 //   ./build/bench/metrics_bench

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# lapar render against ffmpeg on the same 1080p30 H.264 input (issue 2's benchmark).
+# lapar render against ffmpeg on the same 1080p30 H.264 input.
 #   (a) lapar render with a picture-in-picture video overlay and a caption
 #   (b) the peer: ffmpeg's overlay + drawtext filters, same overlay and caption
 #   (c) the floor: a plain ffmpeg transcode
 #   (d) lapar render --lesson tutorials/pattern-cutting: 2 anchors, a clip, the outline, the HUD
-#       and tip tracking (issue 6's benchmark: target d/b <= 1.25)
+#       and tip tracking (target d/b <= 1.25)
 # All three use libx264 with the same preset and crf. Each runs REPEATS times; medians are
 # reported with fps, peak RSS and the ratios a/b and a/c; runs are interleaved so background
 # load falls on all three alike. Results: a table on stdout and one JSON object in
