@@ -444,6 +444,23 @@ void printTable(const Results& results, const std::vector<TrackerMethod>& method
   }
 }
 
+// Calls fn(group index, method, score) for every scored (group, method) in the table's order.
+template <typename Fn>
+void forEachScore(const Results& results, const std::vector<TrackerMethod>& methods,
+                  const std::vector<Group>& groups, Fn fn) {
+  for (size_t g = 0; g < kGroups.size(); ++g) {
+    if (std::none_of(groups.begin(), groups.end(),
+                     [&](const Group& x) { return x.name == kGroups[g].name; }))
+      continue;
+    auto it = results.by_group.find(kGroups[g].name);
+    if (it == results.by_group.end()) continue;
+    for (TrackerMethod m : methods) {
+      auto sit = it->second.find(toString(m));
+      if (sit != it->second.end()) fn(g, m, sit->second);
+    }
+  }
+}
+
 // One row per group and method, with the table's own text for re-acquisition and drift, so
 // that runs over different groups can be merged into one table (eval_anchors.sh).
 void writeCsv(const Results& results, const std::vector<TrackerMethod>& methods,
@@ -451,61 +468,41 @@ void writeCsv(const Results& results, const std::vector<TrackerMethod>& methods,
   std::ofstream out(path);
   out << "order,group,camera_motion,method,anchor_frames,trackable,success_rate,median_px,p95_px,"
          "delta_avg,wrong_frames,wrong_rate,reacquire,drift,ms_per_frame,ms_per_anchor\n";
-  for (size_t g = 0; g < kGroups.size(); ++g) {
-    if (std::none_of(groups.begin(), groups.end(),
-                     [&](const Group& x) { return x.name == kGroups[g].name; }))
-      continue;
-    auto it = results.by_group.find(kGroups[g].name);
-    if (it == results.by_group.end()) continue;
-    for (TrackerMethod m : methods) {
-      auto sit = it->second.find(toString(m));
-      if (sit == it->second.end()) continue;
-      const MethodScore& s = sit->second;
-      // Labelled rows sort after the group's own.
-      out << g * 10 + static_cast<int>(m) + (label.empty() ? 0 : 5) << ','
-          << kGroups[g].name + label << ','
-          << (kGroups[g].camera_motion ? 1 : 0) << ',' << toString(m) << ',' << s.frames << ','
-          << s.trackable << ',' << s.successRate() << ',' << s.percentile(0.5) << ','
-          << s.percentile(0.95) << ',' << s.deltaAvg() << ',' << s.wrong_tracking << ','
-          << s.wrongRate() << ',' << reacquireText(s) << ',' << driftText(s) << ','
-          << 1e3 * s.seconds / std::max<int64_t>(1, s.updates) << ','
-          << 1e3 * s.seconds / std::max<int64_t>(1, s.anchor_updates) << '\n';
-    }
-  }
+  forEachScore(results, methods, groups, [&](size_t g, TrackerMethod m, const MethodScore& s) {
+    // Labelled rows sort after the group's own.
+    out << g * 10 + static_cast<int>(m) + (label.empty() ? 0 : 5) << ','
+        << kGroups[g].name + label << ','
+        << (kGroups[g].camera_motion ? 1 : 0) << ',' << toString(m) << ',' << s.frames << ','
+        << s.trackable << ',' << s.successRate() << ',' << s.percentile(0.5) << ','
+        << s.percentile(0.95) << ',' << s.deltaAvg() << ',' << s.wrong_tracking << ','
+        << s.wrongRate() << ',' << reacquireText(s) << ',' << driftText(s) << ','
+        << 1e3 * s.seconds / std::max<int64_t>(1, s.updates) << ','
+        << 1e3 * s.seconds / std::max<int64_t>(1, s.anchor_updates) << '\n';
+  });
 }
 
 // The CSV's rows as JSON objects (NaN becomes null), for bench/benchmarks_doc.py.
 nlohmann::json jsonRows(const Results& results, const std::vector<TrackerMethod>& methods,
                         const std::vector<Group>& groups, const std::string& label) {
   nlohmann::json rows = nlohmann::json::array();
-  for (size_t g = 0; g < kGroups.size(); ++g) {
-    if (std::none_of(groups.begin(), groups.end(),
-                     [&](const Group& x) { return x.name == kGroups[g].name; }))
-      continue;
-    auto it = results.by_group.find(kGroups[g].name);
-    if (it == results.by_group.end()) continue;
-    for (TrackerMethod m : methods) {
-      auto sit = it->second.find(toString(m));
-      if (sit == it->second.end()) continue;
-      const MethodScore& s = sit->second;
-      rows.push_back({{"order", g * 10 + static_cast<int>(m) + (label.empty() ? 0 : 5)},
-                      {"group", kGroups[g].name + label},
-                      {"camera_motion", kGroups[g].camera_motion},
-                      {"method", toString(m)},
-                      {"anchor_frames", s.frames},
-                      {"trackable", s.trackable},
-                      {"success_rate", s.successRate()},
-                      {"median_px", s.percentile(0.5)},
-                      {"p95_px", s.percentile(0.95)},
-                      {"delta_avg", s.deltaAvg()},
-                      {"wrong_frames", s.wrong_tracking},
-                      {"wrong_rate", s.wrongRate()},
-                      {"reacquire", reacquireText(s)},
-                      {"drift", driftText(s)},
-                      {"ms_per_frame", 1e3 * s.seconds / std::max<int64_t>(1, s.updates)},
-                      {"ms_per_anchor", 1e3 * s.seconds / std::max<int64_t>(1, s.anchor_updates)}});
-    }
-  }
+  forEachScore(results, methods, groups, [&](size_t g, TrackerMethod m, const MethodScore& s) {
+    rows.push_back({{"order", g * 10 + static_cast<int>(m) + (label.empty() ? 0 : 5)},
+                    {"group", kGroups[g].name + label},
+                    {"camera_motion", kGroups[g].camera_motion},
+                    {"method", toString(m)},
+                    {"anchor_frames", s.frames},
+                    {"trackable", s.trackable},
+                    {"success_rate", s.successRate()},
+                    {"median_px", s.percentile(0.5)},
+                    {"p95_px", s.percentile(0.95)},
+                    {"delta_avg", s.deltaAvg()},
+                    {"wrong_frames", s.wrong_tracking},
+                    {"wrong_rate", s.wrongRate()},
+                    {"reacquire", reacquireText(s)},
+                    {"drift", driftText(s)},
+                    {"ms_per_frame", 1e3 * s.seconds / std::max<int64_t>(1, s.updates)},
+                    {"ms_per_anchor", 1e3 * s.seconds / std::max<int64_t>(1, s.anchor_updates)}});
+  });
   return rows;
 }
 
