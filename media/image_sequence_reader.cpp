@@ -7,6 +7,7 @@
 
 #include "media/error.h"
 #include "media/ffmpeg/image_io.h"
+#include "media/message_text.h"
 
 namespace lapar {
 
@@ -16,18 +17,6 @@ namespace {
 
 constexpr Rational kDefaultRate{30, 1};
 
-std::string inQuotes(const fs::path& path) {
-  std::string text = "\"";  // (not a + chain: GCC 12 warns falsely there)
-  text += path.string();
-  text += '"';
-  return text;
-}
-
-std::string lowercase(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
 
 // A file-name pattern with one printf integer conversion: prefix %d / %Nd / %0Nd suffix.
 struct NamePattern {

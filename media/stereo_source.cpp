@@ -1,11 +1,10 @@
 #include "media/stereo_source.h"
 
 #include "media/error.h"
+#include "media/message_text.h"
 
 namespace lapar {
 namespace {
-
-std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
 YuvPlanes halfPlanes(const YuvPlanes& planes, bool right) {
   YuvPlanes out = planes;

@@ -29,7 +29,7 @@ std::string parserMessage(const std::string& path, const cv::Exception& e) {
   return path + ": " + (e.err.empty() ? e.msg : e.err);
 }
 
-std::string sizeText(const cv::Mat& m) {
+std::string shapeText(const cv::Mat& m) {
   return std::to_string(m.rows) + "x" + std::to_string(m.cols);
 }
 
@@ -104,7 +104,7 @@ cv::Mat StorageReader::matrix(const std::string& key, int rows, int cols) const 
   if (m.channels() != 1) fail(key, expected + " of one channel");
   m.convertTo(m, CV_64F);
   if ((rows > 0 && m.rows != rows) || (cols > 0 && m.cols != cols))
-    fail(key, expected + ", got " + sizeText(m));
+    fail(key, expected + ", got " + shapeText(m));
   if (!cv::checkRange(m)) fail(key, "contains a value that is not a finite number");
   return m;
 }
@@ -113,7 +113,7 @@ std::vector<double> StorageReader::vector(const std::string& key, int min_size,
                                           int max_size) const {
   const cv::Mat m = matrix(key, -1, -1);
   if (m.rows != 1 && m.cols != 1)
-    fail(key, "expected a 1xN vector, got " + sizeText(m));
+    fail(key, "expected a 1xN vector, got " + shapeText(m));
   const int n = static_cast<int>(m.total());
   if (n < min_size || n > max_size)
     fail(key, "expected " + std::to_string(min_size) + ".." + std::to_string(max_size) +

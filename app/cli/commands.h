@@ -12,6 +12,9 @@ namespace lapar {
 
 using CommandRunner = std::function<int()>;
 
+// The whole `lapar` command: parses argv, runs the subcommand, returns the exit code.
+int runLapar(int argc, char** argv);
+
 CommandRunner addAuthorCommand(CLI::App& app);
 CommandRunner addCalibrateCommand(CLI::App& app);
 // `calibrate marker`, under `calibrate`: runs it and returns its exit code, or -1 when not given.

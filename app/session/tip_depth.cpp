@@ -1,6 +1,7 @@
 #include "app/session/tip_depth.h"
 
 #include "media/error.h"
+#include "media/message_text.h"
 #include "tracking/stereo/calibration.h"
 #include "tracking/tools/marker_detector.h"
 
@@ -11,10 +12,6 @@ namespace {
 [[noreturn]] void rethrowFor(const std::string& calibration, const Error& e) {
   const std::string m = e.what();
   throw Error(m.rfind("--calibration", 0) == 0 ? m : "--calibration " + calibration + ": " + m);
-}
-
-std::string sizeText(cv::Size s) {
-  return std::to_string(s.width) + "x" + std::to_string(s.height);
 }
 
 }  // namespace

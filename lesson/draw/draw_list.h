@@ -25,6 +25,12 @@ struct Color {
   float r = 1, g = 1, b = 1, a = 1;
 };
 
+// `c` with its alpha scaled by `opacity`.
+inline Color faded(Color c, float opacity) {
+  c.a *= opacity;
+  return c;
+}
+
 // The picture shown by a quad: a still RGBA image or a video frame (I420 planes or a BGR
 // image). The compositor keeps one texture per `key` and uploads again when `revision` changes.
 struct ImageSource {

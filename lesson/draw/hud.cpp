@@ -14,11 +14,6 @@ constexpr float kRow = 38, kSparkHeight = 54, kRadius = 10;
 const Color kPanel{0.05f, 0.07f, 0.09f, 0.62f};
 const Color kLabel{0.78f, 0.82f, 0.86f, 1}, kWhite{1, 1, 1, 1};
 
-Color faded(Color c, float opacity) {
-  c.a *= opacity;
-  return c;
-}
-
 std::string format(const char* pattern, double v) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), pattern, v);

@@ -13,11 +13,6 @@ namespace {
 constexpr int kCircleSegments = 72;
 constexpr int kMaxFillSide = 512;  // px of a target's fill picture
 
-Color faded(Color c, float opacity) {
-  c.a *= opacity;
-  return c;
-}
-
 std::vector<cv::Point2d> circlePoints(const cv::Point2d& c, double r) {
   std::vector<cv::Point2d> points;
   for (int i = 0; i < kCircleSegments; ++i) {

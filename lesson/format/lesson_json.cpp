@@ -55,13 +55,6 @@ std::string numberText(double v) {
   return text;
 }
 
-std::string inQuotes(std::string_view s) {
-  std::string text = "\"";  // (not a + chain: GCC 12 warns falsely there)
-  text += s;
-  text += '"';
-  return text;
-}
-
 std::string shown(const Json& j) {
   std::string s = j.dump(-1, ' ', false, Json::error_handler_t::replace);
   constexpr size_t kMax = 60;  // keep messages to a line

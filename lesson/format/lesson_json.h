@@ -16,6 +16,7 @@
 
 #include "lesson/draw/draw_list.h"
 #include "lesson/format/lesson_loader.h"
+#include "media/message_text.h"
 
 namespace lapar::lesson_json {
 
@@ -35,7 +36,7 @@ class Problems {
 };
 
 // "\"word\"" for messages.
-std::string inQuotes(std::string_view s);
+using lapar::inQuotes;
 // "a/b" -> "a~1b": a key as one JSON Pointer token.
 std::string pointerToken(std::string_view key);
 // Edit distance (a swap of neighbours counts one), for "did you mean" hints.

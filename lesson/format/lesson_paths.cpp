@@ -3,17 +3,12 @@
 #include <algorithm>
 #include <system_error>
 
+#include "media/message_text.h"
+
 namespace lapar {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string inQuotes(const std::string& s) {
-  std::string text = "\"";  // (not a + chain: GCC 12 warns falsely there)
-  text += s;
-  text += '"';
-  return text;
-}
 
 ResolvedPath failure(std::string error) { return {{}, std::move(error)}; }
 

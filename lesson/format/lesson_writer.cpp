@@ -14,29 +14,29 @@
 namespace lapar {
 namespace {
 
-using Json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;  // keys stay in the order written
 namespace names = lesson_names;
 namespace fs = std::filesystem;
 
 // Float noise (560.0000000001 from a radius recovered off an outline) is snapped away; real
 // values keep every digit.
-Json number(double v) {
+OrderedJson number(double v) {
   const double snapped = std::round(v * 1e6) / 1e6;
   if (std::abs(v - snapped) <= 1e-9 * std::max(1.0, std::abs(v))) v = snapped;
   if (v == std::trunc(v) && std::abs(v) < 1e15) return static_cast<int64_t>(v);
   return v;
 }
 
-Json point(const cv::Point2d& p) { return Json::array({number(p.x), number(p.y)}); }
+OrderedJson point(const cv::Point2d& p) { return OrderedJson::array({number(p.x), number(p.y)}); }
 
-Json points(const std::vector<cv::Point2d>& list) {
-  Json out = Json::array();
+OrderedJson points(const std::vector<cv::Point2d>& list) {
+  OrderedJson out = OrderedJson::array();
   for (const cv::Point2d& p : list) out.push_back(point(p));
   return out;
 }
 
-Json rect(const cv::Rect2d& r) {
-  return Json::array({number(r.x), number(r.y), number(r.width), number(r.height)});
+OrderedJson rect(const cv::Rect2d& r) {
+  return OrderedJson::array({number(r.x), number(r.y), number(r.width), number(r.height)});
 }
 
 std::string hex(const Color& c) {
@@ -53,15 +53,15 @@ std::string hex(const Color& c) {
 }
 
 // Writes key = value unless value is the default.
-void put(Json& j, const char* key, double v, double fallback) {
+void put(OrderedJson& j, const char* key, double v, double fallback) {
   if (v != fallback) j[key] = number(v);
 }
-void putColor(Json& j, const char* key, const Color& c, const Color& fallback) {
+void putColor(OrderedJson& j, const char* key, const Color& c, const Color& fallback) {
   if (hex(c) != hex(fallback)) j[key] = hex(c);
 }
 
 // A region in anchors.json's keys: "point" + "radius", "rect" or "polygon".
-void region(Json& j, const AnchorRegion& r) {
+void region(OrderedJson& j, const AnchorRegion& r) {
   if (r.shape == RegionShape::kPoint) {
     j["point"] = point(r.point);
     j["radius"] = number(r.outline.empty() ? kDefaultAnchorRadiusPx : cv::norm(r.outline[0] - r.point));
@@ -73,26 +73,26 @@ void region(Json& j, const AnchorRegion& r) {
   }
 }
 
-Json anchor(const AnchorSpec& a) {
-  Json j;
+OrderedJson anchor(const AnchorSpec& a) {
+  OrderedJson j;
   j["id"] = a.id;
   region(j, a.region);
   if (a.model != MotionModel::kHomography) j["model"] = toString(a.model);
   return j;
 }
 
-Json target(const LessonTarget& t) {
-  Json j;
+OrderedJson target(const LessonTarget& t) {
+  OrderedJson j;
   j["id"] = t.id;
   if (!t.anchor.empty()) j["anchor"] = t.anchor;
   region(j, t.region);
   return j;
 }
 
-Json range(const std::array<double, 2>& r) { return Json::array({number(r[0]), number(r[1])}); }
+OrderedJson range(const std::array<double, 2>& r) { return OrderedJson::array({number(r[0]), number(r[1])}); }
 
-Json detector(const DetectorSettings& d) {
-  Json j;
+OrderedJson detector(const DetectorSettings& d) {
+  OrderedJson j;
   if (const auto* m = std::get_if<MarkerDetectorSettings>(&d)) {
     j["type"] = "marker";
     j["hue_deg"] = range(m->hue_deg);
@@ -112,22 +112,22 @@ Json detector(const DetectorSettings& d) {
   return j;
 }
 
-Json instrument(const Instrument& i) {
-  Json j;
+OrderedJson instrument(const Instrument& i) {
+  OrderedJson j;
   j["id"] = i.id;
   j["hand"] = toString(i.hand);
   if (i.detector) j["detector"] = detector(*i.detector);
   return j;
 }
 
-Json bandRange(const Range& r) {
-  return Json::array({r.low ? number(*r.low) : Json(), r.high ? number(*r.high) : Json()});
+OrderedJson bandRange(const Range& r) {
+  return OrderedJson::array({r.low ? number(*r.low) : OrderedJson(), r.high ? number(*r.high) : OrderedJson()});
 }
 
-Json bandMap(const std::map<std::string, Band>& bands) {
-  Json j = Json::object();
+OrderedJson bandMap(const std::map<std::string, Band>& bands) {
+  OrderedJson j = OrderedJson::object();
   for (const auto& [key, band] : bands) {
-    Json b;
+    OrderedJson b;
     b["good"] = bandRange(band.good);
     if (band.acceptable) b["acceptable"] = bandRange(*band.acceptable);
     j[key] = b;
@@ -137,24 +137,24 @@ Json bandMap(const std::map<std::string, Band>& bands) {
 
 // A bands file's name (relative to the folder), or the bands inline when they came from
 // lesson.json itself.
-Json bands(const ReferenceBands& b, const fs::path& dir) {
+OrderedJson bands(const ReferenceBands& b, const fs::path& dir) {
   if (!b.source.empty() && b.source != kLessonFileName) {
     const fs::path source(b.source);
     return (source.is_absolute() ? source.lexically_relative(dir) : source).generic_string();
   }
-  Json j;
+  OrderedJson j;
   if (!b.label.empty()) j["label"] = b.label;
   if (b.unit) j["units"] = toString(*b.unit);
   if (!b.metrics.empty()) j["metrics"] = bandMap(b.metrics);
   if (!b.steps.empty()) {
-    Json steps = Json::object();
+    OrderedJson steps = OrderedJson::object();
     for (const auto& [step, map] : b.steps) steps[step] = bandMap(map);
     j["steps"] = steps;
   }
   return j;
 }
 
-void placement(Json& j, const Placement& p) {
+void placement(OrderedJson& j, const Placement& p) {
   if (p.rect) {
     j["rect"] = rect(*p.rect);
     return;
@@ -162,7 +162,7 @@ void placement(Json& j, const Placement& p) {
   j["corners"] = points({p.corners.begin(), p.corners.end()});
 }
 
-void outline(Json& j, const OutlineOverlay& o) {
+void outline(OrderedJson& j, const OutlineOverlay& o) {
   j["shape"] = toString(o.shape);
   if (o.shape == OutlineShape::kCircle) {
     j["center"] = point(o.center);
@@ -182,7 +182,7 @@ void outline(Json& j, const OutlineOverlay& o) {
   put(j, "period_s", o.period_s, 1);
 }
 
-void text(Json& j, const TextOverlay& t) {
+void text(OrderedJson& j, const TextOverlay& t) {
   j["text"] = t.text;
   j["at"] = point(t.at);
   put(j, "size_px", t.size_px, 32);
@@ -192,11 +192,11 @@ void text(Json& j, const TextOverlay& t) {
   if (t.align != TextAlign::kLeft) j["align"] = names::kAligns[static_cast<size_t>(t.align)];
 }
 
-void hud(Json& j, const HudOverlay& h) {
+void hud(OrderedJson& j, const HudOverlay& h) {
   std::vector<HudWidget> all;
   for (size_t i = 0; i < names::kHudWidgets.size(); ++i) all.push_back(static_cast<HudWidget>(i));
   if (h.widgets != all) {
-    j["widgets"] = Json::array();
+    j["widgets"] = OrderedJson::array();
     for (const HudWidget w : h.widgets) j["widgets"].push_back(toString(w));
   }
   if (!h.tools.empty()) j["tools"] = h.tools;
@@ -208,7 +208,7 @@ void hud(Json& j, const HudOverlay& h) {
   put(j, "out_of_view_after_s", h.out_of_view_after_s, 0.3);
 }
 
-void content(Json& j, const OverlayContent& c) {
+void content(OrderedJson& j, const OverlayContent& c) {
   if (const auto* v = std::get_if<VideoOverlay>(&c)) {
     j["src"] = v->media.src;
     placement(j, v->placement);
@@ -250,13 +250,13 @@ void content(Json& j, const OverlayContent& c) {
     }
     put(j, "scale", m.scale, 1);
     if (m.rotation_deg != cv::Vec3d(0, 0, 0))
-      j["rotation_deg"] = Json::array(
+      j["rotation_deg"] = OrderedJson::array(
           {number(m.rotation_deg[0]), number(m.rotation_deg[1]), number(m.rotation_deg[2])});
   }
 }
 
-Json overlay(const Overlay& o) {
-  Json j;
+OrderedJson overlay(const Overlay& o) {
+  OrderedJson j;
   if (!o.id.empty() && o.id[0] != '/') j["id"] = o.id;  // "/steps/0/overlays/1": none given
   j["type"] = typeName(o.content);
   // Targets follow their target's anchor, trails none: the file names no anchor for them.
@@ -270,8 +270,8 @@ Json overlay(const Overlay& o) {
   return j;
 }
 
-Json trigger(const Trigger& t) {
-  Json j;
+OrderedJson trigger(const Trigger& t) {
+  OrderedJson j;
   j["type"] = typeName(t);
   if (const auto* k = std::get_if<KeyTrigger>(&t)) {
     j["key"] = k->key;
@@ -293,9 +293,9 @@ Json trigger(const Trigger& t) {
   return j;
 }
 
-Json advance(const std::vector<Trigger>& triggers) {
+OrderedJson advance(const std::vector<Trigger>& triggers) {
   if (triggers.size() == 1) return trigger(triggers[0]);
-  Json j = Json::array();
+  OrderedJson j = OrderedJson::array();
   for (const Trigger& t : triggers) j.push_back(trigger(t));
   return j;
 }
@@ -306,14 +306,14 @@ bool isDefaultAdvance(const std::vector<Trigger>& triggers) {
   return k && k->key == "space";
 }
 
-Json overlayList(const std::vector<Overlay>& list) {
-  Json j = Json::array();
+OrderedJson overlayList(const std::vector<Overlay>& list) {
+  OrderedJson j = OrderedJson::array();
   for (const Overlay& o : list) j.push_back(overlay(o));
   return j;
 }
 
-Json step(const LessonStep& s) {
-  Json j;
+OrderedJson step(const LessonStep& s) {
+  OrderedJson j;
   j["id"] = s.id;
   j["title"] = s.title;
   if (!s.instructions.empty()) j["instructions"] = s.instructions;
@@ -322,8 +322,8 @@ Json step(const LessonStep& s) {
   return j;
 }
 
-Json document(const Lesson& l) {
-  Json j;
+OrderedJson document(const Lesson& l) {
+  OrderedJson j;
   j["lapar_lesson"] = kLessonFormatVersion;
   j["title"] = l.title;
   if (!l.description.empty()) j["description"] = l.description;
@@ -331,7 +331,7 @@ Json document(const Lesson& l) {
   j["reference_image"] = l.reference_image.src;
   const auto list = [&](const char* key, const auto& items, auto one) {
     if (items.empty()) return;
-    j[key] = Json::array();
+    j[key] = OrderedJson::array();
     for (const auto& item : items) j[key].push_back(one(item));
   };
   list("anchors", l.anchors, anchor);
@@ -348,11 +348,11 @@ Json document(const Lesson& l) {
 
 constexpr size_t kLineWidth = 100;
 
-std::string oneLine(const Json& v) {
+std::string oneLine(const OrderedJson& v) {
   if (v.is_object()) {
     std::string s = "{";
     for (auto it = v.begin(); it != v.end(); ++it)
-      s += (it == v.begin() ? "" : ", ") + Json(it.key()).dump() + ": " + oneLine(it.value());
+      s += (it == v.begin() ? "" : ", ") + OrderedJson(it.key()).dump() + ": " + oneLine(it.value());
     return s + "}";
   }
   if (v.is_array()) {
@@ -363,7 +363,7 @@ std::string oneLine(const Json& v) {
   return v.dump();
 }
 
-void print(const Json& v, size_t indent, size_t used, std::string& out) {
+void print(const OrderedJson& v, size_t indent, size_t used, std::string& out) {
   const std::string line = oneLine(v);
   const bool container = v.is_object() || v.is_array();
   if (!container || v.empty() || (indent > 0 && used + line.size() <= kLineWidth)) {
@@ -377,7 +377,7 @@ void print(const Json& v, size_t indent, size_t used, std::string& out) {
     out += pad;
     size_t at = pad.size();
     if (v.is_object()) {
-      const std::string key = Json(it.key()).dump() + ": ";
+      const std::string key = OrderedJson(it.key()).dump() + ": ";
       out += key;
       at += key.size();
     }

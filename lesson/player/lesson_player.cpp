@@ -15,7 +15,7 @@
 namespace lapar {
 namespace {
 
-bool contains(const std::vector<std::string>& keys, const std::string& key) {
+bool listsKey(const std::vector<std::string>& keys, const std::string& key) {
   return std::find(keys.begin(), keys.end(), key) != keys.end();
 }
 
@@ -171,11 +171,11 @@ struct LessonPlayer::Impl {
       if (key == k.pause) step.paused = !step.paused;
       if (key == k.hud) step.hud_visible = !step.hud_visible;
       if (key == k.reacquire) out.reacquire_anchors = true;
-      if (contains(k.next, key)) {
+      if (listsKey(k.next, key)) {
         next(out);
         out.advanced_by = "key " + key;
       }
-      if (contains(k.previous, key)) {
+      if (listsKey(k.previous, key)) {
         enterStep(step.finished ? step.index : std::max(0, step.index - 1), out);
         out.advanced_by = "key " + key;
       }

@@ -19,9 +19,7 @@ namespace lapar {
 
 namespace {
 
-constexpr AVRational kMicroseconds{1, 1000000};
-constexpr int64_t kUnset = INT64_MIN;
-constexpr std::chrono::milliseconds kOpenTimeout{10000};
+constexpr std::chrono::milliseconds kCameraOpenTimeout{10000};
 constexpr std::chrono::milliseconds kFrameTimeout{5000};
 constexpr const char* kPermissionHint = "permission denied (add the user to the \"video\" group)";
 
@@ -105,12 +103,12 @@ struct CameraSource::Impl {
   // Microseconds since the first captured frame, strictly increasing.
   int64_t ptsUs(const AVFrame& frame) {
     const int64_t ts = frame.best_effort_timestamp;
-    int64_t pts_us = last_pts_us == kUnset ? 0 : last_pts_us + frame_duration_us;
+    int64_t pts_us = last_pts_us == ff::kUnset ? 0 : last_pts_us + frame_duration_us;
     if (ts != AV_NOPTS_VALUE) {
-      if (first_ts == kUnset) first_ts = ts;
-      pts_us = av_rescale_q(ts - first_ts, time_base, kMicroseconds);
+      if (first_ts == ff::kUnset) first_ts = ts;
+      pts_us = av_rescale_q(ts - first_ts, time_base, ff::kMicroseconds);
     }
-    if (last_pts_us != kUnset && pts_us <= last_pts_us) pts_us = last_pts_us + 1;
+    if (last_pts_us != ff::kUnset && pts_us <= last_pts_us) pts_us = last_pts_us + 1;
     last_pts_us = pts_us;
     return pts_us;
   }
@@ -130,8 +128,8 @@ struct CameraSource::Impl {
   FrameConverter converter;
   AVRational time_base;
   int64_t frame_duration_us = 33333;
-  int64_t first_ts = kUnset;
-  int64_t last_pts_us = kUnset;
+  int64_t first_ts = ff::kUnset;
+  int64_t last_pts_us = ff::kUnset;
   int64_t next_index = 0;
 };
 
@@ -141,7 +139,7 @@ std::unique_ptr<CameraSource> CameraSource::open(const std::string& device,
   checkDevice(device);
   const AVInputFormat* format = v4l2InputFormat();
   AVDictionary* capture = captureOptions(camera);
-  OpenedInput input = openInput(device, format, &capture, kOpenTimeout);
+  OpenedInput input = openInput(device, format, &capture, kCameraOpenTimeout);
   av_dict_free(&capture);
   if (input.error < 0) {
     throw Error(failure(device, openErrorReason(input.error) + " (" +

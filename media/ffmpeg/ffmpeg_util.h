@@ -20,6 +20,11 @@ extern "C" {
 
 namespace lapar::ff {
 
+// FFmpeg's time base for lapar's microsecond timestamps.
+inline constexpr AVRational kMicroseconds{1, 1000000};
+// A timestamp not known yet (FFmpeg's AV_NOPTS_VALUE has the same value).
+inline constexpr int64_t kUnset = INT64_MIN;
+
 struct InputContextDeleter {
   void operator()(AVFormatContext* c) const { avformat_close_input(&c); }
 };

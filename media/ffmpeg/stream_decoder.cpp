@@ -19,7 +19,6 @@ namespace {
 
 // Past this many errors in a row without a decoded frame, the rest of the input is garbage.
 constexpr int kMaxConsecutiveErrors = 100;
-constexpr AVRational kMicroseconds{1, 1000000};
 
 Rational toRational(AVRational r) { return Rational{r.num, r.den}; }
 
@@ -340,9 +339,9 @@ StreamInfo StreamDecoder::describe(int applied_rotation_cw) const {
   info.time_base = toRational(stream_->time_base);
   if (!options_.live) {
     if (stream_->duration != AV_NOPTS_VALUE && stream_->duration > 0) {
-      info.duration_us = av_rescale_q(stream_->duration, stream_->time_base, kMicroseconds);
+      info.duration_us = av_rescale_q(stream_->duration, stream_->time_base, ff::kMicroseconds);
     } else if (input_->duration != AV_NOPTS_VALUE && input_->duration > 0) {
-      info.duration_us = av_rescale_q(input_->duration, AV_TIME_BASE_Q, kMicroseconds);
+      info.duration_us = av_rescale_q(input_->duration, AV_TIME_BASE_Q, ff::kMicroseconds);
     }
     if (stream_->nb_frames > 0) {
       info.frame_count = stream_->nb_frames;

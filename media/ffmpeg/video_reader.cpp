@@ -7,25 +7,18 @@
 #include "media/error.h"
 #include "media/ffmpeg/frame_converter.h"
 #include "media/ffmpeg/stream_decoder.h"
+#include "media/message_text.h"
 
 namespace lapar {
 
 namespace {
 
-constexpr AVRational kMicroseconds{1, 1000000};
 constexpr int64_t kSecondUs = 1000000;
 constexpr int kMaxSeekRetries = 4;
-constexpr std::chrono::milliseconds kOpenTimeout{30000};
-constexpr int64_t kUnset = INT64_MIN;
+constexpr std::chrono::milliseconds kFileOpenTimeout{30000};
 
 bool isUrl(const std::string& path) { return path.find("://") != std::string::npos; }
 
-std::string inQuotes(const std::filesystem::path& path) {
-  std::string text = "\"";  // (not a + chain: GCC 12 warns falsely there)
-  text += path.string();
-  text += '"';
-  return text;
-}
 
 // The cheap reasons first, in words FFmpeg does not have.
 void checkInputFile(const std::filesystem::path& path) {
@@ -88,13 +81,13 @@ struct VideoReader::Impl {
   // pts_us of a decoded frame before the strictly-increasing rule.
   int64_t rawPtsUs(const AVFrame& frame) const {
     const int64_t ts = frame.best_effort_timestamp;
-    if (ts == AV_NOPTS_VALUE) return last_pts_us == kUnset ? 0 : last_pts_us + frame_duration_us;
-    return av_rescale_q(ts - start_ts, time_base, kMicroseconds);
+    if (ts == AV_NOPTS_VALUE) return last_pts_us == ff::kUnset ? 0 : last_pts_us + frame_duration_us;
+    return av_rescale_q(ts - start_ts, time_base, ff::kMicroseconds);
   }
 
   int64_t nextPtsUs(const AVFrame& frame) {
     int64_t pts_us = rawPtsUs(frame);
-    if (last_pts_us != kUnset && pts_us <= last_pts_us) pts_us = last_pts_us + frame_duration_us;
+    if (last_pts_us != ff::kUnset && pts_us <= last_pts_us) pts_us = last_pts_us + frame_duration_us;
     last_pts_us = pts_us;
     return pts_us;
   }
@@ -145,8 +138,8 @@ struct VideoReader::Impl {
     int64_t backoff_us = 0;
     for (int attempt = 0;; ++attempt) {
       const int64_t seek_us = std::max<int64_t>(0, target_us - backoff_us);
-      decoder->seek(start_ts + av_rescale_q(seek_us, kMicroseconds, time_base));
-      last_pts_us = kUnset;
+      decoder->seek(start_ts + av_rescale_q(seek_us, ff::kMicroseconds, time_base));
+      last_pts_us = ff::kUnset;
       AVFrame* decoded = decoder->next();
       // A keyframe index that points past the target (B-frames, sparse indexes): back off.
       const bool overshot = decoded != nullptr && seek_us > 0 && attempt < kMaxSeekRetries &&
@@ -186,7 +179,7 @@ struct VideoReader::Impl {
   int64_t start_ts = 0;
   double fps = 25.0;
   int64_t frame_duration_us = 40000;
-  int64_t last_pts_us = kUnset;
+  int64_t last_pts_us = ff::kUnset;
   int64_t last_good_index = -1, last_good_pts_us = -1;
   int64_t next_index = 0;
   bool index_exact = true;
@@ -198,7 +191,7 @@ struct VideoReader::Impl {
 std::unique_ptr<VideoReader> VideoReader::open(const std::filesystem::path& path,
                                                const SourceOptions& options) {
   if (!isUrl(path.string())) checkInputFile(path);
-  OpenedInput input = openInput(path.string(), nullptr, nullptr, kOpenTimeout);
+  OpenedInput input = openInput(path.string(), nullptr, nullptr, kFileOpenTimeout);
   if (input.error < 0) throw Error(openFailure(path, input));
   StreamDecoder::Options decoder_options;
   decoder_options.threads = options.threads;

@@ -12,13 +12,12 @@ extern "C" {
 
 #include "media/error.h"
 #include "media/ffmpeg/ffmpeg_util.h"
+#include "media/message_text.h"
 
 namespace lapar {
 
 namespace {
 
-constexpr AVRational kMicroseconds{1, 1000000};
-constexpr int64_t kUnset = INT64_MIN;
 constexpr const char* kSupportedExtensions = ".mp4, .mkv, .mov, .avi, .png";
 
 // What the file name asks for: which muxer, and whether it holds images or a video.
@@ -29,11 +28,6 @@ struct OutputKind {
   bool mp4_family = false;    // .mp4 / .mov: faststart or fragmented
 };
 
-std::string lowercase(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
 
 OutputKind outputKindFor(const std::filesystem::path& path) {
   const std::string ext = lowercase(path.extension().string());
@@ -77,17 +71,6 @@ AVPixelFormat encoderPixelFormat(const WriterOptions& options) {
 int mpeg4Qscale(int crf) {
   const double q = std::pow(2.0, 1.0 + (crf - 18) / 6.0);
   return std::clamp(static_cast<int>(std::lround(q)), 1, 31);
-}
-
-std::string inQuotes(const std::filesystem::path& path) {
-  std::string text = "\"";  // (not a + chain: GCC 12 warns falsely there)
-  text += path.string();
-  text += '"';
-  return text;
-}
-
-std::string sizeText(int width, int height) {
-  return std::to_string(width) + "x" + std::to_string(height);
 }
 
 }  // namespace
@@ -320,9 +303,9 @@ struct VideoWriter::Impl {
                   " but the writer was opened for " + sizeText(options.width, options.height));
     }
     const int64_t pts =
-        av_rescale_q_rnd(f.pts_us, kMicroseconds, encoder->time_base,
+        av_rescale_q_rnd(f.pts_us, ff::kMicroseconds, encoder->time_base,
                          static_cast<AVRounding>(AV_ROUND_NEAR_INF | AV_ROUND_PASS_MINMAX));
-    if (last_pts != kUnset && pts <= last_pts) throw nonIncreasing(f, pts);
+    if (last_pts != ff::kUnset && pts <= last_pts) throw nonIncreasing(f, pts);
     makeFrameWritable();
     if (!f.yuv.empty() && encoder->pix_fmt == AV_PIX_FMT_YUV420P) {
       copyPlanes(f);
@@ -450,7 +433,7 @@ struct VideoWriter::Impl {
   ff::Scaler scaler;
   bool created_file = false;
   bool closed = false;
-  int64_t last_pts = kUnset;
+  int64_t last_pts = ff::kUnset;
   int64_t last_pts_us = 0;
   int64_t frames_written = 0;
 };

@@ -111,24 +111,6 @@ void releaseDisplay(EGLDisplay display) {
   }
 }
 
-// ---- version ladder ----
-
-// Desktop GL versions with a core profile, newest first.
-constexpr GlVersion kCoreVersions[] = {{4, 6}, {4, 5}, {4, 4}, {4, 3}, {4, 2},
-                                       {4, 1}, {4, 0}, {3, 3}, {3, 2}};
-
-int versionNumber(GlVersion v) { return v.major * 10 + v.minor; }
-
-std::vector<GlVersion> versionsToTry(const GlContextOptions& options) {
-  std::vector<GlVersion> out;
-  for (GlVersion v : kCoreVersions) {
-    if (versionNumber(v) <= versionNumber(options.want) &&
-        versionNumber(v) >= versionNumber(options.minimum))
-      out.push_back(v);
-  }
-  return out;
-}
-
 // ---- the context ----
 
 class EglContext final : public GlContext {

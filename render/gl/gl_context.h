@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace lapar {
 
@@ -21,6 +22,18 @@ struct GlContextOptions {
   GlVersion minimum{3, 3};  // fallback floor; below it creation fails with an error
   bool debug = false;       // GL_KHR_debug messages to stderr
 };
+
+// The desktop GL versions with a core profile from options.want down to options.minimum,
+// newest first: the order in which a context is asked for.
+inline std::vector<GlVersion> versionsToTry(const GlContextOptions& options) {
+  constexpr GlVersion kCoreVersions[] = {{4, 6}, {4, 5}, {4, 4}, {4, 3}, {4, 2},
+                                         {4, 1}, {4, 0}, {3, 3}, {3, 2}};
+  const auto number = [](GlVersion v) { return v.major * 10 + v.minor; };
+  std::vector<GlVersion> out;
+  for (GlVersion v : kCoreVersions)
+    if (number(v) <= number(options.want) && number(v) >= number(options.minimum)) out.push_back(v);
+  return out;
+}
 
 class GlContext {
  public:

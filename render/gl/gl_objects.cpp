@@ -5,6 +5,7 @@
 #include <string>
 
 #include "media/error.h"
+#include "media/message_text.h"
 #include "render/gl/gl_check.h"
 
 namespace lapar::gl {
@@ -82,10 +83,6 @@ const char* framebufferStatusName(GLenum status) {
   for (const auto& [code, name] : kNames)
     if (code == status) return name;
   return "unknown framebuffer status";
-}
-
-std::string sizeText(int width, int height) {
-  return std::to_string(width) + "x" + std::to_string(height);
 }
 
 }  // namespace

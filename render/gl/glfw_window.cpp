@@ -77,11 +77,6 @@ void releaseGlfw() {
   if (--g_init_count == 0) glfwTerminate();
 }
 
-constexpr GlVersion kCoreVersions[] = {{4, 6}, {4, 5}, {4, 4}, {4, 3}, {4, 2},
-                                       {4, 1}, {4, 0}, {3, 3}, {3, 2}};
-
-int versionNumber(GlVersion v) { return v.major * 10 + v.minor; }
-
 }  // namespace
 
 // GLFW's C callbacks, forwarding into the window's event queue.
@@ -130,10 +125,7 @@ namespace {
 
 GLFWwindow* createWindow(const WindowOptions& options) {
   std::string tried;
-  for (GlVersion v : kCoreVersions) {
-    if (versionNumber(v) > versionNumber(options.gl.want) ||
-        versionNumber(v) < versionNumber(options.gl.minimum))
-      continue;
+  for (GlVersion v : versionsToTry(options.gl)) {
     glfwDefaultWindowHints();
     glfwWindowHint(GLFW_CLIENT_API, GLFW_OPENGL_API);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, v.major);

@@ -9,13 +9,6 @@
 namespace lapar::gltf {
 namespace {
 
-constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
-constexpr int kUByte = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
-constexpr int kUShort = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-constexpr int kUInt = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-constexpr int kByte = TINYGLTF_COMPONENT_TYPE_BYTE;
-constexpr int kShort = TINYGLTF_COMPONENT_TYPE_SHORT;
-
 template <typename Vec>
 std::vector<Vec> toVectors(const std::vector<float>& values, int width) {
   std::vector<Vec> out(values.size() / width);

@@ -13,8 +13,6 @@
 namespace lapar {
 namespace {
 
-constexpr int64_t kNever = std::numeric_limits<int64_t>::min();
-
 double secondsSince(int64_t now_us, int64_t since_us) {
   return since_us == kNever ? 0.0 : (now_us - since_us) / 1e6;
 }

@@ -11,6 +11,8 @@
 // update() must see the frames of one video in order. A tracker draws nothing (see debug() for
 // what a debug layer may show) and never reports tracking without a model it has verified.
 
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +26,9 @@
 #include "tracking/scene_state.h"
 
 namespace lapar {
+
+// "No time yet" for a frame time in µs: an anchor not seen, or not tracked, so far.
+inline constexpr int64_t kNever = std::numeric_limits<int64_t>::min();
 
 enum class TrackerMethod {
   kLapar,   // shared pyramid, LK + forward-backward, robust fit, template registration, ORB

@@ -13,8 +13,6 @@
 namespace lapar {
 namespace {
 
-constexpr int64_t kNever = std::numeric_limits<int64_t>::min();
-
 int minInliers(MotionModel model) { return std::max(8, 2 * minimalSampleSize(model) + 2); }
 
 bool masked(const cv::Mat& mask, const cv::Point2f& p) {

@@ -6,8 +6,6 @@
 namespace lapar {
 namespace {
 
-double norm(const cv::Point3d& p) { return std::sqrt(p.dot(p)); }
-
 // The share of [0, 1] where a linear ramp from a to b stays below v.
 double fractionBelow(double a, double b, double v) {
   if (a < v && b < v) return 1;

@@ -8,8 +8,6 @@
 namespace lapar {
 namespace {
 
-double norm(const cv::Point3d& p) { return std::sqrt(p.dot(p)); }
-
 cv::Point3d lerp(const cv::Point3d& a, const cv::Point3d& b, double w) { return a + (b - a) * w; }
 double lerp(double a, double b, double w) { return a + (b - a) * w; }
 

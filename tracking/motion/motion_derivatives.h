@@ -9,11 +9,15 @@
 // Does NOT smooth positions (motion_filter.h does) or decide where segments end.
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/core/types.hpp>
 
 namespace lapar {
+
+// Euclidean length of a 3D vector.
+inline double norm(const cv::Point3d& p) { return std::sqrt(p.dot(p)); }
 
 // One smoothed trajectory sample with its derivatives (length unit, seconds).
 struct MotionSample {

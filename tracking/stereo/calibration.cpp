@@ -8,6 +8,7 @@
 
 #include "media/error.h"
 #include "media/ffmpeg/image_io.h"
+#include "media/message_text.h"
 #include "tracking/stereo/stereo.h"
 #include "tracking/storage_file.h"
 
@@ -16,7 +17,6 @@ namespace {
 
 constexpr int kMonoFlags = cv::CALIB_FIX_ASPECT_RATIO | cv::CALIB_FIX_K3;
 
-std::string sizeText(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
 cv::Mat grey(const cv::Mat& image) {
   if (image.channels() == 1) return image;

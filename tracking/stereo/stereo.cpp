@@ -7,11 +7,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "media/error.h"
+#include "media/message_text.h"
 
 namespace lapar {
 namespace {
 
-std::string sizeText(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
 cv::Mat points(const std::vector<cv::Point2d>& p) { return cv::Mat(p, true).reshape(2, 1); }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <opencv2/imgproc.hpp>
 
@@ -14,11 +15,6 @@ namespace {
 
 constexpr int kShaftSatMax = 70;   // the shaft behind a band is grey or black
 constexpr int kShaftValMax = 60;   // ... or too dark to have a hue at all
-constexpr double kPi = 3.14159265358979323846;
-
-cv::Point2d toFull(const cv::Point2d& p, double scale) {
-  return (p + cv::Point2d(0.5, 0.5)) * (1.0 / scale) - cv::Point2d(0.5, 0.5);
-}
 
 // Fraction of shaft-like (grey or dark) pixels beyond `end`, outward, at 1..6 band widths.
 // Points off the image count as shaft: the instrument continues out of view.
@@ -111,8 +107,8 @@ MarkerColour sampleMarkerColour(const cv::Mat& bgr, const cv::Rect& region,
       const cv::Vec3b v = hsv.at<cv::Vec3b>(y, x);
       if (v[1] < 50 || v[2] < 40) continue;
       hues.push_back(v[0]);
-      hue_x.push_back(std::cos(v[0] * kPi / 90));
-      hue_y.push_back(std::sin(v[0] * kPi / 90));
+      hue_x.push_back(std::cos(v[0] * std::numbers::pi / 90));
+      hue_y.push_back(std::sin(v[0] * std::numbers::pi / 90));
       sats.push_back(v[1]);
       vals.push_back(v[2]);
     }
@@ -123,7 +119,7 @@ MarkerColour sampleMarkerColour(const cv::Mat& bgr, const cv::Rect& region,
                 " coloured pixels (saturation >= 50, value >= 40); click on the band itself");
   double mx = 0, my = 0;
   for (size_t i = 0; i < hues.size(); ++i) mx += hue_x[i], my += hue_y[i];
-  const double mean = std::atan2(my, mx) * 90 / kPi;  // hue units, may be negative
+  const double mean = std::atan2(my, mx) * 90 / std::numbers::pi;  // hue units, may be negative
   std::vector<double> dev;
   for (double h : hues) dev.push_back(std::remainder(h - mean, 180.0));
   constexpr double kHueMargin = 6, kSatMargin = 25;

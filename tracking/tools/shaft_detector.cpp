@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <utility>
 
@@ -22,7 +23,6 @@ struct ShaftDetector::Shaft {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kVeryDark = 30;  // below this, saturation means nothing: count as dark
 constexpr double kTruncatedBlade = 0.8;  // a blade this much shorter than its partner was cut
 constexpr double kMaxRefineWidthPx = 48;  // wider shafts are refined on a halved frame
@@ -60,10 +60,6 @@ BorderContact frameContact(const cv::Mat& labels, int label, const cv::Rect& box
     }
   }
   return contact;
-}
-
-cv::Point2d toFull(const cv::Point2d& p, double scale) {
-  return (p + cv::Point2d(0.5, 0.5)) * (1.0 / scale) - cv::Point2d(0.5, 0.5);
 }
 
 // Pixels around the distal end in the shaft's own coordinates: along (towards the tip, 0 at
@@ -125,7 +121,7 @@ std::optional<cv::Vec2d> jawAxis(const JawCone& cone) {
       std::abs(cxy) > 1e-12 ? cv::Vec2d(major - cyy, cxy) : cv::Vec2d(cxx >= cyy, cxx < cyy);
   dir /= cv::norm(dir);
   if (dir.dot(cone.f.out) < 0) dir = -dir;
-  if (dir.dot(cone.f.out) < std::cos(kMaxJawTurnDeg * kPi / 180)) return std::nullopt;
+  if (dir.dot(cone.f.out) < std::cos(kMaxJawTurnDeg * std::numbers::pi / 180)) return std::nullopt;
   return dir;
 }
 
@@ -273,12 +269,6 @@ std::optional<CentreLine> fitCentreLine(const cv::Mat& bgr, const AxisFrame& f, 
 // A tip the detector sees lies in the picture.
 bool inView(const cv::Point2d& p, cv::Size size) { return distanceToBorder(p, size) > -1.0; }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 struct Blade {
   cv::Point2d proximal, distal;  // full resolution
   double length = 0, width = 0;
@@ -343,7 +333,7 @@ double bladeCoverage(const cv::Mat& bgr, cv::Point2d pivot, cv::Point2d dir, dou
 }
 
 cv::Point2d rotated(cv::Point2d u, double angle_deg) {
-  const double r = angle_deg * kPi / 180, c = std::cos(r), s = std::sin(r);
+  const double r = angle_deg * std::numbers::pi / 180, c = std::cos(r), s = std::sin(r);
   return {c * u.x - s * u.y, s * u.x + c * u.y};
 }
 
@@ -373,7 +363,7 @@ std::optional<BladePair> findPartnerBlade(const cv::Mat& bgr, const Blade& a,
         // no second blade. (A wider blob is nearly closed jaws seen as one, whose bisector
         // that line is.)
         if (a.width < kOneBladeMaxWidth * a.length &&
-            l * std::sin(std::abs(g) * kPi / 180) < a.width)
+            l * std::sin(std::abs(g) * std::numbers::pi / 180) < a.width)
           continue;
         tryOne(l, g);
       }
@@ -696,8 +686,8 @@ bool pairBlades(const Blade& a, const Blade& b, const ShaftDetectorParams& param
   const double na = cv::norm(da), nb = cv::norm(db);
   const double cross = da.x * db.y - da.y * db.x;
   // At most twice the widest opening between them, and not parallel.
-  if (std::abs(cross) < std::sin(2 * kPi / 180) * na * nb ||
-      da.dot(db) < std::cos(2 * params.max_opening_deg * kPi / 180) * na * nb)
+  if (std::abs(cross) < std::sin(2 * std::numbers::pi / 180) * na * nb ||
+      da.dot(db) < std::cos(2 * params.max_opening_deg * std::numbers::pi / 180) * na * nb)
     return false;
   const cv::Point2d w = b.proximal - a.proximal;
   const double ta = (w.x * db.y - w.y * db.x) / cross;  // pivot = a.proximal + ta da
@@ -811,7 +801,7 @@ std::optional<ToolCandidate> ShaftDetector::refineTip(const cv::Mat& bgr, const 
   AxisFrame f{shaft.distal_px, shaft.out, cv::Vec2d(-shaft.out[1], shaft.out[0])};
   const double w = shaft.width_px;
   const double jaw = params_.jaw_length_diameters * w;
-  const double tan_open = std::tan(params_.max_opening_deg * kPi / 180);
+  const double tan_open = std::tan(params_.max_opening_deg * std::numbers::pi / 180);
   const RefineWindow win = refineWindow(f, w, jaw, tan_open, bgr.size());
   const cv::Rect& roi = win.roi;
 

@@ -15,24 +15,24 @@ namespace {
 
 constexpr const char* kHeader = "frame,tool,x_px,y_px";
 
-std::string trim(const std::string& s) {
+std::string trimmed(const std::string& s) {
   const size_t a = s.find_first_not_of(" \t");
   if (a == std::string::npos) return "";
   return s.substr(a, s.find_last_not_of(" \t") - a + 1);
 }
 
-struct Field {
+struct LabelField {
   std::string text;
   int column;
 };
 
-std::vector<Field> split(const std::string& line) {
-  std::vector<Field> fields;
+std::vector<LabelField> splitFields(const std::string& line) {
+  std::vector<LabelField> fields;
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
     const size_t end = comma == std::string::npos ? line.size() : comma;
-    fields.push_back({trim(line.substr(start, end - start)), static_cast<int>(start) + 1});
+    fields.push_back({trimmed(line.substr(start, end - start)), static_cast<int>(start) + 1});
     if (comma == std::string::npos) return fields;
     start = comma + 1;
   }
@@ -42,7 +42,7 @@ std::vector<Field> split(const std::string& line) {
   throw Error(source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what);
 }
 
-double number(const std::string& source, int line, const Field& f, const std::string& name) {
+double number(const std::string& source, int line, const LabelField& f, const std::string& name) {
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(f.text.c_str(), &end);
@@ -65,8 +65,8 @@ TipLabels parseTipLabels(const std::string& text, const std::string& source) {
     ++line;
     if (line == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    if (trim(raw).empty()) continue;
-    const std::vector<Field> f = split(raw);
+    if (trimmed(raw).empty()) continue;
+    const std::vector<LabelField> f = splitFields(raw);
     if (!header) {
       std::string got;
       for (size_t i = 0; i < f.size(); ++i) got += (i ? "," : "") + f[i].text;

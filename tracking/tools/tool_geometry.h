@@ -5,10 +5,25 @@
 //
 // It does NOT segment anything: callers pass a label image from connected components.
 
+#include <algorithm>
+#include <vector>
+
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
 namespace lapar {
+
+// The upper median (0 for none).
+inline double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// A point found in an image scaled by `scale`, in the full image's pixels (pixel centres align).
+inline cv::Point2d toFull(const cv::Point2d& p, double scale) {
+  return (p + cv::Point2d(0.5, 0.5)) * (1.0 / scale) - cv::Point2d(0.5, 0.5);
+}
 
 struct BlobAxis {
   cv::Point2d centre;     // centroid

@@ -52,11 +52,6 @@ bool onShaftAxis(const cv::Vec2d& shaft_dir, const cv::Point2d& d) {
   return n > 0 && std::abs(shaft_dir[0] * d.x + shaft_dir[1] * d.y) >= n * std::cos(kAxisAngleRad);
 }
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 // The speed along an axis (0 with none).
 double axialSpeed(const cv::Vec2d& axis, const cv::Point2d& velocity) {
   const double n = cv::norm(axis);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 
 #include <opencv2/ml.hpp>
@@ -17,7 +18,6 @@
 namespace lapar {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxHitsPerFrame = 400;
 constexpr double kWeakDeviations = 3.0;
 // Detection windows every half cell; a window's 16 px blocks then lie on the same 4 px lattice
@@ -115,7 +115,7 @@ void addPositives(const WorkingSet& w, const std::string& tool, const TipModelPa
       for (int k = 0; k < p.positives_per_tip; ++k) {
         // The first copy is the labelled window itself.
         const double jx = k ? p.jitter_px * unit(rng) : 0, jy = k ? p.jitter_px * unit(rng) : 0;
-        const double angle = k ? p.rotate_deg * kPi / 180 * unit(rng) : 0;
+        const double angle = k ? p.rotate_deg * std::numbers::pi / 180 * unit(rng) : 0;
         const double scale = k ? 1 + p.rescale * unit(rng) : 1;
         const cv::Point2d c = tip + cv::Point2d(jx, jy);
         samples.add(describe(hog, extractPatch(w.grey[f], c, p.window_px, angle, scale)));
