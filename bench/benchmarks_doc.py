@@ -116,6 +116,38 @@ def le(value, limit):
 RENDER_CMD = "bash bench/render_vs_ffmpeg.sh --repeats 3"
 
 
+# ---------------------------------------------------------------------------------------------
+# A fresh machine to the demo (bench/fresh_machine_demo.sh)
+
+DEMO_TARGET_S = 300
+
+
+def section_setup(results):
+    lines = ["## Fresh machine to demo", "",
+             "`git clone` of the repository and `./run demo` on a Debian 12 with nothing but "
+             "the base system (a debootstrap minbase chroot with git), apt included, until "
+             "`out/demo.mp4` exists; the stages are the `==>` lines `./run demo` prints. The "
+             "packages stage depends on the archive mirror's speed.", ""]
+    part = results.get("setup", {}).get("parts", {}).get("fresh_demo")
+    if not part:
+        return lines + not_rerun("sudo bench/fresh_machine_demo.sh")
+    lines += run_lines(part)
+    doc = part["runs"][0]
+    lines += table(["stage", "seconds"],
+                   [(st["stage"], num(st["seconds"], 1)) for st in doc["stages"]])
+    lines.append("")
+    lines += targets_table([
+        (f"clone to `out/demo.mp4` <= {DEMO_TARGET_S} s", f"{num(doc['total_s'], 1)} s",
+         doc["total_s"] <= DEMO_TARGET_S),
+        ("`./run demo` exits 0 with a video", f"exit {doc['exit_code']}, "
+         f"{doc['demo_mp4_bytes']} bytes", doc["exit_code"] == 0 and doc["demo_mp4_bytes"] > 0)])
+    lines += ["", "Known gaps:",
+              "- The build compiles each library as one unity source on 2 cores; the synthetic "
+              "input is drawn by llvmpipe (motion blur takes up to four exposures a frame), "
+              "which is most of the synth stage.", ""]
+    return lines
+
+
 def render_numbers(results):
     part = results.get("render", {}).get("parts", {}).get("render")
     if not part:
@@ -639,7 +671,7 @@ def section_anchors(results):
 
 # ---------------------------------------------------------------------------------------------
 
-SECTIONS = (section_render, section_lessons, section_motion, section_stereo, section_gltf,
+SECTIONS = (section_setup, section_render, section_lessons, section_motion, section_stereo, section_gltf,
             section_tips, section_anchors)
 
 
