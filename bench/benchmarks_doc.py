@@ -133,8 +133,10 @@ def section_setup(results):
         return lines + not_rerun("sudo bench/fresh_machine_demo.sh")
     lines += run_lines(part)
     doc = part["runs"][0]
-    lines += table(["stage", "seconds"],
-                   [(st["stage"], num(st["seconds"], 1)) for st in doc["stages"]])
+    short = {"building": "build", "generating": "synth", "making": "media", "rendering": "render"}
+    names = [short.get(st["stage"].split()[0], st["stage"]) for st in doc["stages"]]
+    lines += table([f"{n}, s" for n in names] + ["total, s"],
+                   [[num(st["seconds"], 1) for st in doc["stages"]] + [num(doc["total_s"], 1)]])
     lines.append("")
     lines += targets_table([
         (f"clone to `out/demo.mp4` <= {DEMO_TARGET_S} s", f"{num(doc['total_s'], 1)} s",
