@@ -4,7 +4,8 @@
 # chroot with git added, made once (not timed) and copied for each run. Writes the stages
 # (clone, packages, build, synth, media, render) to bench/results/setup.json.
 #
-#   sudo bench/fresh_machine_demo.sh [WORKDIR]     (default /tmp/lapar-fresh)
+#   sudo bench/fresh_machine_demo.sh [WORKDIR]     (default /tmp/lapar-fresh; KEEP=1 keeps the
+#                                                   used machine for a look afterwards)
 #
 # Needs root, debootstrap and the Debian archive; the repository's committed HEAD is cloned.
 set -euo pipefail

@@ -9,6 +9,7 @@
 #include "lesson/draw/anchor_debug_layer.h"
 #include "lesson/format/anchor_file.h"
 #include "media/error.h"
+#include "media/message_text.h"
 #include "tracking/anchor/frame_pyramid.h"
 
 namespace lapar {
@@ -64,8 +65,7 @@ AnchorOverlays::AnchorOverlays(const AnchorOverlayOptions& options,
     AnchorSpec spec = parseAnchorOption(options.anchors[i], static_cast<int>(i));
     if (!cv::Rect2d(-0.5, -0.5, frame_size.width, frame_size.height).contains(spec.region.point))
       throw UsageError("--anchor '" + options.anchors[i] + "': outside the " +
-                       std::to_string(frame_size.width) + "x" + std::to_string(frame_size.height) +
-                       " frame");
+                       sizeText(frame_size) + " frame");
     specs_.push_back(std::move(spec));
   }
   parseTrackerMethod(options.method);  // a bad name fails now, not at the first frame

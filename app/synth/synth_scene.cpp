@@ -10,6 +10,7 @@
 
 #include "media/error.h"
 #include "media/geometry.h"
+#include "media/message_text.h"
 
 namespace lapar {
 namespace {
@@ -85,7 +86,7 @@ SynthScene::SynthScene(const SynthOptions& options, const PlateSpec& plate)
     : options_(options), plate_(plate) {
   if (options.width < 16 || options.height < 16 || options.width % 2 || options.height % 2)
     throw UsageError("synthetic scene size must be even and at least 16x16, got " +
-                     std::to_string(options.width) + "x" + std::to_string(options.height));
+                     sizeText(options.width, options.height));
   if (options.tools < 0 || options.tools > 2)
     throw UsageError("--tools must be 0, 1 or 2, got " + std::to_string(options.tools));
   if (!(options.seconds > 0)) throw UsageError("--seconds must be positive");

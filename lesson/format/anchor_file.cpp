@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "media/error.h"
+#include "media/message_text.h"
 
 namespace lapar {
 namespace {
@@ -192,7 +193,7 @@ AnchorFile readAnchorFile(const std::string& path) {
 
 std::string anchorFrameProblem(const AnchorSpec& a, cv::Size size) {
   const cv::Rect2d frame(-0.5, -0.5, size.width, size.height);
-  const std::string frame_text = std::to_string(size.width) + "x" + std::to_string(size.height);
+  const std::string frame_text = sizeText(size);
   if (!frame.contains(a.region.point))
     return "anchor '" + a.id + "' lies outside the " + frame_text + " reference frame";
   if (fractionInside(a.region.outline, size) < 0.5)

@@ -5,6 +5,7 @@
 
 #include "lesson/format/lesson_names.h"
 #include "lesson/format/lesson_parser.h"
+#include "media/message_text.h"
 
 namespace lapar {
 namespace {
@@ -60,9 +61,7 @@ std::array<cv::Point2d, 4> rectEdges(const cv::Rect2d& r) {
 }
 
 bool hasExtension(const std::string& src, const std::vector<std::string>& extensions) {
-  std::string ext = std::filesystem::path(src).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lowercase(std::filesystem::path(src).extension().string());
   return std::find(extensions.begin(), extensions.end(), ext) != extensions.end();
 }
 

@@ -14,6 +14,7 @@ extern "C" {
 #include "media/error.h"
 #include "media/ffmpeg/frame_converter.h"
 #include "media/ffmpeg/stream_decoder.h"
+#include "media/message_text.h"
 
 namespace lapar {
 
@@ -74,7 +75,7 @@ const AVInputFormat* v4l2InputFormat() {
 AVDictionary* captureOptions(const CameraOptions& camera) {
   AVDictionary* options = nullptr;
   if (camera.width > 0 && camera.height > 0) {
-    const std::string size = std::to_string(camera.width) + "x" + std::to_string(camera.height);
+    const std::string size = sizeText(camera.width, camera.height);
     av_dict_set(&options, "video_size", size.c_str(), 0);
   }
   if (camera.frame_rate.valid()) {

@@ -9,6 +9,7 @@
 #include "render/models/tiny_gltf_include.h"
 
 #include "media/error.h"
+#include "media/message_text.h"
 #include "render/models/gltf_convert.h"
 
 namespace lapar {
@@ -77,7 +78,7 @@ void Converter::images(ModelAsset& out) {
     const size_t pixels = static_cast<size_t>(std::max(image.width, 0)) * std::max(image.height, 0);
     if (pixels == 0) reader_.fail(path, "the image has no pixels");
     if (pixels > limits_.max_image_pixels)
-      reader_.fail(path, std::to_string(image.width) + "x" + std::to_string(image.height) +
+      reader_.fail(path, sizeText(image.width, image.height) +
                              " pixels; lapar's limit is " + std::to_string(limits_.max_image_pixels));
     const int comp = image.component, bytes = image.bits / 8;
     if (comp < 1 || comp > 4 || (bytes != 1 && bytes != 2) ||
