@@ -11,7 +11,8 @@ if(benchmark_FOUND AND BENCH_SRCS)
 endif()
 
 # ---- anchors: the accuracy evaluation, a plain executable (bench/eval_anchors.sh) ----
-add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchors_metrics.cpp)
+add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchors_tissue.cpp
+               eval_anchors_metrics.cpp)
 target_include_directories(eval_anchors PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(eval_anchors PRIVATE lapar_synth)
 

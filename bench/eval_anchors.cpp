@@ -41,13 +41,32 @@ struct Args {
   std::string data = "../shared/data", synth_dir, groups = "all", methods = "lapar,thesis,csrt,kcf";
   std::string size = "1920x1080", csv, plot, plot_group = "drift60";
   std::string dump_dir;  // PNGs of lapar's failing anchor-frames
+  std::string frames_dir;  // PNGs of every sequence's frames, 2 s apart (to look at them)
   std::string label;     // appended to the group names of the output (a second set of runs)
   std::string json, commit;  // --json output and the commit named in its run header
   std::string synth_size = "1280x720", textures = "endovis,opencv,surgt";
   double seconds = 10.0, synth_seconds = 10.0, radius = 60.0;
   int anchors = 4;
   bool log_failures = false;
+  std::string ablate;  // lapar with one rule turned off (see ablatedParams)
 };
+
+// lapar's parameters with the named rules (comma-separated) turned off, for the ablation table.
+LaparTrackerParams ablatedParams(const std::string& rules) {
+  LaparTrackerParams p;
+  std::stringstream in(rules);
+  std::string rule;
+  while (std::getline(in, rule, ',')) {
+    if (rule.empty()) continue;
+    if (rule == "glare") p.templ.glare_level = 256, p.background.glare_level = 256;
+    else if (rule == "relative-texture") p.templ.relative_texture = 0;
+    else if (rule == "background-prediction") p.background_prediction = false;
+    else if (rule == "carry") p.carry_max_frames = 0;
+    else throw UsageError("--ablate: unknown rule " + rule +
+                          " (glare, relative-texture, background-prediction, carry)");
+  }
+  return p;
+}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -109,6 +128,31 @@ cv::Mat opencvTexture(const std::string& data) {
   return out;
 }
 
+// Real cholecystectomy tissue: four frames of the cholec-train video (a second apart and more),
+// their borders cut, in a 2x2 mosaic at 1.5x.
+cv::Mat cholecTexture(const std::string& data) {
+  const std::string video = data + "/cholec-train/video.mp4";
+  cv::Mat mosaic(2 * 272, 2 * 368, CV_8UC3);
+  const int frames[] = {0, 150, 300, 399};
+  for (int i = 0; i < 4; ++i)
+    firstFrame(video, frames[i])(cv::Rect(8, 8, 368, 272))
+        .copyTo(mosaic(cv::Rect((i % 2) * 368, (i / 2) * 272, 368, 272)));
+  cv::Mat out;
+  cv::resize(mosaic, out, cv::Size(), 1.5, 1.5, cv::INTER_CUBIC);
+  return out;
+}
+
+// The tissue-* groups' textures, at the scale a 640x480 endoscope would see them.
+cv::Mat tissueTexture(const std::string& name, const std::string& data) {
+  if (name == "cholec") return cholecTexture(data);
+  if (name == "endovis") return readImage(data + "/endovis17-clip/frame.png")(cv::Rect(335, 45, 1250, 995)).clone();
+  if (name == "surgt") {
+    const cv::Mat frame = firstFrame(data + "/surgt-stereo/video.mp4", 0);
+    return frame(cv::Rect(0, 0, frame.cols / 2, frame.rows)).clone();
+  }
+  throw UsageError("--textures: no tissue texture " + name + " (cholec, endovis, surgt)");
+}
+
 double wave(double t, double period, double phase = 0) {
   return std::sin(2 * kPi * t / period + phase);
 }
@@ -155,7 +199,14 @@ CameraPath simplePath(cv::Point2d c0, std::function<void(double, CameraState&)> 
 struct Group {
   std::string name;
   bool camera_motion = false;  // the camera-motion accuracy targets apply
+  Counting counting = Counting::kTrackable;
 };
+
+// The tissue-* groups reproduce the project's independent evaluation: 640x480, anchors of
+// radius 40 px, every frame with the anchor's point in view counted.
+const cv::Size kTissueSize{640, 480};
+constexpr double kTissueRadiusPx = 40;
+bool isTissueGroup(const std::string& name) { return name.rfind("tissue-", 0) == 0; }
 
 const std::vector<Group> kGroups = {
     {"pan", true},         {"tilt", true},         {"diagonal", true},     {"zoom", true},
@@ -164,6 +215,10 @@ const std::vector<Group> kGroups = {
     {"out-of-view", false}, {"drift60", false},    {"graf", false},
     {"synth-pan", true},   {"synth-tilt", true},   {"synth-diagonal", true}, {"synth-zoom", true},
     {"synth-roll", true},  {"synth-shake", true},  {"synth-mixed", true},
+    {"tissue-mixed", true, Counting::kEveryFrame},      {"tissue-shake", true, Counting::kEveryFrame},
+    {"tissue-breathing", false, Counting::kEveryFrame}, {"tissue-sweep", false, Counting::kEveryFrame},
+    {"tissue-light", false, Counting::kEveryFrame},     {"tissue-exit", false, Counting::kEveryFrame},
+    {"tissue-fast", false, Counting::kEveryFrame},      {"tissue-specular", false, Counting::kEveryFrame},
 };
 
 WarpedOptions warpedOptions(const std::string& group, const std::string& texture_name,
@@ -271,6 +326,83 @@ WarpedOptions warpedOptions(const std::string& group, const std::string& texture
   return o;
 }
 
+// Two instruments through trocars below the picture, pivoting and sliding in and out so that
+// their shafts sweep over most of the frame (each anchor is crossed, some fully covered).
+OccluderPath sweepingInstruments(cv::Size size) {
+  const double w = size.width, h = size.height;
+  return [w, h](double t, const std::vector<cv::Point2d>&) {
+    std::vector<std::vector<cv::Point2d>> out;
+    const struct { cv::Point2d trocar; double base, swing, period, phase; } tools[] = {
+        {{-0.25 * w, 1.35 * h}, -0.75, 0.45, 3.4, 0.0},
+        {{1.25 * w, 1.35 * h}, -2.39, 0.45, 4.1, 1.7}};
+    for (const auto& tool : tools) {
+      const double angle = tool.base + tool.swing * wave(t, tool.period, tool.phase);
+      const double depth = (0.75 + 0.3 * wave(t, 1.7 * tool.period, tool.phase)) * 1.25 * h;
+      const cv::Point2d dir(std::cos(angle), std::sin(angle));
+      // shaft() lies along its angle away from the tip: back towards the trocar.
+      out.push_back(shaft(tool.trocar + dir * depth, angle + kPi, 0.075 * w));
+    }
+    return out;
+  };
+}
+
+WarpedOptions tissueOptions(const std::string& group, const std::string& texture_name,
+                            const cv::Mat& texture, const Args& args) {
+  WarpedOptions o;
+  o.name = group + "/" + texture_name;
+  o.group = group;
+  o.texture = texture;
+  o.size = kTissueSize;
+  o.frames = static_cast<int>(args.seconds * o.fps);
+  o.anchors = args.anchors;
+  o.radius_px = kTissueRadiusPx;
+  o.seed = std::hash<std::string>{}(o.name);
+  o.motion_blur = true;     // real endoscopes blur along the motion at every speed
+  o.mirror_texture = true;  // tissue all round, however far the camera travels
+  const cv::Point2d c0(texture.cols / 2.0, texture.rows / 2.0);
+  auto slow = [c0](double ax, double ay) {
+    return simplePath(c0, [=](double t, CameraState& c) {
+      c.centre += cv::Point2d(ax * wave(t, 7), ay * wave(t, 5, 1));
+    });
+  };
+  if (group == "tissue-mixed") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.centre += cv::Point2d(150 * wave(t, 6), 90 * wave(t, 8, 1));
+      c.zoom = std::exp(0.25 * wave(t, 7, 0.5));
+      c.roll_rad = 0.3 * wave(t, 9, 2);
+    });
+  } else if (group == "tissue-shake") {
+    o.camera = shakePath(c0, o.fps, args.seconds, 20.0);
+  } else if (group == "tissue-breathing") {
+    o.camera = slow(60, 30);
+    o.breathing.amplitude_px = 6;
+  } else if (group == "tissue-sweep") {
+    o.camera = slow(60, 30);
+    o.occluders = sweepingInstruments(o.size);
+  } else if (group == "tissue-light") {
+    o.camera = slow(100, 40);
+    // Auto-exposure: a slow swing, steps, and the vignetting changing with them (+-40 %).
+    o.gain = [](double t) { return 1.0 + 0.28 * wave(t, 3) + 0.1 * (wave(t, 2.1) > 0 ? 1 : -1); };
+    o.vignette = [](double t) { return 0.15 + 0.15 * wave(t, 5, 0.5); };
+  } else if (group == "tissue-exit") {
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.centre += cv::Point2d(600 * wave(t, 10), 60 * wave(t, 7));
+    });
+  } else if (group == "tissue-fast") {
+    // Up to about 30 px per frame.
+    o.camera = simplePath(c0, [](double t, CameraState& c) {
+      c.centre += cv::Point2d(250 * wave(t, 1.8), 120 * wave(t, 2.7, 0.5));
+    });
+  } else if (group == "tissue-specular") {
+    o.camera = slow(100, 60);
+    o.speculars = true;
+    o.exposure_jitter = 0.12;
+  } else {
+    throw UsageError("no tissue sequence for group " + group);
+  }
+  return o;
+}
+
 // Time this thread spent on a core: other work on a shared machine does not count.
 double threadSeconds() {
   timespec t;
@@ -295,12 +427,14 @@ struct Results {
 // One line per anchor-frame that counts against a method: trackable but not within 24 px, or
 // reported while off by more than 24 px.
 bool logFailure(const EvalSequence& seq, TrackerMethod m, int frame, const AnchorTruth& truth,
-                const AnchorState& state, const cv::Point2d& p) {
+                const AnchorState& state, const cv::Point2d& p, Counting counting) {
   const bool pose = hasPose(state.status);
   const double error =
       pose ? cv::norm(applyHomography(state.reference_to_frame, p) - applyHomography(truth.h, p))
            : -1;
-  const bool trackable = truth.inside >= 0.98 && truth.occluded <= 0.5;
+  const bool trackable = counting == Counting::kEveryFrame
+                             ? truth.centre_inside
+                             : truth.inside >= 0.98 && truth.occluded <= 0.5;
   if (!((trackable && !(pose && error <= kSuccessPx)) || (pose && error > kSuccessPx)))
     return false;
   std::fprintf(stderr, "failure %s %s frame %d %s %s error %.1f inside %.2f covered %.2f\n",
@@ -334,20 +468,26 @@ void dumpFailure(const std::string& dir, const EvalSequence& seq, const EvalFram
 }
 
 void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, bool drift,
-                 bool trace, const Args& args, Results& results) {
+                 bool trace, const Args& args, Results& results,
+                 Counting counting = Counting::kTrackable) {
   int dumped = 0;
   std::vector<MethodRun> runs;
   for (TrackerMethod m : methods) {
     MethodRun run;
     run.method = m;
-    run.tracker = createAnchorTracker(m);
+    run.tracker = createAnchorTracker(m, ablatedParams(args.ablate));
     for (const auto& a : seq.anchors()) run.tracker->addAnchor(a, seq.reference());
-    run.scorers.resize(seq.anchors().size());
+    run.scorers.assign(seq.anchors().size(), AnchorScorer(counting));
     runs.push_back(std::move(run));
   }
   const auto started = std::chrono::steady_clock::now();
   int frames = 0;
   while (auto f = seq.next()) {
+    if (!args.frames_dir.empty() && frames % 60 == 0) {
+      std::string name = seq.name() + "_" + std::to_string(frames) + ".png";
+      std::replace(name.begin(), name.end(), '/', '_');
+      cv::imwrite(args.frames_dir + "/" + name, f->frame.image);
+    }
     for (auto& run : runs) {
       const double t0 = threadSeconds();
       const std::vector<AnchorState> states = run.tracker->update(f->frame);
@@ -360,7 +500,7 @@ void runSequence(EvalSequence& seq, const std::vector<TrackerMethod>& methods, b
         const cv::Point2d p = seq.anchors()[i].region.point;
         run.scorers[i].add(f->truth[i], states[i], p, run.score);
         const bool failed =
-            args.log_failures && logFailure(seq, run.method, frames, f->truth[i], states[i], p);
+            args.log_failures && logFailure(seq, run.method, frames, f->truth[i], states[i], p, counting);
         // A few per sequence, enough to see what went wrong.
         if (failed && !args.dump_dir.empty() && run.method == TrackerMethod::kLapar &&
             dumped < 12 && (dumped++, true))
@@ -604,6 +744,12 @@ int run(const Args& args, nlohmann::json& doc) {
       auto seq = makeSynthSequence(g.name + "/synth", g.name, base + ".mp4", base + ".csv", scene,
                                    args.anchors, args.radius * o.height / 1080.0 * 1.2);
       runSequence(*seq, methods, false, false, args, results);
+    } else if (isTissueGroup(g.name)) {
+      for (const auto& tname : split(args.textures)) {
+        auto seq = makeWarpedSequence(
+            tissueOptions(g.name, tname, tissueTexture(tname, args.data), args));
+        runSequence(*seq, methods, false, false, args, results, g.counting);
+      }
     } else {
       needTextures();
       for (const auto& [tname, texture] : textures) {
@@ -654,6 +800,11 @@ int main(int argc, char** argv) {
   app.add_option("--dump-failures", args.dump_dir,
                  "With --log-failures: PNGs of the first of lapar's failing anchor-frames per "
                  "sequence (true region green, reported red) into this folder");
+  app.add_option("--dump-frames", args.frames_dir,
+                 "PNGs of every sequence's frames, 2 s apart, into this folder");
+  app.add_option("--ablate", args.ablate,
+                 "Turn these rules of lapar's tracker off: glare, relative-texture, "
+                 "background-prediction, carry (comma-separated; label the rows with --label)");
   app.add_option("--json", args.json, "Also write the scores and a run header as JSON");
   app.add_option("--commit", args.commit, "The source's commit, for --json's run header");
   CLI11_PARSE(app, argc, argv);

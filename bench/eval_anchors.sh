@@ -47,6 +47,7 @@ mkdir -p "$OUT"
 SYNTH_MOTIONS=${EVAL_SYNTH_MOTIONS:-pan tilt diagonal zoom roll shake mixed}
 SYNTH_GROUPS=$(for m in $SYNTH_MOTIONS; do printf 'synth-%s,' "$m"; done)
 SYNTH_GROUPS=${SYNTH_GROUPS%,}
+[ "${EVAL_PLAN:-full}" = tissue ] && SYNTH_MOTIONS=""  # the tissue plan uses no synth video
 for motion in $SYNTH_MOTIONS; do
   if [ ! -s "$OUT/synth_$motion.csv" ]; then
     echo "lapar synth --motion $motion ($SYNTH_SIZE, $SECS s)" >&2
@@ -60,7 +61,25 @@ done
 common=(--data "$DATA" --synth-dir "$OUT" --synth-size "$SYNTH_SIZE" --synth-seconds "$SECS"
         --size "$SIZE" --log-failures --commit "$COMMIT")
 rm -f "$OUT"/part*.csv "$OUT"/part*.json
-if [ "${EVAL_PLAN:-full}" = full ]; then
+TISSUE_GROUPS=tissue-mixed,tissue-shake,tissue-breathing,tissue-sweep,tissue-light,tissue-exit,tissue-fast,tissue-specular
+if [ "${EVAL_PLAN:-full}" = tissue ]; then
+  # The independent evaluation's conditions on real tissue (640x480, radius 40, every frame with
+  # the anchor's point in view). Held out: EndoVis and SurgT tissue, every method side by side.
+  # Tuning: the cholec-train mosaic, lapar with each rule on and off (the ablation).
+  tissue=(--data "$DATA" --seconds "$SECS" --groups "$TISSUE_GROUPS" --log-failures --commit "$COMMIT")
+  "$EVAL" "${tissue[@]}" --textures endovis,surgt --methods "${EVAL_METHODS:-lapar,thesis,csrt}" \
+    --csv "$OUT/part1.csv" --json "$OUT/part1.json" > "$OUT/part1.md" 2> "$OUT/part1.log" &
+  {
+    n=2
+    for rule in "" glare relative-texture background-prediction carry; do
+      label=" [tuning${rule:+, no $rule}]"
+      "$EVAL" "${tissue[@]}" --textures cholec --methods lapar ${rule:+--ablate $rule} \
+        --label "$label" --csv "$OUT/part$n.csv" --json "$OUT/part$n.json" \
+        > "$OUT/part$n.md" 2> "$OUT/part$n.log"
+      n=$((n + 1))
+    done
+  } &
+elif [ "${EVAL_PLAN:-full}" = full ]; then
   # Two halves of about equal cost (CSRT dominates), one core each.
   all=(--seconds "$SECS" --methods "$METHODS" --textures "$TEXTURES")
   "$EVAL" "${common[@]}" "${all[@]}" --csv "$OUT/part1.csv" --json "$OUT/part1.json" \
@@ -109,7 +128,9 @@ wait
   }'
 } | tee "$OUT/table.md"
 echo "(* camera-motion class: the accuracy targets for camera motion apply)" | tee -a "$OUT/table.md"
-python3 "$ROOT/bench/collect_results.py" --area anchors --part accuracy \
+PART=accuracy
+[ "${EVAL_PLAN:-full}" = tissue ] && PART=tissue
+python3 "$ROOT/bench/collect_results.py" --area anchors --part "$PART" \
   --command "EVAL_PLAN=${EVAL_PLAN:-full} bench/eval_anchors.sh $*" --started "$STARTED" \
   --load-start "$LOAD_START" --commit "$COMMIT" --set "plan=${EVAL_PLAN:-full}" \
   --set "seconds=$SECS" --set "size=$SIZE" --set "synth_size=$SYNTH_SIZE" \

@@ -12,10 +12,14 @@ namespace {
 constexpr int kAbsentFrames = 5;
 constexpr size_t kDriftTail = 15;  // frames averaged for the final (drift) error
 
-bool trackable(const AnchorTruth& t) { return t.inside >= 0.98 && t.occluded <= 0.5; }
 bool clear(const AnchorTruth& t) { return t.inside >= 0.98 && t.occluded <= 0.05; }
 
 }  // namespace
+
+bool AnchorScorer::counts(const AnchorTruth& t) const {
+  if (counting_ == Counting::kEveryFrame) return t.centre_inside;
+  return t.inside >= 0.98 && t.occluded <= 0.5;
+}
 
 void MethodScore::merge(const MethodScore& o) {
   frames += o.frames;
@@ -61,7 +65,7 @@ void AnchorScorer::add(const AnchorTruth& truth, const AnchorState& state,
   ++score.frames;
   if (pose && error > kSuccessPx) ++score.wrong_tracking;
   if (!pose) ++score.not_tracking;
-  if (trackable(truth)) {
+  if (counts(truth)) {
     ++score.trackable;
     if (pose) {
       ++score.reported;
@@ -71,7 +75,7 @@ void AnchorScorer::add(const AnchorTruth& truth, const AnchorState& state,
     for (int i = 0; i < 5; ++i) score.within[i] += error <= kDeltaThresholdsPx[i];
   }
   // Returns: count the frames from the region's return to the first good position.
-  if (!trackable(truth)) {
+  if (!counts(truth)) {
     ++absent_streak_;
   } else {
     if (absent_streak_ >= kAbsentFrames && clear(truth) && !waiting_since_) waiting_since_ = 0;

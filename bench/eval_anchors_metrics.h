@@ -9,6 +9,10 @@
 // error). "Wrong while tracking" counts every frame, trackable or not, where the method reported
 // tracking / reacquired and was off by more than 24 px. A "return" is the first frame that is
 // trackable and clear (<= 5 % covered) after at least 5 frames that were not trackable.
+//
+// The tissue-* groups count as the project's independent evaluation does (Counting::kEveryFrame):
+// every frame whose anchor point is inside the picture, whatever covers the anchor or how much
+// of its region has left the frame.
 
 #include <cstdint>
 #include <optional>
@@ -47,15 +51,24 @@ struct MethodScore {
   double percentile(double q) const;  // of errors; NaN when none
 };
 
+enum class Counting {
+  kTrackable,   // >= 98 % of the region in view, <= 50 % covered
+  kEveryFrame,  // the anchor's point in view
+};
+
 // Follows one anchor through a sequence for one method.
 class AnchorScorer {
  public:
+  explicit AnchorScorer(Counting counting = Counting::kTrackable) : counting_(counting) {}
   void add(const AnchorTruth& truth, const AnchorState& state, const cv::Point2d& point,
            MethodScore& score);
   // At the end of the sequence: open returns count as never; the last frames give the drift.
   void finish(MethodScore& score, bool record_drift);
 
  private:
+  bool counts(const AnchorTruth& truth) const;
+
+  Counting counting_;
   int absent_streak_ = 0;
   std::optional<int> waiting_since_;  // frames since the region returned, while not yet found
   std::vector<std::optional<double>> tail_;  // error of the last frames (nullopt: not reported)

@@ -69,8 +69,17 @@ class WarpedSequence final : public EvalSequence {
     h0_ = cameraHomography(o_.camera(0.0), o_.size);
     cv::Mat mask;
     first_ = render(0, &mask);
+    anchors_ = pickAnchors(first_.frame.image, o_.anchors, o_.radius_px, 2.5 * o_.radius_px,
+                           mask);
+    if (o_.speculars) {
+      // Highlights near the anchors from the first frame on: the reference shows them too.
+      std::vector<cv::Point2d> points;
+      for (const auto& a : anchors_) points.push_back(a.region.point);
+      speculars_ = makeSpeculars(points, o_.radius_px, o_.size, o_.seed);
+      rng_ = cv::RNG(o_.seed);
+      first_ = render(0, &mask);
+    }
     reference_ = first_.frame.image.clone();
-    anchors_ = pickAnchors(reference_, o_.anchors, o_.radius_px, 2.5 * o_.radius_px, mask);
     first_.truth = truths(0, first_.frame.image.size(), mask);
   }
   int frameCount() const override { return o_.frames; }
@@ -96,16 +105,47 @@ class WarpedSequence final : public EvalSequence {
   }
   std::vector<AnchorTruth> truths(int k, cv::Size size, const cv::Mat& mask) const {
     std::vector<AnchorTruth> out;
-    for (const auto& a : anchors_) out.push_back(truthFor(truthH(k), a, size, mask));
+    for (const auto& a : anchors_) {
+      const cv::Matx33d h = pointTruth(k, a.region.point);
+      out.push_back(truthFor(h, a, size, mask));
+      const cv::Point2d p = applyHomography(h, a.region.point);
+      out.back().centre_inside =
+          p.x >= 0 && p.y >= 0 && p.x <= size.width - 1 && p.y <= size.height - 1;
+    }
     return out;
+  }
+  // The camera's homography, moved so that the anchor's point lands where the deformed tissue
+  // shows it.
+  cv::Matx33d pointTruth(int k, const cv::Point2d& point) const {
+    const cv::Matx33d h = truthH(k);
+    if (!o_.breathing.active()) return h;
+    const double t = k / o_.fps;
+    const cv::Matx33d texture_to_frame = cameraHomography(o_.camera(t), o_.size);
+    const cv::Point2d u0 = applyHomography(h0_.inv(), point);
+    const cv::Point2d shown =
+        applyHomography(texture_to_frame, o_.breathing.shownAt(u0, t));
+    const cv::Point2d rigid = applyHomography(h, point);
+    return translation(shown.x - rigid.x, shown.y - rigid.y) * h;
+  }
+  cv::Mat tissueAt(double t) const {
+    auto at = [this](double s) { return cameraHomography(o_.camera(s), o_.size); };
+    auto view = [&](double s) {
+      return viewTexture(o_.texture, at(s), o_.breathing, s, o_.size, o_.mirror_texture);
+    };
+    if (!o_.motion_blur) return view(t);
+    return motionBlurred(view, at, t, 0.5 / o_.fps, o_.size);
+  }
+  double exposureAt(int k) const {
+    if (o_.exposure_jitter <= 0) return 1.0;
+    // Auto-exposure hunting: a random level per frame, a little smoothed.
+    auto level = [&](int i) { return cv::RNG(o_.seed * 7919 + 13 * i).gaussian(1.0); };
+    return 1.0 + o_.exposure_jitter * std::clamp(0.7 * level(k) + 0.3 * level(k - 1), -2.0, 2.0);
   }
   EvalFrame render(int k, cv::Mat* mask_out) {
     const double t = k / o_.fps;
-    const cv::Matx33d h = cameraHomography(o_.camera(t), o_.size);
     EvalFrame f;
     // Beyond the texture: the dark box floor (a mirrored texture would hold copies of anchors).
-    cv::warpPerspective(o_.texture, f.frame.image, h, o_.size, cv::INTER_LINEAR,
-                        cv::BORDER_CONSTANT, cv::Scalar(22, 20, 20));
+    f.frame.image = tissueAt(t);
     cv::Mat mask;
     if (o_.occluders) {
       std::vector<cv::Point2d> points;
@@ -117,8 +157,11 @@ class WarpedSequence final : public EvalSequence {
     if (k == 0) first_mask_ = mask;
     const double sigma = o_.blur_sigma ? o_.blur_sigma(t) : 0.0;
     if (sigma > 0.3) cv::GaussianBlur(f.frame.image, f.frame.image, cv::Size(), sigma);
-    const double gain = o_.gain ? o_.gain(t) : 1.0;
+    const double gain = (o_.gain ? o_.gain(t) : 1.0) * exposureAt(k);
     if (std::abs(gain - 1) > 1e-3) f.frame.image.convertTo(f.frame.image, -1, gain, 0);
+    if (o_.vignette) applyVignette(f.frame.image, o_.vignette(t));
+    // Highlights saturate the sensor whatever the exposure.
+    paintSpeculars(f.frame.image, speculars_, t);
     addNoise(f.frame.image, o_.noise_sigma, rng_);
     f.frame.index = k;
     f.frame.pts_us = static_cast<int64_t>(std::llround(t * 1e6));
@@ -131,6 +174,7 @@ class WarpedSequence final : public EvalSequence {
   cv::Matx33d h0_;
   EvalFrame first_;
   cv::Mat first_mask_;
+  std::vector<Specular> speculars_;
   int k_ = 0;
 };
 

@@ -19,6 +19,7 @@
 
 #include "media/frame.h"
 #include "media/frame_source.h"
+#include "bench/eval_anchors_tissue.h"
 #include "tracking/anchor/anchor_region.h"
 
 namespace lapar {
@@ -29,6 +30,7 @@ struct AnchorTruth {
   cv::Matx33d h = cv::Matx33d::eye();  // reference -> frame
   double inside = 1.0;                 // fraction of the region inside the frame
   double occluded = 0.0;               // fraction of the region an instrument covers
+  bool centre_inside = true;           // the anchor's point is inside the frame
 };
 
 struct EvalFrame {
@@ -83,6 +85,12 @@ struct WarpedOptions {
   std::function<double(double)> gain;        // brightness factor over time (default 1)
   std::function<double(double)> blur_sigma;  // Gaussian blur over time (default 0)
   double noise_sigma = 2.0;                  // sensor noise, 8-bit levels
+  bool motion_blur = false;                  // integrated along the motion over half a frame
+  bool mirror_texture = false;               // beyond the texture, its mirror image (no floor)
+  Breathing breathing;                       // non-rigid deformation of the tissue
+  bool speculars = false;                    // highlights fixed to the light, flickering
+  std::function<double(double)> vignette;    // radial fall-off strength over time (default 0)
+  double exposure_jitter = 0;                // frame-to-frame exposure flicker (fraction)
   OccluderPath occluders;
   int anchors = 4;
   double radius_px = 60;
