@@ -671,10 +671,91 @@ def section_anchors(results):
     return lines
 
 
+
+TISSUE_CMD = "EVAL_PLAN=tissue bench/eval_anchors.sh build"
+TISSUE_RULES = ("glare", "relative-texture", "background-prediction", "carry")
+
+
+def tissue_cell(row):
+    return f"{pct(row['success_rate'])} / {pct(row['wrong_rate'])}" if row else "-"
+
+
+def tissue_rows(rows):
+    """Per condition: the held-out rows per method and the tuning rows per ablation label."""
+    conditions = []
+    for r in rows:
+        name = r["group"].split(" [")[0]
+        if name not in conditions:
+            conditions.append(name)
+    find = lambda name, method, label: next(
+        (r for r in rows if r["group"] == name + label and r["method"] == method), None)
+    return conditions, find
+
+
+def tissue_targets(conditions, find):
+    held = [find(c, "lapar", "") for c in conditions]
+    held = [r for r in held if r]
+    if not held:
+        return []
+    low = min(held, key=lambda r: r["success_rate"])
+    wrong = max(held, key=lambda r: r["wrong_rate"])
+    behind = [c for c in conditions if find(c, "lapar", "") and any(
+        find(c, m, "") and find(c, m, "")["success_rate"] >= find(c, "lapar", "")["success_rate"]
+        for m in ("csrt", "thesis"))]
+    return [(">= 99 % within 24 px in every condition (held-out textures)",
+             f"lowest {pct(low['success_rate'])} ({low['group']})", low["success_rate"] >= 0.99),
+            ("tracking while > 24 px off <= 0.5 % in every condition",
+             f"largest {pct(wrong['wrong_rate'])} ({wrong['group']})", wrong["wrong_rate"] <= 0.005),
+            ("ahead of CSRT and the thesis's point LK in every condition",
+             "level or behind in " + ", ".join(behind) if behind else "ahead everywhere",
+             not behind)]
+
+
+def section_anchor_tissue(results):
+    lines = ["## Anchors on real tissue", "",
+             "The conditions of the project's independent evaluation, rebuilt on real tissue "
+             "(`eval_anchors` groups `tissue-*`, `bench/eval_anchors_tissue.h`): 640x480, 4 "
+             "anchors of radius 40 px placed on the first frame, 10 s, every frame with the "
+             "anchor's point in the picture counted (covered, blurred or partly out of view "
+             "alike); motion blur integrated along the camera's motion in every condition. "
+             "Held out (never tuned on): the EndoVis'17 and SurgT tissue. Tuning: a mosaic of "
+             "four cholec-train frames, where each rule of the tracker is also switched off "
+             "(the ablation). Each cell: within 24 px / tracking while more than 24 px off.", ""]
+    part = results.get("anchors", {}).get("parts", {}).get("tissue")
+    if not part:
+        return lines + not_rerun(TISSUE_CMD)
+    rows = [r for doc in part["runs"] for r in doc["rows"]]
+    conditions, find = tissue_rows(rows)
+    lines += run_lines(part)
+    lines += targets_table(tissue_targets(conditions, find))
+    header = ["condition", "lapar", "thesis LK", "CSRT", "lapar ms/frame", "tuning: lapar"]
+    header += [f"no {rule}" for rule in TISSUE_RULES]
+    body = []
+    for c in conditions:
+        lapar = find(c, "lapar", "")
+        body.append([c, tissue_cell(lapar), tissue_cell(find(c, "thesis", "")),
+                     tissue_cell(find(c, "csrt", "")),
+                     num(lapar["ms_per_frame"]) if lapar else "-",
+                     tissue_cell(find(c, "lapar", " [tuning]"))]
+                    + [tissue_cell(find(c, "lapar", f" [tuning, no {rule}]"))
+                       for rule in TISSUE_RULES])
+    lines += [""] + table(header, body) + [""]
+    lines += ["Rules (`LaparTrackerParams`, `TemplateParams`): glare (saturated pixels and a "
+              "margin left out of features, exposure and appearance, and filled before LK), "
+              "relative texture (a blurred reference judged on its own most textured cells), "
+              "background prediction (the camera's motion over the whole picture predicts "
+              "every anchor), carry (an anchor that cannot verify itself is reported where the "
+              "background takes it, for at most 90 frames in view, while verified anchors "
+              "agree).", "",
+              "Known gaps: synthetic instruments and highlights on real tissue textures, not "
+              "real footage with its own truth; the lesson-render measure (pins rendered and "
+              "found again) is not built yet; cost at 1080p is in the section above.", ""]
+    return lines
+
 # ---------------------------------------------------------------------------------------------
 
 SECTIONS = (section_setup, section_render, section_lessons, section_motion, section_stereo, section_gltf,
-            section_tips, section_anchors)
+            section_tips, section_anchors, section_anchor_tissue)
 
 
 def wrap(lines):

@@ -97,38 +97,164 @@ void paintOccluder(int k, cv::Mat& image, const cv::Matx33d& truth, cv::Point2d 
   texture()(cv::Rect(20, 20, w, h))(clipped - box.tl()).copyTo(image(clipped));
 }
 
-TEST(LaparAnchors, FullyCoveredIsNeverTrackingAndIsReacquired) {
-  const AnchorSpec a = pointAnchor("a", {240, 180});
+// Frames 12..23 of a panning view with the anchor fully covered by a textured patch.
+std::vector<SceneFrame> coveredAnchorFrames(const AnchorSpec& a) {
   auto view = [](int k) { return viewOf(kFrame, {500 + 2.0 * k, 400 + 1.0 * k}); };
   std::vector<SceneFrame> frames = renderSequence(texture(), kFrame, 40, view);
   for (auto& f : frames) {
     cv::Mat image = f.frame.image;
     paintOccluder(static_cast<int>(f.frame.index), image, f.truth, a.region.point);
   }
-  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  return frames;
+}
+
+// Per frame of coveredAnchorFrames: the anchor's state, and its error when it has a pose.
+struct CoveredRun {
+  std::vector<AnchorState> states;
+  std::vector<double> errors;
+};
+
+CoveredRun trackCovered(const LaparTrackerParams& params) {
+  const AnchorSpec a = pointAnchor("a", {240, 180});
+  const std::vector<SceneFrame> frames = coveredAnchorFrames(a);
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar, params);
   tracker->addAnchor(a, frames[0].frame.image);
-  int first_good_after = -1, lost_frames = 0;
+  CoveredRun run;
   for (const SceneFrame& f : frames) {
-    const AnchorState s = tracker->update(f.frame)[0];
-    const int k = static_cast<int>(f.frame.index);
-    const double error = pointError(s.reference_to_frame, f.truth, a.region.point);
-    if (hasPose(s.status)) {
-      EXPECT_LT(error, 2.0) << "tracking but wrong at frame " << k;
+    run.states.push_back(tracker->update(f.frame)[0]);
+    run.errors.push_back(pointError(run.states.back().reference_to_frame, f.truth,
+                                    a.region.point));
+  }
+  return run;
+}
+
+TEST(LaparAnchors, FullyCoveredIsCarriedByTheBackgroundAndVerifiedAgain) {
+  const CoveredRun run = trackCovered({});
+  for (int k = 0; k < static_cast<int>(run.states.size()); ++k) {
+    const AnchorState& s = run.states[k];
+    ASSERT_TRUE(hasPose(s.status)) << "frame " << k;
+    EXPECT_LT(run.errors[k], 2.0) << "frame " << k;
+    if (k >= 12 && k < 24) {
+      EXPECT_LT(s.confidence, 0.5) << "carried, frame " << k;
+      EXPECT_EQ(s.inliers, 0) << "frame " << k;
     }
+  }
+  // Verified again (full confidence) soon after the region is clear.
+  int verified_after = -1;
+  for (int k = 28; k < static_cast<int>(run.states.size()) && verified_after < 0; ++k)
+    if (run.states[k].inliers > 0) verified_after = k;
+  ASSERT_GE(verified_after, 0) << "never verified again";
+  EXPECT_LE(verified_after - 28, 5);
+}
+
+TEST(LaparAnchors, FullyCoveredIsNeverTrackingWithoutCarrying) {
+  LaparTrackerParams params;
+  params.carry_max_frames = 0;
+  const CoveredRun run = trackCovered(params);
+  int first_good_after = -1, lost_frames = 0;
+  for (int k = 0; k < static_cast<int>(run.states.size()); ++k) {
+    const AnchorState& s = run.states[k];
+    if (hasPose(s.status)) EXPECT_LT(run.errors[k], 2.0) << "tracking but wrong at frame " << k;
     if (k >= 12 && k < 24) {
       EXPECT_EQ(s.status, AnchorStatus::kLost) << "frame " << k;
       EXPECT_EQ(s.confidence, 0.0);
       ++lost_frames;
     }
-    if (k == 23) {
-      EXPECT_GT(s.time_since_good_s, 0.3);
-    }
+    if (k == 23) EXPECT_GT(s.time_since_good_s, 0.3);
     if (k >= 28 && first_good_after < 0 && hasPose(s.status)) first_good_after = k;
   }
   EXPECT_EQ(lost_frames, 12);
   ASSERT_GE(first_good_after, 0) << "never re-acquired";
-  EXPECT_LE(first_good_after - 28, 5) << "re-acquired " << first_good_after - 28
-                                      << " frames after the region came back";
+  EXPECT_LE(first_good_after - 28, 5);
+}
+
+TEST(LaparAnchors, CarryingEndsAtItsLimit) {
+  LaparTrackerParams params;
+  params.carry_max_frames = 4;
+  const CoveredRun run = trackCovered(params);
+  // Covered from frame 12 on (half covered from 10): carried for at most 4 frames, then lost.
+  for (int k = 17; k < 24; ++k) EXPECT_EQ(run.states[k].status, AnchorStatus::kLost) << k;
+  for (int k = 0; k < static_cast<int>(run.states.size()); ++k)
+    if (hasPose(run.states[k].status)) EXPECT_LT(run.errors[k], 2.0) << "frame " << k;
+}
+
+TEST(LaparAnchors, GlareThatStaysWithTheLightDoesNotPullTheAnchor) {
+  // Saturated, flickering highlights with soft rims fixed in the picture (the light travels
+  // with the camera) over the anchors from the first frame on, while low-contrast tissue pans
+  // under them.
+  cv::Mat tissue;
+  texture().convertTo(tissue, -1, 0.35, 0.65 * cv::mean(texture())[0]);
+  const std::vector<cv::Point> glints = {{226, 170}, {252, 194}, {236, 204}, {118, 118},
+                                         {142, 140}, {126, 150}};
+  auto view = [](int k) { return viewOf(kFrame, {500 + 2.5 * k, 400 + 1.0 * k}); };
+  auto paint = [&](int k, cv::Mat& image) {
+    cv::Mat light = cv::Mat::zeros(image.size(), CV_8U);
+    for (size_t i = 0; i < glints.size(); ++i)
+      if ((k + static_cast<int>(i)) % 3 != 0)
+        cv::ellipse(light, glints[i], {20, 11}, 30.0 * i, 0, 360, 255, cv::FILLED);
+    cv::Mat rim;
+    cv::GaussianBlur(light, rim, {0, 0}, 3);
+    cv::max(image, rim, image);
+    image.setTo(255, light);
+  };
+  const auto frames = renderSequence(tissue, kFrame, 40, view, paint);
+  // Anchor-frames reported within 3 px, and those reported further off.
+  auto run = [&](const LaparTrackerParams& params) {
+    auto tracker = createAnchorTracker(TrackerMethod::kLapar, params);
+    const AnchorSpec a = pointAnchor("a", {240, 180}), b = pointAnchor("b", {130, 130});
+    tracker->addAnchor(a, frames[0].frame.image);
+    tracker->addAnchor(b, frames[0].frame.image);
+    std::pair<int, int> good_bad{0, 0};
+    for (const SceneFrame& f : frames) {
+      const auto states = tracker->update(f.frame);
+      for (size_t i = 0; i < 2; ++i) {
+        if (!hasPose(states[i].status)) continue;
+        const double e = pointError(states[i].reference_to_frame, f.truth,
+                                    (i ? b : a).region.point);
+        (e < 3.0 ? good_bad.first : good_bad.second)++;
+      }
+    }
+    return good_bad;
+  };
+  LaparTrackerParams without;
+  without.templ.glare_level = without.background.glare_level = 256;
+  without.carry_max_frames = 0;
+  LaparTrackerParams with;
+  with.carry_max_frames = 0;  // each anchor on its own
+  const auto [good_with, bad_with] = run(with);
+  const auto [good_without, bad_without] = run(without);
+  EXPECT_EQ(bad_with, 0);
+  EXPECT_GE(good_with, 76);  // of 80 anchor-frames
+  EXPECT_LT(good_without + 10, good_with) << "the scene does not test the rule";
+  std::printf("glare rule on: %d good, %d off; off: %d good, %d off\n", good_with, bad_with,
+              good_without, bad_without);
+}
+
+TEST(LaparAnchors, AnchorsMarkedOnABlurredFrameTrackFromThatFrame) {
+  // A fast camera: every frame, the reference included, is smeared; the anchor's cells are all
+  // flatter than the absolute texture floor.
+  cv::Mat tissue;
+  texture().convertTo(tissue, -1, 0.08, 0.92 * cv::mean(texture())[0]);
+  auto view = [](int k) { return viewOf(kFrame, {500 + 3.0 * k, 400}); };
+  auto smear = [](int, cv::Mat& image) { cv::GaussianBlur(image, image, {0, 0}, 5); };
+  const auto frames = renderSequence(tissue, kFrame, 10, view, smear, 0.5);
+  auto first_tracked = [&](const LaparTrackerParams& params) {
+    auto tracker = createAnchorTracker(TrackerMethod::kLapar, params);
+    const AnchorSpec a = pointAnchor("a", {240, 180});
+    tracker->addAnchor(a, frames[0].frame.image);
+    for (const SceneFrame& f : frames) {
+      const AnchorState s = tracker->update(f.frame)[0];
+      if (hasPose(s.status)) {
+        EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 2.0);
+        return static_cast<int>(f.frame.index);
+      }
+    }
+    return -1;
+  };
+  LaparTrackerParams without;
+  without.templ.relative_texture = 0;
+  EXPECT_EQ(first_tracked({}), 0);
+  EXPECT_NE(first_tracked(without), 0) << "the scene does not test the rule";
 }
 
 TEST(LaparAnchors, LeavesTheViewAndIsFoundWhenItReturns) {

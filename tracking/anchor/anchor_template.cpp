@@ -141,7 +141,61 @@ CornerMatches trackCorners(const std::vector<cv::Point2f>& corners,
   return m;
 }
 
+// The variance a cell needs to count as textured: the absolute floor, or for a region flat
+// everywhere (a blurred reference), a fraction of its median cell variance.
+double cellTextureFloor(const std::array<Moments, kCells * kCells>& cells, double relative) {
+  if (relative <= 0) return kMinCellVariance;
+  std::vector<double> variances;
+  for (const auto& c : cells)
+    if (c.n >= 12) variances.push_back(c.varA());
+  if (variances.empty()) return kMinCellVariance;
+  std::nth_element(variances.begin(), variances.begin() + variances.size() / 2, variances.end());
+  return std::min(kMinCellVariance,
+                  std::max(1.0, relative * variances[variances.size() / 2]));
+}
+
+// Removes the points that lie on a non-zero pixel of `mask`.
+template <typename P>
+void dropMasked(std::vector<P>& points, const cv::Mat& mask) {
+  std::erase_if(points, [&](const P& p) {
+    const cv::Point ip(cvRound(p.x), cvRound(p.y));
+    return cv::Rect(0, 0, mask.cols, mask.rows).contains(ip) && mask.at<uchar>(ip) != 0;
+  });
+}
+
 }  // namespace
+
+void fillGlare(cv::Mat& grey, const cv::Mat& glare) {
+  if (glare.empty() || cv::countNonZero(glare) == 0) return;
+  // Normalised convolution: the glare takes the smooth average of the tissue round it, so that
+  // its edges give LK no gradient at any pyramid level.
+  cv::Mat valid, values, weights;
+  cv::bitwise_not(glare, valid);
+  valid.convertTo(weights, CV_32F, 1.0 / 255);
+  grey.convertTo(values, CV_32F);
+  values = values.mul(weights);
+  const double sigma = std::max(4.0, 0.05 * std::max(grey.cols, grey.rows));
+  cv::GaussianBlur(values, values, cv::Size(), sigma);
+  cv::GaussianBlur(weights, weights, cv::Size(), sigma);
+  const double fallback = cv::mean(grey, valid)[0];
+  for (int y = 0; y < grey.rows; ++y)
+    for (int x = 0; x < grey.cols; ++x)
+      if (glare.at<uchar>(y, x)) {
+        const float w = weights.at<float>(y, x);
+        grey.at<uchar>(y, x) =
+            cv::saturate_cast<uchar>(w > 1e-3f ? values.at<float>(y, x) / w : fallback);
+      }
+}
+
+cv::Mat glareMask(const cv::Mat& grey, int level, int margin_px) {
+  cv::Mat mask;
+  cv::threshold(grey, mask, level - 0.5, 255, cv::THRESH_BINARY);
+  if (margin_px > 0 && cv::countNonZero(mask) > 0)
+    cv::dilate(mask, mask,
+               cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                         cv::Size(2 * margin_px + 1, 2 * margin_px + 1)));
+  return mask;
+}
 
 AnchorTemplate::AnchorTemplate(const AnchorSpec& spec, const cv::Mat& reference,
                                const TemplateParams& params)
@@ -182,13 +236,17 @@ AnchorTemplate::Scale AnchorTemplate::makeScale(const cv::Mat& reference, double
   cv::fillPoly(sc.support_mask,
                std::vector<std::vector<cv::Point>>{toIntPolygon(sc.to_reference.inv(), support_)},
                255);
+  sc.glare = glareMask(sc.patch, params_.glare_level, params_.glare_margin_px);
+  // The patch is sampled for appearance with glare left out; its pyramids see no glare edges.
+  cv::Mat filled = sc.patch.clone();
+  fillGlare(filled, sc.glare);
   for (const double sigma : params_.blur_levels_px) {
     Blurred b;
     cv::Mat blurred;  // a new buffer: blurring into a header of patch would blur the patch
     if (sigma > 0)
-      cv::GaussianBlur(sc.patch, blurred, cv::Size(), sigma);
+      cv::GaussianBlur(filled, blurred, cv::Size(), sigma);
     else
-      blurred = sc.patch;
+      blurred = filled;
     b.sharpness = sharpness(blurred, sc.support_mask);
     cv::buildOpticalFlowPyramid(blurred, b.pyramid, params_.window, params_.max_level, true,
                                 cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
@@ -202,6 +260,9 @@ void AnchorTemplate::detectCorners() {
   std::vector<cv::Point2f> picked;
   cv::Mat mask;
   cv::erode(scales_.front().support_mask, mask, cv::Mat(), cv::Point(-1, -1), 2);
+  // No corner whose LK window reaches glare: its edge moves with the light, not the tissue.
+  mask.setTo(0, glareMask(scales_.front().patch, params_.glare_level,
+                          params_.glare_margin_px + params_.window.width / 2));
   const double area = cv::countNonZero(mask);
   const double min_distance = std::clamp(std::sqrt(area / (params_.max_corners * 2.0)), 3.0, 12.0);
   // Candidates down to a weak response, then taken round-robin from a 4 x 4 grid (strongest
@@ -256,6 +317,7 @@ void AnchorTemplate::computeDescriptors(const cv::Mat& reference) {
                std::vector<std::vector<cv::Point>>{
                    toIntPolygon(translation(-crop.x, -crop.y), grown)},
                255);
+  mask.setTo(0, glareMask(reference(crop), params_.glare_level, params_.glare_margin_px + 4));
   // ORB's own pyramid spans 1.2^7 = 3.6x; a reference much sharper than the video (a plate
   // photo, a zoomed-in frame) is described at 1/3 and 1/9 of its size as well.
   int features = params_.acquire_features;
@@ -401,8 +463,9 @@ const AnchorTemplate::Blurred* AnchorTemplate::matchAppearance(
   result.ncc = all.ncc();
   int textured = 0, clear = 0;
   Moments matching;
+  const double floor = cellTextureFloor(cells, params_.relative_texture);
   for (const auto& c : cells) {
-    if (c.n < 12 || c.varA() < kMinCellVariance) continue;
+    if (c.n < 12 || c.varA() < floor) continue;
     ++textured;
     if (c.ncc() < kClearCellNcc) continue;
     ++clear;
@@ -416,6 +479,26 @@ const AnchorTemplate::Blurred* AnchorTemplate::matchAppearance(
     warped = exposed;
   }
   return &blur;
+}
+
+// Leaves out the samples where the reference or the frame shows glare, and the corners whose
+// window reaches glare in the frame; fills the frame's glare with the tissue round it.
+void AnchorTemplate::excludeGlare(const Scale& sc, cv::Mat& warped,
+                                  std::vector<cv::Point>& grid, std::vector<uchar>& usable) const {
+  if (params_.glare_level > 255) return;
+  dropMasked(grid, sc.glare);
+  const cv::Mat frame_glare = glareMask(warped, params_.glare_level, params_.glare_margin_px);
+  if (cv::countNonZero(frame_glare) == 0) return;
+  dropMasked(grid, frame_glare);
+  fillGlare(warped, frame_glare);
+  cv::Mat near;
+  cv::dilate(frame_glare, near,
+             cv::getStructuringElement(cv::MORPH_RECT, params_.window));
+  for (size_t j = 0; j < usable.size(); ++j) {
+    const cv::Point ip(cvRound(sc.corners[j].x), cvRound(sc.corners[j].y));
+    if (usable[j] && cv::Rect(0, 0, near.cols, near.rows).contains(ip) && near.at<uchar>(ip))
+      usable[j] = 0;
+  }
 }
 
 Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::Matx33d& guess,
@@ -432,12 +515,13 @@ Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::M
 
   // Which corners the frame shows (with room for their window), and a gain / bias correction
   // from the support's pixels that it shows.
-  const std::vector<uchar> usable = usableCorners(*view, mask, result);
+  std::vector<uchar> usable = usableCorners(*view, mask, result);
   if (result.visible < minCorners(spec_.model)) return result;
   cv::Mat warped;
   cv::warpPerspective(*view->source, warped, view->m, sc.patch.size(),
                       cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-  const std::vector<cv::Point> grid = supportSamples(*view);
+  std::vector<cv::Point> grid = supportSamples(*view);
+  excludeGlare(sc, warped, grid, usable);
   if (grid.size() < 16) return result;
   const Blurred* blur = matchAppearance(sc, grid, warped, result);
   if (!blur) return result;

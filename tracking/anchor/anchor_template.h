@@ -36,7 +36,21 @@ struct TemplateParams {
   // Copies of the template blurred by these sigmas (template pixels): registration uses the
   // one whose sharpness matches the frame's, as LK between a sharp and a blurred patch fails.
   std::vector<double> blur_levels_px = {0.0, 1.0, 1.8, 2.8, 4.0};
+  // Glare: specular highlights saturate and stay with the endoscope's light, not the tissue, so
+  // pixels this bright (grey level) in the reference or the frame, and a margin round them,
+  // take no part in features, exposure or appearance. 256 turns the rule off.
+  int glare_level = 235;
+  int glare_margin_px = 4;
+  // A region whose cells are all flatter than the absolute texture floor (a blurred reference)
+  // is judged on its own most textured cells: those with at least this fraction of the
+  // median cell variance. 0 turns the rule off.
+  double relative_texture = 0.25;
 };
+
+// Pixels at or above `level`, grown by `margin_px` (CV_8U, 255 = glare).
+cv::Mat glareMask(const cv::Mat& grey, int level, int margin_px);
+// Replaces the glare pixels of `grey` with a smooth average of the pixels round them.
+void fillGlare(cv::Mat& grey, const cv::Mat& glare);
 
 struct Registration {
   bool ok = false;
@@ -60,6 +74,7 @@ class AnchorTemplate {
   AnchorTemplate(const AnchorSpec& spec, const cv::Mat& reference, const TemplateParams& params);
 
   const AnchorSpec& spec() const { return spec_; }
+  const TemplateParams& params() const { return params_; }
   cv::Size referenceSize() const { return reference_size_; }
   // The tracked support region and its bounding box's corners (reference pixels).
   const std::vector<cv::Point2d>& support() const { return support_; }
@@ -90,6 +105,7 @@ class AnchorTemplate {
     cv::Matx33d to_reference;               // template pixels -> reference pixels
     cv::Mat patch;                          // grey, support bbox + margin
     cv::Mat support_mask;                   // 255 inside the support
+    cv::Mat glare;                          // 255 where the reference shows glare
     std::vector<Blurred> blurred;           // per blur level, the sharpest first
     std::vector<cv::Point2f> corners;       // the corner features, template pixels
   };
@@ -103,6 +119,8 @@ class AnchorTemplate {
   std::vector<cv::Point> supportSamples(const View& view) const;
   const Blurred* matchAppearance(const Scale& scale, const std::vector<cv::Point>& grid,
                                  cv::Mat& warped, Registration& result) const;
+  void excludeGlare(const Scale& scale, cv::Mat& warped, std::vector<cv::Point>& grid,
+                    std::vector<uchar>& usable) const;
   void detectCorners();
   void computeDescriptors(const cv::Mat& reference);
   double sharpness(const cv::Mat& patch, const cv::Mat& mask) const;

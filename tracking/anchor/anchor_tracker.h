@@ -9,7 +9,9 @@
 //     for (const AnchorState& a : tracker->update(*frame)) ...  // one state per anchor
 //
 // update() must see the frames of one video in order. A tracker draws nothing (see debug() for
-// what a debug layer may show) and never reports tracking without a model it has verified.
+// what a debug layer may show) and never reports tracking without a model it has verified, or
+// (lapar) one carried from a verified model by the camera's measured motion for a bounded time
+// (LaparTrackerParams::carry_max_frames; confidence below 0.5, inliers 0).
 
 #include <cstdint>
 #include <limits>
@@ -22,6 +24,7 @@
 #include "media/frame.h"
 #include "tracking/anchor/anchor_region.h"
 #include "tracking/anchor/anchor_template.h"
+#include "tracking/anchor/background_motion.h"
 #include "tracking/anchor/frame_pyramid.h"
 #include "tracking/scene_state.h"
 
@@ -84,6 +87,20 @@ struct LaparTrackerParams {
   int acquire_features = 1500;        // ORB keypoints per frame while an anchor is lost
   int first_acquire_features = 2500;  // ... while one has never been found
   int acquire_max_side_px = 1280;     // ORB runs on the first pyramid level at most this wide
+  // The camera's motion measured on the whole picture (BackgroundMotion) predicts every anchor;
+  // off, an anchor is predicted from its own constant velocity.
+  bool background_prediction = true;
+  BackgroundMotionParams background;
+  // Carrying: an anchor that cannot verify itself this frame (an instrument over it, blur, part
+  // of it out of view) is still reported where the background motion takes it, for at most
+  // carry_max_frames in view since it was last verified (frames out of the picture, where it is
+  // not reported, do not count), while its point is in the picture or within carry_border_px
+  // of it (a prediction made while the anchor was away has drifted about that much), and the
+  // anchors verified on this frame and the one before mostly moved as the background did (their
+  // points within carry_agreement_px). 0 turns carrying off.
+  int carry_max_frames = 90;
+  double carry_border_px = 16.0;
+  double carry_agreement_px = 4.0;
   TemplateParams templ;
 };
 

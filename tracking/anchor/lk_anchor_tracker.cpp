@@ -15,6 +15,11 @@ namespace {
 
 int minInliers(MotionModel model) { return std::max(8, 2 * minimalSampleSize(model) + 2); }
 
+bool glare(const cv::Mat& grey, const cv::Point2f& p, int level) {
+  const cv::Point ip(cvRound(p.x), cvRound(p.y));
+  return cv::Rect(0, 0, grey.cols, grey.rows).contains(ip) && grey.at<uchar>(ip) >= level;
+}
+
 bool masked(const cv::Mat& mask, const cv::Point2f& p) {
   if (mask.empty()) return false;
   const cv::Point ip(cvRound(p.x), cvRound(p.y));
@@ -29,20 +34,25 @@ struct LkAnchorTracker::Track {
   bool ever_found = false;
   bool good_last_frame = false;        // points / h are from the previous frame
   bool followed = false;               // tracked from the previous frame into this one
+  bool verified = false;               // this frame's pose was verified (not carried)
+  bool verified_before = false;        // ... and the previous frame's
   std::optional<cv::Matx33d> predicted;  // while lost: where the camera's motion puts it
+  bool predicted_by_background = false;  // every step of `predicted` was a background motion
   cv::Matx33d h = cv::Matx33d::eye();  // last good model
   cv::Matx33d h_before = cv::Matx33d::eye();  // the good model one frame before h
   std::vector<cv::Point2f> points;     // per corner, where the previous frame showed it
   std::vector<uchar> alive;
   int inliers = 0;
   int lost_frames = 0;                 // since the last good frame
+  int unverified_in_view = 0;          // of those, frames with its point in the picture
   double confidence = 0.0;
   int64_t first_seen_us = kNever;
   int64_t last_good_us = kNever;
   AnchorDebug debug;
 };
 
-LkAnchorTracker::LkAnchorTracker(const LaparTrackerParams& params) : params_(params) {}
+LkAnchorTracker::LkAnchorTracker(const LaparTrackerParams& params)
+    : params_(params), background_(params.background) {}
 LkAnchorTracker::~LkAnchorTracker() = default;
 
 void LkAnchorTracker::addAnchor(const AnchorSpec& spec, const cv::Mat& reference) {
@@ -65,6 +75,10 @@ std::vector<AnchorState> LkAnchorTracker::update(const Frame& frame,
   const bool continuous = have_previous_ && previous_.size() == current_.size();
   have_previous_ = true;
   keypoints_.reset();
+  motion_.reset();
+  if (continuous && params_.background_prediction)
+    motion_ = background_.estimate(previous_, current_);
+
   // Tracked anchors first: their motion carries the lost ones' predicted place along.
   std::vector<Track*> searching;
   std::vector<Track*> lost_before;  // lost on an earlier frame: their prediction is a frame old
@@ -73,22 +87,47 @@ std::vector<AnchorState> LkAnchorTracker::update(const Frame& frame,
     if (track.first_seen_us == kNever) track.first_seen_us = frame.pts_us;
     track.debug = AnchorDebug{track.templ->spec().id, {}, {}, {}};
     track.followed = false;
+    track.verified_before = continuous && track.verified;
+    track.verified = false;
     if (!continuous) track.good_last_frame = false;
     if (!track.good_last_frame) lost_before.push_back(&track);
     if (!track.good_last_frame || !follow(track, instrument_mask)) searching.push_back(&track);
   }
   const std::optional<cv::Matx33d> motion = continuous ? cameraMotion() : std::nullopt;
-  for (Track* track : lost_before)
-    if (track->predicted)
-      track->predicted = motion ? std::optional(*motion * *track->predicted) : std::nullopt;
-  for (Track* track : searching)
-    if (!acquire(*track, instrument_mask)) recordFailure(*track);
+  for (Track* track : lost_before) {
+    if (!track->predicted) continue;
+    track->predicted = motion ? std::optional(*motion * *track->predicted) : std::nullopt;
+    track->predicted_by_background &= motion_.has_value();
+  }
+  for (Track* track : searching) {
+    if (acquire(*track, instrument_mask)) continue;
+    if (mayCarry(*track))
+      carry(*track);
+    else
+      recordFailure(*track);
+  }
   std::vector<AnchorState> states;
   for (const auto& t : tracks_) states.push_back(stateOf(*t));
   return states;
 }
 
+// The anchors verified on this frame and the one before are the witnesses: the background
+// motion must move at least half of them as they moved.
+bool LkAnchorTracker::backgroundAgrees() const {
+  if (!motion_) return false;
+  int witnesses = 0, agreeing = 0;
+  for (const auto& t : tracks_) {
+    if (!t->followed || !t->verified_before) continue;
+    ++witnesses;
+    const cv::Point2d p = t->templ->spec().region.point;
+    agreeing += cv::norm(applyHomography(motion_->h * t->h_before, p) -
+                         applyHomography(t->h, p)) <= params_.carry_agreement_px;
+  }
+  return 2 * agreeing >= witnesses;
+}
+
 std::optional<cv::Matx33d> LkAnchorTracker::cameraMotion() const {
+  if (motion_) return motion_->h;
   // The frame-to-frame motion of the best anchor followed this frame (planar scenes: the same
   // for every anchor on the plate).
   const Track* best = nullptr;
@@ -102,9 +141,7 @@ std::optional<cv::Matx33d> LkAnchorTracker::flowGuess(Track& track, const cv::Ma
   const MotionModel model = track.templ->spec().model;
   std::vector<cv::Point2f> from, to;
   std::vector<int> index;
-  // Constant velocity: the last frame-to-frame motion, applied again.
-  const cv::Matx33d motion =
-      params_.predict ? cv::Matx33d(track.h * track.h_before.inv()) : cv::Matx33d::eye();
+  const cv::Matx33d motion = predictedPose(track) * track.h.inv();
   for (size_t j = 0; j < track.points.size(); ++j) {
     if (!track.alive[j]) continue;
     from.push_back(track.points[j]);
@@ -128,6 +165,8 @@ std::optional<cv::Matx33d> LkAnchorTracker::flowGuess(Track& track, const cv::Ma
         !(cv::norm(back[k] - from[k]) <= params_.max_fb_px))
       continue;
     if (masked(mask, to[k])) continue;
+    const int level = track.templ->params().glare_level;
+    if (glare(previous_.grey(), from[k], level) || glare(current_.grey(), to[k], level)) continue;
     src.push_back(track.templ->corners()[index[k]]);
     dst.push_back(to[k]);
   }
@@ -142,8 +181,7 @@ std::optional<cv::Matx33d> LkAnchorTracker::flowGuess(Track& track, const cv::Ma
 bool LkAnchorTracker::follow(Track& track, const cv::Mat& mask) {
   const std::optional<cv::Matx33d> flow = flowGuess(track, mask);
   // Without a flow model the prediction is still worth registering from (a blurred frame).
-  const cv::Matx33d predicted =
-      params_.predict ? cv::Matx33d(track.h * track.h_before.inv() * track.h) : track.h;
+  const cv::Matx33d predicted = predictedPose(track);
   // A flow model is good to a pixel: refine it on level 0 (robust to partial occlusion), and
   // on the coarse levels too only if that fails or there is no flow model.
   Registration reg;
@@ -158,7 +196,50 @@ bool LkAnchorTracker::follow(Track& track, const cv::Mat& mask) {
   }
   // Lost this frame: searched for at once, from where it should have been.
   track.predicted = predicted;
+  track.predicted_by_background = motion_.has_value();
   return false;
+}
+
+// Where the anchor should be this frame: moved as the background moved, or else at its own
+// constant velocity.
+cv::Matx33d LkAnchorTracker::predictedPose(const Track& track) const {
+  if (motion_) return motion_->h * track.h;
+  return params_.predict ? cv::Matx33d(track.h * track.h_before.inv() * track.h) : track.h;
+}
+
+bool LkAnchorTracker::mayCarry(const Track& track) const {
+  if (params_.carry_max_frames <= 0 || !track.ever_found || !track.predicted ||
+      !track.predicted_by_background)
+    return false;
+  if (track.unverified_in_view >= params_.carry_max_frames || !backgroundAgrees()) return false;
+  // Only where someone could see it: out of the picture it is searched for, not reported.
+  return pointInView(*track.predicted, track, params_.carry_border_px);
+}
+
+bool LkAnchorTracker::pointInView(const cv::Matx33d& h, const Track& track,
+                                  double margin_px) const {
+  const cv::Point2d p = applyHomography(h, track.templ->spec().region.point);
+  return p.x >= -margin_px && p.y >= -margin_px &&
+         p.x <= current_.size().width - 1 + margin_px &&
+         p.y <= current_.size().height - 1 + margin_px;
+}
+
+void LkAnchorTracker::carry(Track& track) {
+  const cv::Matx33d step = *track.predicted * track.h.inv();
+  track.h_before = track.good_last_frame ? track.h : *track.predicted;
+  for (auto& p : track.points) p = cv::Point2f(applyHomography(step, cv::Point2d(p)));
+  if (!track.good_last_frame) track.alive.assign(track.alive.size(), 0);  // stale points
+  track.h = *track.predicted;
+  track.predicted.reset();
+  track.good_last_frame = true;
+  track.followed = false;
+  track.status = AnchorStatus::kTracking;
+  ++track.lost_frames;  // frames since it was last verified
+  ++track.unverified_in_view;
+  track.inliers = 0;
+  track.confidence = 0.5 * (1.0 - double(track.unverified_in_view) / params_.carry_max_frames);
+  for (const auto& p : mapPoints(track.h, track.templ->spec().region.outline))
+    track.debug.region.emplace_back(p);
 }
 
 bool LkAnchorTracker::acquire(Track& track, const cv::Mat& mask) {
@@ -173,7 +254,8 @@ bool LkAnchorTracker::acquire(Track& track, const cv::Mat& mask) {
   const bool recent = track.lost_frames < params_.local_search_frames;
   bool may_be_in_view = true;
   if (track.predicted) {
-    guesses.push_back({*track.predicted, recent});
+    // A prediction carried by the background all along is as good as a recent position.
+    guesses.push_back({*track.predicted, recent || track.predicted_by_background});
     may_be_in_view = fractionInside(mapPoints(*track.predicted, templ.support()),
                                     current_.size()) >= params_.min_visible_fraction;
   }
@@ -227,9 +309,11 @@ void LkAnchorTracker::adopt(Track& track, const Registration& reg, bool continui
   track.inliers = reg.inliers;
   track.confidence = std::clamp(reg.inliers / (0.6 * reg.corners), 0.0, 1.0);
   track.good_last_frame = true;
+  track.verified = true;
   track.ever_found = true;
   track.predicted.reset();
   track.lost_frames = 0;
+  track.unverified_in_view = 0;
   track.last_good_us = current_.ptsUs();
   for (const auto& p : mapPoints(track.h, track.templ->spec().region.outline))
     track.debug.region.emplace_back(p);
@@ -245,6 +329,8 @@ void LkAnchorTracker::recordFailure(Track& track) {
   track.followed = false;
   track.status = track.ever_found ? AnchorStatus::kLost : AnchorStatus::kAcquiring;
   ++track.lost_frames;
+  if (pointInView(track.predicted ? *track.predicted : track.h, track, 0))
+    ++track.unverified_in_view;
   track.inliers = 0;
   track.confidence = 0.0;
 }

@@ -10,6 +10,9 @@
 // for every frame: where the motion of the anchors still tracked has carried it (planar
 // scenes), where it was, then anywhere with ORB, each candidate verified by registration.
 //
+// The camera's motion over the whole picture (BackgroundMotion) predicts every anchor, and
+// carries one that cannot verify itself for a bounded time (see LaparTrackerParams).
+//
 // Anchors whose reference image has the frame's size are first tried in place, so an anchor
 // marked on frame 0 of a video is found at once; on another video ORB finds it.
 //
@@ -46,6 +49,11 @@ class LkAnchorTracker final : public AnchorTracker {
   std::optional<cv::Matx33d> cameraMotion() const;
   std::optional<cv::Matx33d> flowGuess(Track& track, const cv::Mat& mask);
   bool acceptable(const Track& track, const Registration& reg, bool acquiring) const;
+  bool backgroundAgrees() const;
+  bool mayCarry(const Track& track) const;
+  bool pointInView(const cv::Matx33d& h, const Track& track, double margin_px) const;
+  void carry(Track& track);
+  cv::Matx33d predictedPose(const Track& track) const;
   void adopt(Track& track, const Registration& reg, bool continuing);
   void recordFailure(Track& track);
   AnchorState stateOf(const Track& track) const;
@@ -56,6 +64,8 @@ class LkAnchorTracker final : public AnchorTracker {
   FramePyramid previous_, current_;
   bool have_previous_ = false;
   std::optional<FrameKeypoints> keypoints_;  // of current_, computed when first needed
+  BackgroundMotion background_;
+  std::optional<BackgroundStep> motion_;  // previous_ -> current_, when the picture agrees on one
 };
 
 }  // namespace lapar
