@@ -226,8 +226,7 @@ TEST(LaparAnchors, GlareThatStaysWithTheLightDoesNotPullTheAnchor) {
   EXPECT_EQ(bad_with, 0);
   EXPECT_GE(good_with, 76);  // of 80 anchor-frames
   EXPECT_LT(good_without + 10, good_with) << "the scene does not test the rule";
-  std::printf("glare rule on: %d good, %d off; off: %d good, %d off\n", good_with, bad_with,
-              good_without, bad_without);
+  EXPECT_GT(bad_without, 0) << "without the rule glare pulls anchors off";
 }
 
 TEST(LaparAnchors, AnchorsMarkedOnABlurredFrameTrackFromThatFrame) {
@@ -255,6 +254,35 @@ TEST(LaparAnchors, AnchorsMarkedOnABlurredFrameTrackFromThatFrame) {
   without.templ.relative_texture = 0;
   EXPECT_EQ(first_tracked({}), 0);
   EXPECT_NE(first_tracked(without), 0) << "the scene does not test the rule";
+}
+
+TEST(LaparAnchors, BackgroundMotionPredictsThroughASuddenReversal) {
+  // The camera pans right, then jerks back at 36 px a frame: the anchor's own constant velocity
+  // predicts it 48 px the wrong way; the picture as a whole says where it went.
+  auto x = [](int k) { return k <= 10 ? 12.0 * k : 120.0 - 36.0 * (k - 10); };
+  auto view = [&](int k) { return viewOf(kFrame, {500 + x(k), 400}); };
+  // Smeared along the motion, as a fast camera's frames are.
+  auto smear = [&](int k, cv::Mat& image) {
+    const int length = static_cast<int>(std::abs(x(k) - x(k - 1)) / 2) | 1;
+    cv::blur(image, image, {length, 1});
+  };
+  const auto frames = renderSequence(texture(), kFrame, 16, view, smear);
+  auto lost_frames = [&](const LaparTrackerParams& params) {
+    auto tracker = createAnchorTracker(TrackerMethod::kLapar, params);
+    const AnchorSpec a = pointAnchor("a", {240, 180}, 30);
+    tracker->addAnchor(a, frames[0].frame.image);
+    int lost = 0;
+    for (const SceneFrame& f : frames) {
+      const AnchorState s = tracker->update(f.frame)[0];
+      if (!hasPose(s.status)) ++lost;
+      else EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 2.0);
+    }
+    return lost;
+  };
+  LaparTrackerParams own_velocity;
+  own_velocity.background_prediction = false;
+  EXPECT_EQ(lost_frames({}), 0);
+  EXPECT_GT(lost_frames(own_velocity), 2) << "the scene does not test the rule";
 }
 
 TEST(LaparAnchors, LeavesTheViewAndIsFoundWhenItReturns) {
