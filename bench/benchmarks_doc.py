@@ -699,16 +699,19 @@ def tissue_targets(conditions, find):
         return []
     low = min(held, key=lambda r: r["success_rate"])
     wrong = max(held, key=lambda r: r["wrong_rate"])
-    behind = [c for c in conditions if find(c, "lapar", "") and any(
-        find(c, m, "") and find(c, m, "")["success_rate"] >= find(c, "lapar", "")["success_rate"]
-        for m in ("csrt", "thesis"))]
+    rate = lambda c, m: find(c, m, "")["success_rate"] if find(c, m, "") else None
+    behind = [c for c in conditions if rate(c, "lapar") is not None and any(
+        rate(c, m) is not None and rate(c, m) > rate(c, "lapar") for m in ("csrt", "thesis"))]
+    level = [c for c in conditions if rate(c, "lapar") is not None and c not in behind and any(
+        rate(c, m) is not None and rate(c, m) == rate(c, "lapar") for m in ("csrt", "thesis"))]
     return [(">= 99 % within 24 px in every condition (held-out textures)",
              f"lowest {pct(low['success_rate'])} ({low['group']})", low["success_rate"] >= 0.99),
             ("tracking while > 24 px off <= 0.5 % in every condition",
              f"largest {pct(wrong['wrong_rate'])} ({wrong['group']})", wrong["wrong_rate"] <= 0.005),
             ("ahead of CSRT and the thesis's point LK in every condition",
-             "level or behind in " + ", ".join(behind) if behind else "ahead everywhere",
-             not behind)]
+             ("behind in " + ", ".join(behind) + "; " if behind else "")
+             + ("level with a baseline in " + ", ".join(level) if level else "ahead everywhere"),
+             False if behind else (None if level else True))]
 
 
 def section_anchor_tissue(results):
@@ -729,7 +732,7 @@ def section_anchor_tissue(results):
     lines += run_lines(part)
     lines += targets_table(tissue_targets(conditions, find))
     header = ["condition", "lapar", "thesis LK", "CSRT", "lapar ms/frame", "tuning: lapar"]
-    header += [f"no {rule}" for rule in TISSUE_RULES]
+    header += [f"without {rule}" for rule in TISSUE_RULES]
     body = []
     for c in conditions:
         lapar = find(c, "lapar", "")
@@ -737,7 +740,7 @@ def section_anchor_tissue(results):
                      tissue_cell(find(c, "csrt", "")),
                      num(lapar["ms_per_frame"]) if lapar else "-",
                      tissue_cell(find(c, "lapar", " [tuning]"))]
-                    + [tissue_cell(find(c, "lapar", f" [tuning, no {rule}]"))
+                    + [tissue_cell(find(c, "lapar", f" [tuning without {rule}]"))
                        for rule in TISSUE_RULES])
     lines += [""] + table(header, body) + [""]
     lines += ["Rules (`LaparTrackerParams`, `TemplateParams`): glare (saturated pixels and a "
@@ -749,7 +752,8 @@ def section_anchor_tissue(results):
               "agree).", "",
               "Known gaps: synthetic instruments and highlights on real tissue textures, not "
               "real footage with its own truth; the lesson-render measure (pins rendered and "
-              "found again) is not built yet; cost at 1080p is in the section above.", ""]
+              "found again) is not built yet; the background motion adds several ms a frame at "
+              "1080p, and the cost targets of the section above are not met.", ""]
     return lines
 
 # ---------------------------------------------------------------------------------------------

@@ -72,7 +72,7 @@ if [ "${EVAL_PLAN:-full}" = tissue ]; then
   {
     n=2
     for rule in "" glare relative-texture background-prediction carry; do
-      label=" [tuning${rule:+, no $rule}]"
+      label=" [tuning${rule:+ without $rule}]"
       "$EVAL" "${tissue[@]}" --textures cholec --methods lapar ${rule:+--ablate $rule} \
         --label "$label" --csv "$OUT/part$n.csv" --json "$OUT/part$n.json" \
         > "$OUT/part$n.md" 2> "$OUT/part$n.log"
@@ -129,7 +129,7 @@ wait
 } | tee "$OUT/table.md"
 echo "(* camera-motion class: the accuracy targets for camera motion apply)" | tee -a "$OUT/table.md"
 PART=accuracy
-[ "${EVAL_PLAN:-full}" = tissue ] && PART=tissue
+if [ "${EVAL_PLAN:-full}" = tissue ]; then PART=tissue SIZE=640x480 SYNTH_SIZE=- SYNTH_MOTIONS=-; fi
 python3 "$ROOT/bench/collect_results.py" --area anchors --part "$PART" \
   --command "EVAL_PLAN=${EVAL_PLAN:-full} bench/eval_anchors.sh $*" --started "$STARTED" \
   --load-start "$LOAD_START" --commit "$COMMIT" --set "plan=${EVAL_PLAN:-full}" \
