@@ -154,13 +154,17 @@ TEST(LaparAnchors, FullyCoveredIsNeverTrackingWithoutCarrying) {
   int first_good_after = -1, lost_frames = 0;
   for (int k = 0; k < static_cast<int>(run.states.size()); ++k) {
     const AnchorState& s = run.states[k];
-    if (hasPose(s.status)) EXPECT_LT(run.errors[k], 2.0) << "tracking but wrong at frame " << k;
+    if (hasPose(s.status)) {
+      EXPECT_LT(run.errors[k], 2.0) << "tracking but wrong at frame " << k;
+    }
     if (k >= 12 && k < 24) {
       EXPECT_EQ(s.status, AnchorStatus::kLost) << "frame " << k;
       EXPECT_EQ(s.confidence, 0.0);
       ++lost_frames;
     }
-    if (k == 23) EXPECT_GT(s.time_since_good_s, 0.3);
+    if (k == 23) {
+      EXPECT_GT(s.time_since_good_s, 0.3);
+    }
     if (k >= 28 && first_good_after < 0 && hasPose(s.status)) first_good_after = k;
   }
   EXPECT_EQ(lost_frames, 12);
@@ -175,7 +179,9 @@ TEST(LaparAnchors, CarryingEndsAtItsLimit) {
   // Covered from frame 12 on (half covered from 10): carried for at most 4 frames, then lost.
   for (int k = 17; k < 24; ++k) EXPECT_EQ(run.states[k].status, AnchorStatus::kLost) << k;
   for (int k = 0; k < static_cast<int>(run.states.size()); ++k)
-    if (hasPose(run.states[k].status)) EXPECT_LT(run.errors[k], 2.0) << "frame " << k;
+    if (hasPose(run.states[k].status)) {
+      EXPECT_LT(run.errors[k], 2.0) << "frame " << k;
+    }
 }
 
 TEST(LaparAnchors, GlareThatStaysWithTheLightDoesNotPullTheAnchor) {
@@ -274,8 +280,11 @@ TEST(LaparAnchors, BackgroundMotionPredictsThroughASuddenReversal) {
     int lost = 0;
     for (const SceneFrame& f : frames) {
       const AnchorState s = tracker->update(f.frame)[0];
-      if (!hasPose(s.status)) ++lost;
-      else EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 2.0);
+      if (!hasPose(s.status)) {
+        ++lost;
+      } else {
+        EXPECT_LT(pointError(s.reference_to_frame, f.truth, a.region.point), 2.0);
+      }
     }
     return lost;
   };
