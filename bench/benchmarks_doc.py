@@ -748,7 +748,7 @@ def section_anchor_tissue(results):
               "relative texture (a blurred reference judged on its own most textured cells), "
               "background prediction (the camera's motion over the whole picture predicts "
               "every anchor), carry (an anchor that cannot verify itself is reported where the "
-              "background takes it, for at most 90 frames in view, while verified anchors "
+              "background takes it, for at most 30 frames in view, while verified anchors "
               "agree).", "",
               "Known gaps: synthetic instruments and highlights on real tissue textures, not "
               "real footage with its own truth; the lesson-render measure (pins rendered and "

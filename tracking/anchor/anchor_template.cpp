@@ -317,7 +317,6 @@ void AnchorTemplate::computeDescriptors(const cv::Mat& reference) {
                std::vector<std::vector<cv::Point>>{
                    toIntPolygon(translation(-crop.x, -crop.y), grown)},
                255);
-  mask.setTo(0, glareMask(reference(crop), params_.glare_level, params_.glare_margin_px + 4));
   // ORB's own pyramid spans 1.2^7 = 3.6x; a reference much sharper than the video (a plate
   // photo, a zoomed-in frame) is described at 1/3 and 1/9 of its size as well.
   int features = params_.acquire_features;

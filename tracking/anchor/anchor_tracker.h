@@ -98,7 +98,7 @@ struct LaparTrackerParams {
   // of it (a prediction made while the anchor was away has drifted about that much), and the
   // anchors verified on this frame and the one before mostly moved as the background did (their
   // points within carry_agreement_px). 0 turns carrying off.
-  int carry_max_frames = 90;
+  int carry_max_frames = 30;
   double carry_border_px = 16.0;
   double carry_agreement_px = 4.0;
   TemplateParams templ;
