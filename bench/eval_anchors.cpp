@@ -221,8 +221,10 @@ const std::vector<Group> kGroups = {
     {"tissue-fast", false, Counting::kEveryFrame},      {"tissue-specular", false, Counting::kEveryFrame},
 };
 
-WarpedOptions warpedOptions(const std::string& group, const std::string& texture_name,
-                            const cv::Mat& texture, const Args& args, cv::Size size) {
+// What every warped sequence of a group and texture shares.
+WarpedOptions baseOptions(const std::string& group, const std::string& texture_name,
+                          const cv::Mat& texture, const Args& args, cv::Size size,
+                          double radius_px) {
   WarpedOptions o;
   o.name = group + "/" + texture_name;
   o.group = group;
@@ -230,8 +232,15 @@ WarpedOptions warpedOptions(const std::string& group, const std::string& texture
   o.size = size;
   o.frames = static_cast<int>(args.seconds * o.fps);
   o.anchors = args.anchors;
-  o.radius_px = args.radius * size.height / 1080.0;
+  o.radius_px = radius_px;
   o.seed = std::hash<std::string>{}(o.name);
+  return o;
+}
+
+WarpedOptions warpedOptions(const std::string& group, const std::string& texture_name,
+                            const cv::Mat& texture, const Args& args, cv::Size size) {
+  WarpedOptions o = baseOptions(group, texture_name, texture, args, size,
+                                args.radius * size.height / 1080.0);
   const cv::Point2d c0(texture.cols / 2.0, texture.rows / 2.0);
   const double r = o.radius_px;
   if (group == "pan") {
@@ -348,15 +357,7 @@ OccluderPath sweepingInstruments(cv::Size size) {
 
 WarpedOptions tissueOptions(const std::string& group, const std::string& texture_name,
                             const cv::Mat& texture, const Args& args) {
-  WarpedOptions o;
-  o.name = group + "/" + texture_name;
-  o.group = group;
-  o.texture = texture;
-  o.size = kTissueSize;
-  o.frames = static_cast<int>(args.seconds * o.fps);
-  o.anchors = args.anchors;
-  o.radius_px = kTissueRadiusPx;
-  o.seed = std::hash<std::string>{}(o.name);
+  WarpedOptions o = baseOptions(group, texture_name, texture, args, kTissueSize, kTissueRadiusPx);
   o.motion_blur = true;     // real endoscopes blur along the motion at every speed
   o.mirror_texture = true;  // tissue all round, however far the camera travels
   const cv::Point2d c0(texture.cols / 2.0, texture.rows / 2.0);

@@ -76,8 +76,11 @@ std::vector<AnchorState> LkAnchorTracker::update(const Frame& frame,
   have_previous_ = true;
   keypoints_.reset();
   motion_.reset();
-  if (continuous && params_.background_prediction)
+  // Nothing to predict without anchors (a session before any is added).
+  if (continuous && params_.background_prediction && !tracks_.empty())
     motion_ = background_.estimate(previous_, current_);
+  else
+    background_ = BackgroundMotion(params_.background);  // no stale motion as the next guess
 
   // Tracked anchors first: their motion carries the lost ones' predicted place along.
   std::vector<Track*> searching;
