@@ -98,7 +98,7 @@ void BM_SharedPyramid(benchmark::State& state) {
   int k = 0;
   for (auto _ : state) {
     pyramid.build(c.frames[k++ % kFrames], PyramidParams{});
-    benchmark::DoNotOptimize(pyramid.levels().data());
+    benchmark::DoNotOptimize(pyramid.image(0).data);
   }
 }
 BENCHMARK(BM_SharedPyramid)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond);

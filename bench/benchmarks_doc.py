@@ -673,7 +673,8 @@ def section_anchors(results):
 
 
 TISSUE_CMD = "EVAL_PLAN=tissue bench/eval_anchors.sh build"
-TISSUE_RULES = ("glare", "relative-texture", "background-prediction", "carry")
+TISSUE_RULES = ("glare", "relative-texture", "background-prediction", "carry",
+                "register-from-background", "keep-features")
 
 
 def tissue_cell(row):

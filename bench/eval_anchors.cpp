@@ -62,8 +62,11 @@ LaparTrackerParams ablatedParams(const std::string& rules) {
     else if (rule == "relative-texture") p.templ.relative_texture = 0;
     else if (rule == "background-prediction") p.background_prediction = false;
     else if (rule == "carry") p.carry_max_frames = 0;
+    else if (rule == "register-from-background") p.register_from_background = false;
+    else if (rule == "keep-features") p.background.keep_fraction = 0;
     else throw UsageError("--ablate: unknown rule " + rule +
-                          " (glare, relative-texture, background-prediction, carry)");
+                          " (glare, relative-texture, background-prediction, carry, "
+                          "register-from-background, keep-features)");
   }
   return p;
 }
@@ -805,7 +808,8 @@ int main(int argc, char** argv) {
                  "PNGs of every sequence's frames, 2 s apart, into this folder");
   app.add_option("--ablate", args.ablate,
                  "Turn these rules of lapar's tracker off: glare, relative-texture, "
-                 "background-prediction, carry (comma-separated; label the rows with --label)");
+                 "background-prediction, carry, register-from-background, keep-features "
+                 "(comma-separated; label the rows with --label)");
   app.add_option("--json", args.json, "Also write the scores and a run header as JSON");
   app.add_option("--commit", args.commit, "The source's commit, for --json's run header");
   CLI11_PARSE(app, argc, argv);

@@ -71,7 +71,8 @@ if [ "${EVAL_PLAN:-full}" = tissue ]; then
     --csv "$OUT/part1.csv" --json "$OUT/part1.json" > "$OUT/part1.md" 2> "$OUT/part1.log" &
   {
     n=2
-    for rule in "" glare relative-texture background-prediction carry; do
+    for rule in "" glare relative-texture background-prediction carry register-from-background \
+        keep-features; do
       label=" [tuning${rule:+ without $rule}]"
       "$EVAL" "${tissue[@]}" --textures cholec --methods lapar ${rule:+--ablate $rule} \
         --label "$label" --csv "$OUT/part$n.csv" --json "$OUT/part$n.json" \

@@ -39,9 +39,14 @@ cv::Matx33d wanderingView(int k) {
                 {0.08 * std::sin(t), 0.05});
 }
 
-TEST(LaparAnchors, StayWithinAPixelUnderCameraMotion) {
+// Registered from the background's prediction, and (the rule off) from the anchor's own flow.
+class LaparAnchorsFollowing : public ::testing::TestWithParam<bool> {};
+
+TEST_P(LaparAnchorsFollowing, StayWithinAPixelUnderCameraMotion) {
   const auto frames = renderSequence(texture(), kFrame, 60, wanderingView);
-  auto tracker = createAnchorTracker(TrackerMethod::kLapar);
+  LaparTrackerParams params;
+  params.register_from_background = GetParam();
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar, params);
   const std::vector<AnchorSpec> anchors = {
       pointAnchor("a", {170, 130}), pointAnchor("b", {320, 230}),
       {"c", polygonRegion({{200, 100}, {290, 110}, {250, 180}})}};
@@ -66,6 +71,8 @@ TEST(LaparAnchors, StayWithinAPixelUnderCameraMotion) {
   EXPECT_LT(errors[errors.size() / 2], 0.3);
   EXPECT_LT(errors.back(), 1.5);
 }
+
+INSTANTIATE_TEST_SUITE_P(FromBackgroundAndFromFlow, LaparAnchorsFollowing, ::testing::Bool());
 
 TEST(LaparAnchors, FastShakeOfThirtyPixelsPerFrame) {
   // Alternating jumps: the worst case for a constant-velocity prediction.

@@ -26,10 +26,15 @@ double errorAt(const cv::Matx33d& h, const cv::Matx33d& truth) {
   return cv::norm(applyHomography(h, p) - applyHomography(truth, p));
 }
 
-TEST(BackgroundMotion, MeasuresTheCameraDespiteAnInstrumentMovingOnItsOwn) {
+class BackgroundMotionKeeping : public ::testing::TestWithParam<double> {};
+
+// With features kept from frame to frame and with features detected afresh every frame.
+TEST_P(BackgroundMotionKeeping, MeasuresTheCameraDespiteAnInstrumentMovingOnItsOwn) {
   const cv::Mat texture = test::proceduralTexture({1000, 800}, 11);
   const cv::Mat tool = test::proceduralTexture({200, 120}, 12);
-  BackgroundMotion motion;
+  BackgroundMotionParams params;
+  params.keep_fraction = GetParam();
+  BackgroundMotion motion(params);
   FramePyramid previous, current;
   cv::Matx33d previous_view;
   for (int k = 0; k < 12; ++k) {
@@ -49,6 +54,23 @@ TEST(BackgroundMotion, MeasuresTheCameraDespiteAnInstrumentMovingOnItsOwn) {
     std::swap(previous, current);
     previous_view = view;
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(KeptAndFresh, BackgroundMotionKeeping, ::testing::Values(0.6, 0.0));
+
+TEST(FramePyramid, DerivativesFromACoarseLevelAreThoseOfTheWholePyramid) {
+  const cv::Mat texture = test::proceduralTexture(kFrame, 14);
+  FramePyramid coarse_first = pyramidOf(texture, 0), whole = pyramidOf(texture, 0);
+  const std::vector<cv::Mat> from2 = coarse_first.levels(2);
+  const std::vector<cv::Mat> all = whole.levels(0);
+  const std::vector<cv::Mat> all_after = coarse_first.levels(0);
+  ASSERT_EQ(all.size(), 2u * whole.levelCount());
+  ASSERT_EQ(from2.size(), all.size() - 4);
+  for (size_t i = 0; i < from2.size(); ++i)
+    EXPECT_EQ(cv::norm(from2[i], all[i + 4], cv::NORM_INF), 0) << "entry " << i;
+  for (size_t i = 0; i < all.size(); ++i)
+    EXPECT_EQ(cv::norm(all_after[i], all[i], cv::NORM_INF), 0) << "entry " << i;
+  EXPECT_EQ(all[2].data, whole.image(1).data);  // the images are shared, not copied
 }
 
 TEST(BackgroundMotion, ClaimsNothingOnAFeaturelessPicture) {

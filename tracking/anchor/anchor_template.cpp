@@ -168,23 +168,34 @@ void dropMasked(std::vector<P>& points, const cv::Mat& mask) {
 void fillGlare(cv::Mat& grey, const cv::Mat& glare) {
   if (glare.empty() || cv::countNonZero(glare) == 0) return;
   // Normalised convolution: the glare takes the smooth average of the tissue round it, so that
-  // its edges give LK no gradient at any pyramid level.
-  cv::Mat valid, values, weights;
+  // its edges give LK no gradient at any pyramid level. The average is wide and smooth, so it is
+  // computed on a copy shrunk to a few pixels per sigma and interpolated back.
+  const double sigma = std::max(4.0, 0.05 * std::max(grey.cols, grey.rows));
+  const double shrink = std::max(1.0, sigma / 2.0);
+  const cv::Size small_size(std::max(1, cvRound(grey.cols / shrink)),
+                            std::max(1, cvRound(grey.rows / shrink)));
+  cv::Mat valid, weights, values;
   cv::bitwise_not(glare, valid);
   valid.convertTo(weights, CV_32F, 1.0 / 255);
   grey.convertTo(values, CV_32F);
   values = values.mul(weights);
-  const double sigma = std::max(4.0, 0.05 * std::max(grey.cols, grey.rows));
-  cv::GaussianBlur(values, values, cv::Size(), sigma);
-  cv::GaussianBlur(weights, weights, cv::Size(), sigma);
+  cv::Mat small_values, small_weights;
+  cv::resize(values, small_values, small_size, 0, 0, cv::INTER_AREA);
+  cv::resize(weights, small_weights, small_size, 0, 0, cv::INTER_AREA);
+  const double small_sigma = sigma * small_size.width / grey.cols;
+  cv::GaussianBlur(small_values, small_values, cv::Size(), small_sigma);
+  cv::GaussianBlur(small_weights, small_weights, cv::Size(), small_sigma);
+  cv::resize(small_values, values, grey.size(), 0, 0, cv::INTER_LINEAR);
+  cv::resize(small_weights, weights, grey.size(), 0, 0, cv::INTER_LINEAR);
   const double fallback = cv::mean(grey, valid)[0];
-  for (int y = 0; y < grey.rows; ++y)
+  for (int y = 0; y < grey.rows; ++y) {
+    const uchar* g = glare.ptr<uchar>(y);
+    const float* w = weights.ptr<float>(y);
+    const float* v = values.ptr<float>(y);
+    uchar* out = grey.ptr<uchar>(y);
     for (int x = 0; x < grey.cols; ++x)
-      if (glare.at<uchar>(y, x)) {
-        const float w = weights.at<float>(y, x);
-        grey.at<uchar>(y, x) =
-            cv::saturate_cast<uchar>(w > 1e-3f ? values.at<float>(y, x) / w : fallback);
-      }
+      if (g[x]) out[x] = cv::saturate_cast<uchar>(w[x] > 1e-3f ? v[x] / w[x] : fallback);
+  }
 }
 
 cv::Mat glareMask(const cv::Mat& grey, int level, int margin_px) {

@@ -90,6 +90,10 @@ struct LaparTrackerParams {
   // The camera's motion measured on the whole picture (BackgroundMotion) predicts every anchor;
   // off, an anchor is predicted from its own constant velocity.
   bool background_prediction = true;
+  // A followed anchor is first registered on the finest level from the background's prediction;
+  // its own frame-to-frame flow is measured only when that registration fails. Off: the flow
+  // is always measured first (about twice the cost per anchor).
+  bool register_from_background = true;
   BackgroundMotionParams background;
   // Carrying: an anchor that cannot verify itself this frame (an instrument over it, blur, part
   // of it out of view) is still reported where the background motion takes it, for at most

@@ -15,6 +15,7 @@
 // Not thread-safe; one per video stream.
 
 #include <optional>
+#include <vector>
 
 #include <opencv2/core/matx.hpp>
 
@@ -30,6 +31,10 @@ struct BackgroundMotionParams {
   int min_inliers = 24;        // a motion needs this many agreeing features ...
   double min_inlier_fraction = 0.5;  // ... and this share of those followed
   int glare_level = 235;       // no features on glare (see TemplateParams)
+  // The last motion's inlier features are followed on into the next frame; new corners are
+  // detected only when fewer than this fraction of `features` is left (a pan takes them out of
+  // the picture, an instrument off the tissue). 0: detected afresh every frame.
+  double keep_fraction = 0.6;
 };
 
 struct BackgroundStep {
@@ -45,10 +50,12 @@ class BackgroundMotion {
   // agree on one (too few features, or no majority).
   std::optional<BackgroundStep> estimate(const FramePyramid& previous, const FramePyramid& current);
 
- private:
+ private:  std::vector<cv::Point2f> features(const cv::Mat& image);
+
   BackgroundMotionParams params_;
   cv::Matx33d last_ = cv::Matx33d::eye();  // the last motion: the next one's first guess
   bool have_last_ = false;
+  std::vector<cv::Point2f> kept_;  // the last motion's inliers, in its current frame
 };
 
 }  // namespace lapar

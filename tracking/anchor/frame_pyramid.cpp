@@ -37,11 +37,32 @@ void FramePyramid::build(const cv::Mat& grey, int64_t pts_us, int64_t index,
   params_ = params;
   pts_us_ = pts_us;
   index_ = index;
-  // Derivatives once per frame: LK would otherwise compute them over whole levels per call.
   // Level 0 is always copied: the grey image may be a decoder's buffer, recycled after this
   // frame, while the pyramid lives on as the next frame's "previous".
-  cv::buildOpticalFlowPyramid(grey, levels_, params.window, params.max_level, true,
+  cv::buildOpticalFlowPyramid(grey, images_, params.window, params.max_level, false,
                               cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  derivative_ready_.assign(images_.size(), false);
+}
+
+std::vector<cv::Mat> FramePyramid::levels(int from) const {
+  CV_Assert(from >= 0 && from < levelCount());
+  // Derivatives once per frame and level: LK would otherwise compute them over whole levels per
+  // call. Each level's come from a one-level "pyramid" of its image (reused, not copied).
+  if (derivatives_.size() != images_.size()) derivatives_.assign(images_.size(), cv::Mat());
+  std::vector<cv::Mat> out;
+  std::vector<cv::Mat> one;
+  for (int l = from; l < levelCount(); ++l) {
+    if (!derivative_ready_[l]) {
+      one.clear();
+      cv::buildOpticalFlowPyramid(images_[l], one, params_.window, 0, true,
+                                  cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
+      derivatives_[l] = one[1];
+      derivative_ready_[l] = true;
+    }
+    out.push_back(images_[l]);
+    out.push_back(derivatives_[l]);
+  }
+  return out;
 }
 
 }  // namespace lapar

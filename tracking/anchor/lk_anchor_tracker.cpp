@@ -182,15 +182,21 @@ std::optional<cv::Matx33d> LkAnchorTracker::flowGuess(Track& track, const cv::Ma
 }
 
 bool LkAnchorTracker::follow(Track& track, const cv::Mat& mask) {
-  const std::optional<cv::Matx33d> flow = flowGuess(track, mask);
-  // Without a flow model the prediction is still worth registering from (a blurred frame).
   const cv::Matx33d predicted = predictedPose(track);
-  // A flow model is good to a pixel: refine it on level 0 (robust to partial occlusion), and
-  // on the coarse levels too only if that fails or there is no flow model.
   Registration reg;
-  if (flow) reg = track.templ->registerTo(current_, *flow, mask, 0);
-  if (!flow || !acceptable(track, reg, false))
-    reg = track.templ->registerTo(current_, flow ? *flow : predicted, mask);
+  // The background's motion usually puts the anchor within a pixel or two: registered from
+  // there on level 0, the anchor's own flow is not needed.
+  const bool from_background = motion_ && params_.register_from_background;
+  if (from_background) reg = track.templ->registerTo(current_, predicted, mask, 0);
+  if (!from_background || !acceptable(track, reg, false)) {
+    const std::optional<cv::Matx33d> flow = flowGuess(track, mask);
+    // A flow model is good to a pixel: refine it on level 0 (robust to partial occlusion), and
+    // on the coarse levels too only if that fails or there is no flow model. Without a flow
+    // model the prediction is still worth registering from (a blurred frame).
+    if (flow) reg = track.templ->registerTo(current_, *flow, mask, 0);
+    if (!flow || !acceptable(track, reg, false))
+      reg = track.templ->registerTo(current_, flow ? *flow : predicted, mask);
+  }
   if (acceptable(track, reg, false)) {
     adopt(track, reg, true);
     track.status = AnchorStatus::kTracking;
