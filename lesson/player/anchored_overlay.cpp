@@ -9,6 +9,10 @@ double fadeStep(double opacity, bool visible, double dt_s, double fade_s) {
   return std::clamp(visible ? opacity + step : opacity - step, 0.0, 1.0);
 }
 
+double anchorOpacityStep(double opacity, bool has_pose, double dt_s, double fade_s) {
+  return has_pose ? 1.0 : fadeStep(opacity, false, dt_s, fade_s);
+}
+
 std::optional<std::array<cv::Point2f, 4>> mapQuad(const cv::Matx33d& h,
                                                   const std::array<cv::Point2d, 4>& corners) {
   std::array<cv::Point2f, 4> out;
@@ -36,11 +40,11 @@ std::optional<QuadItem> AnchoredOverlay::update(const AnchorState& anchor, int64
   const bool good = hasPose(anchor.status);
   if (good) last_good_ = anchor.reference_to_frame;
   if (!last_t_us_ || t_us < *last_t_us_) {
-    // First frame, or a seek back: no ramp to continue. Fade in from nothing.
+    // First frame, or a seek back: no ramp to continue.
     opacity_ = 0.0;
     last_t_us_ = t_us;
   }
-  opacity_ = fadeStep(opacity_, good, (t_us - *last_t_us_) / 1e6, fade_s_);
+  opacity_ = anchorOpacityStep(opacity_, good, (t_us - *last_t_us_) / 1e6, fade_s_);
   last_t_us_ = t_us;
   if (opacity_ <= 0.0 || !last_good_) return std::nullopt;
   const auto quad_corners = mapQuad(*last_good_, corners_);

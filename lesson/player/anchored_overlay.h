@@ -3,8 +3,10 @@
 // reference frame and carried into the current frame by the anchor's reference_to_frame, so the
 // compositor's projective quad keeps it on the plate as the camera moves. When the anchor stops
 // tracking, the picture fades out within `fade_s` where it was last seen (guidance must never
-// be drawn where it does not belong), and fades back in once the anchor is re-acquired. The
-// ramp runs on the lesson clock (t_us), so it takes the same time at any frame rate.
+// be drawn where it does not belong), and shows again at once when the anchor is verified
+// again: a verified pose is where the picture belongs, and a fade-in would hide guidance the
+// trainee needs for 0.2 s after every loss. The fade-out runs on the lesson clock (t_us), so it
+// takes the same time at any frame rate; a brief loss dims the picture rather than blinking it.
 //
 // Expected usage, once per frame:
 //   if (auto quad = overlay.update(state_of_its_anchor, frame.pts_us, clip.at(frame.pts_us)))
@@ -28,6 +30,8 @@ constexpr double kAnchorFadeS = 0.2;
 
 // One step of the opacity ramp: from `opacity` towards 1 (visible) or 0 by dt_s / fade_s.
 double fadeStep(double opacity, bool visible, double dt_s, double fade_s);
+// An anchor's opacity: 1 at once while its anchor has a pose, else down by dt_s / fade_s.
+double anchorOpacityStep(double opacity, bool has_pose, double dt_s, double fade_s);
 
 class AnchoredOverlay {
  public:

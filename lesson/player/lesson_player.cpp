@@ -106,6 +106,7 @@ struct LessonPlayer::Impl {
   MotionAnalyzer analyzer;
   std::map<std::string, TipTrail> trails;  // by tip_trail overlay id
   std::vector<OverlayState> overlays;
+  int64_t played_frames = 0;  // update() calls so far
   std::vector<PlayedStep> played;
   std::optional<StepTriggers> triggers;
   StepState step;
@@ -208,14 +209,16 @@ struct LessonPlayer::Impl {
       ++s.showing;
     }
     s.wanted = now;
-    s.step_opacity = fadeStep(s.step_opacity, now, dt_s, kStepFadeS);
+    // Content shown from the lesson's first frame is there at once: nothing to fade in from.
+    s.step_opacity = played_frames == 0 ? (now ? 1.0 : 0.0)
+                                        : fadeStep(s.step_opacity, now, dt_s, kStepFadeS);
     if (const auto* m = std::get_if<Model3dOverlay>(&s.overlay->content); m && !m->tool.empty()) {
       // On a tracked tip: shown while the tip is seen (or carried through an occlusion).
       s.last_good = FrameMapping::screen(lesson.referenceSize(), frame);
       const auto tools = toolNamed(scene, m->tool);
       const bool seen = !tools.empty() && tools[0].visibility != ToolVisibility::kOutOfView;
       if (seen) s.tool = tools[0];
-      s.anchor_opacity = fadeStep(s.anchor_opacity, seen, dt_s, kAnchorFadeS);
+      s.anchor_opacity = anchorOpacityStep(s.anchor_opacity, seen, dt_s, kAnchorFadeS);
       return;
     }
     if (s.overlay->anchor.empty()) {
@@ -225,7 +228,7 @@ struct LessonPlayer::Impl {
     }
     const auto mapping = currentMapping(s.overlay->anchor, scene, lesson.referenceSize(), frame);
     if (mapping) s.last_good = mapping;
-    s.anchor_opacity = fadeStep(s.anchor_opacity, mapping.has_value(), dt_s, kAnchorFadeS);
+    s.anchor_opacity = anchorOpacityStep(s.anchor_opacity, mapping.has_value(), dt_s, kAnchorFadeS);
   }
 
   void draw(OverlayState& s, PlayerFrame& out) {
@@ -379,6 +382,7 @@ struct LessonPlayer::Impl {
     step.step_s = step.lesson_s - step_started_s;
     camera_matrix = scene.intrinsics ? scene.intrinsics->camera_matrix : intrinsicsFromFov(frame);
     for (OverlayState& s : overlays) updateState(s, scene, dt_s);
+    ++played_frames;
     // HUDs last: guidance in the scene (a 3D model included) must not cover the read-outs.
     for (OverlayState& s : overlays)
       if (!std::holds_alternative<HudOverlay>(s.overlay->content)) draw(s, out);

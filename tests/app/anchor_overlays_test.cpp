@@ -54,8 +54,7 @@ TEST(AnchorOverlays, AttachedOverlayFollowsTheAnchor) {
       polylines += std::holds_alternative<PolylineItem>(item);
     }
     EXPECT_GT(polylines, 2);  // border, region, feature markers
-    if (k == 0) continue;    // fades in from nothing
-    ASSERT_NE(quad, nullptr) << "frame " << k;
+    ASSERT_NE(quad, nullptr) << "frame " << k;  // from the first frame: tracked from it
     if (!first_corner) first_corner = quad->corners[0] + cv::Point2f(3.0f * k, 0);
     // 30 % of the frame's width, centred on the anchor, moving with the picture.
     EXPECT_NEAR(quad->corners[1].x - quad->corners[0].x, 144, 1.0);

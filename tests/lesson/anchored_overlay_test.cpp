@@ -1,5 +1,6 @@
 // Content pinned to an anchor: it follows the homography, fades out within 200 ms of the
-// anchor being lost (where it was last seen) and back in on re-acquisition, on the lesson clock.
+// anchor being lost (where it was last seen), on the lesson clock, and is back at once when the
+// anchor is verified again.
 #include <gtest/gtest.h>
 
 #include "lesson/draw/anchor_debug_layer.h"
@@ -45,7 +46,7 @@ TEST(AnchoredOverlay, FollowsTheHomography) {
   EXPECT_EQ(quad->image.key, "test");
 }
 
-TEST(AnchoredOverlay, FadesOutWithin200msWhereItWasLastSeenAndBackIn) {
+TEST(AnchoredOverlay, FadesOutWithin200msWhereItWasLastSeenAndIsBackAtOnce) {
   AnchoredOverlay overlay(kCorners, 0.2);
   const cv::Matx33d seen = translation(30, 0), elsewhere = translation(-300, 0);
   int64_t t = 0;
@@ -68,16 +69,18 @@ TEST(AnchoredOverlay, FadesOutWithin200msWhereItWasLastSeenAndBackIn) {
   EXPECT_DOUBLE_EQ(overlay.opacity(), 0.0);
   for (t = lost_at + 200000; t < lost_at + 1000000; t += kFrameUs)
     EXPECT_FALSE(overlay.update(stateWith(AnchorStatus::kLost, elsewhere), t, picture()));
-  // Re-acquired somewhere new: back in over 200 ms, at the new place.
-  const int64_t back_at = t;
-  auto quad = overlay.update(stateWith(AnchorStatus::kReacquired, elsewhere), back_at, picture());
+  // Re-acquired somewhere new: shown at once, at the new place.
+  auto quad = overlay.update(stateWith(AnchorStatus::kReacquired, elsewhere), t, picture());
   ASSERT_TRUE(quad);
   EXPECT_NEAR(quad->corners[0].x, -200, 1e-4);
-  EXPECT_LT(quad->opacity, 1.0f);
-  overlay.update(stateWith(AnchorStatus::kTracking, elsewhere), back_at + 100000, picture());
-  EXPECT_NEAR(overlay.opacity(), 0.5, 0.2);
-  overlay.update(stateWith(AnchorStatus::kTracking, elsewhere), back_at + 200000, picture());
-  EXPECT_DOUBLE_EQ(overlay.opacity(), 1.0);
+  EXPECT_FLOAT_EQ(quad->opacity, 1.0f);
+}
+
+TEST(AnchoredOverlay, ShownFromTheFirstFrameItsAnchorIsTracked) {
+  AnchoredOverlay overlay(kCorners, 0.2);
+  auto quad = overlay.update(stateWith(AnchorStatus::kTracking, cv::Matx33d::eye()), 0, picture());
+  ASSERT_TRUE(quad);
+  EXPECT_FLOAT_EQ(quad->opacity, 1.0f);
 }
 
 TEST(AnchoredOverlay, NothingBeforeTheAnchorIsEverFound) {
@@ -93,7 +96,8 @@ TEST(AnchoredOverlay, ASeekBackRestartsTheRamp) {
     overlay.update(stateWith(AnchorStatus::kTracking, cv::Matx33d::eye()), k * kFrameUs,
                    picture());
   EXPECT_DOUBLE_EQ(overlay.opacity(), 1.0);
-  overlay.update(stateWith(AnchorStatus::kTracking, cv::Matx33d::eye()), 0, picture());
+  // Back to a time when the anchor was lost: no fade-out carried over from the later time.
+  EXPECT_FALSE(overlay.update(stateWith(AnchorStatus::kLost, cv::Matx33d::eye()), 0, picture()));
   EXPECT_DOUBLE_EQ(overlay.opacity(), 0.0);
 }
 
@@ -102,6 +106,8 @@ TEST(AnchoredOverlay, FadeStepIsLinearOnTheClock) {
   EXPECT_DOUBLE_EQ(fadeStep(0.5, false, 0.05, 0.2), 0.25);
   EXPECT_DOUBLE_EQ(fadeStep(0.9, true, 1.0, 0.2), 1.0);
   EXPECT_DOUBLE_EQ(fadeStep(0.1, false, 1.0, 0.2), 0.0);
+  EXPECT_DOUBLE_EQ(anchorOpacityStep(0.0, true, 0.01, 0.2), 1.0);
+  EXPECT_DOUBLE_EQ(anchorOpacityStep(1.0, false, 0.05, 0.2), 0.75);
 }
 
 TEST(AnchoredOverlay, RefusesQuadsBehindTheHorizon) {
