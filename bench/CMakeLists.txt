@@ -12,7 +12,7 @@ endif()
 
 # ---- anchors: the accuracy evaluation, a plain executable (bench/eval_anchors.sh) ----
 add_executable(eval_anchors eval_anchors.cpp eval_anchors_scenes.cpp eval_anchors_tissue.cpp
-               eval_anchors_metrics.cpp)
+               eval_anchors_metrics.cpp eval_anchors_render.cpp)
 target_include_directories(eval_anchors PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(eval_anchors PRIVATE lapar_synth)
 

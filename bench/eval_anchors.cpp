@@ -23,6 +23,7 @@
 
 #include "app/synth/synth_scene.h"
 #include "bench/eval_anchors_metrics.h"
+#include "bench/eval_anchors_render.h"
 #include "bench/eval_anchors_scenes.h"
 #include "bench/run_info.h"
 #include "media/error.h"
@@ -49,6 +50,8 @@ struct Args {
   int anchors = 4;
   bool log_failures = false;
   std::string ablate;  // lapar with one rule turned off (see ablatedParams)
+  std::string render_with;  // lapar executable for the lesson-render measure (tissue groups)
+  std::string render_dir = "eval_render";
 };
 
 // lapar's parameters with the named rules (comma-separated) turned off, for the ablation table.
@@ -426,6 +429,7 @@ struct Results {
   std::map<std::string, std::map<std::string, MethodScore>> by_group;  // group -> method
   std::map<std::string, std::vector<double>> traces;                    // method -> errors
   double trace_fps = 30;
+  std::map<std::string, RenderScore> render;  // group -> the lesson-render measure
 };
 
 // One line per anchor-frame that counts against a method: trackable but not within 24 px, or
@@ -695,6 +699,45 @@ void writePlot(const Results& results, const std::string& path, const std::strin
   if (!cv::imwrite(path, img)) throw Error(path + ": cannot write the plot");
 }
 
+// The lesson-render measure on a fresh copy of the tissue sequence (see eval_anchors_render.h).
+void renderSequence(const std::string& group, const std::string& texture, const Args& args,
+                    Results& results) {
+  auto seq = makeWarpedSequence(tissueOptions(group, texture, tissueTexture(texture, args.data), args));
+  RenderMeasureOptions options;
+  options.lapar = args.render_with;
+  options.work_dir = args.render_dir;
+  options.log_failures = args.log_failures;
+  const RenderScore s = measureLessonRender(*seq, options);
+  results.render[group].merge(s);
+  std::fprintf(stderr, "  %-26s render --lesson  shown at its place %6.2f%%  wrong %lld / %lld  "
+               "(render %.0f s)\n", seq->name().c_str(), 100 * s.rightRate(),
+               static_cast<long long>(s.wrong), static_cast<long long>(s.counted), s.render_s);
+}
+
+void printRenderTable(const Results& results, const std::vector<Group>& groups, std::FILE* out) {
+  if (results.render.empty()) return;
+  std::fprintf(out, "\n| group | lesson ring shown at its place | shown > 24 px off | anchor-frames |"
+               "\n|---|---|---|---|\n");
+  for (const auto& g : groups) {
+    auto it = results.render.find(g.name);
+    if (it == results.render.end()) continue;
+    std::fprintf(out, "| %s | %.2f %% | %.2f %% (%lld) | %lld |\n", g.name.c_str(),
+                 100 * it->second.rightRate(), 100 * it->second.wrongRate(),
+                 static_cast<long long>(it->second.wrong),
+                 static_cast<long long>(it->second.counted));
+  }
+}
+
+nlohmann::json renderRows(const Results& results, const std::string& label) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& [group, s] : results.render)
+    rows.push_back({{"group", group + label}, {"method", "lapar render --lesson"},
+                    {"anchor_frames", s.counted}, {"success_rate", s.rightRate()},
+                    {"wrong_frames", s.wrong}, {"wrong_rate", s.wrongRate()},
+                    {"frames", s.frames}, {"render_s", s.render_s}});
+  return rows;
+}
+
 int run(const Args& args, nlohmann::json& doc) {
   cv::setNumThreads(1);
   std::vector<TrackerMethod> methods;
@@ -753,6 +796,7 @@ int run(const Args& args, nlohmann::json& doc) {
         auto seq = makeWarpedSequence(
             tissueOptions(g.name, tname, tissueTexture(tname, args.data), args));
         runSequence(*seq, methods, false, false, args, results, g.counting);
+        if (!args.render_with.empty()) renderSequence(g.name, tname, args, results);
       }
     } else {
       needTextures();
@@ -764,9 +808,11 @@ int run(const Args& args, nlohmann::json& doc) {
     }
   }
   printTable(results, methods, groups, stdout);
+  printRenderTable(results, groups, stdout);
   if (!args.csv.empty()) writeCsv(results, methods, groups, args.label, args.csv);
   if (!args.json.empty()) {
     doc["rows"] = jsonRows(results, methods, groups, args.label);
+    if (!results.render.empty()) doc["render_rows"] = renderRows(results, args.label);
     writeJsonFile(args.json, doc);
   }
   if (!args.plot.empty() && !results.traces.empty())
@@ -810,6 +856,12 @@ int main(int argc, char** argv) {
                  "Turn these rules of lapar's tracker off: glare, relative-texture, "
                  "background-prediction, carry, register-from-background, keep-features "
                  "(comma-separated; label the rows with --label)");
+  app.add_option("--render-with", args.render_with,
+                 "Tissue groups: also render a lesson pinning a ring to each anchor with this "
+                 "lapar executable (`render --lesson`) and find the rings in its output");
+  app.add_option("--render-dir", args.render_dir,
+                 "Where --render-with writes each sequence's video, lesson and output (default "
+                 "eval_render)");
   app.add_option("--json", args.json, "Also write the scores and a run header as JSON");
   app.add_option("--commit", args.commit, "The source's commit, for --json's run header");
   CLI11_PARSE(app, argc, argv);
