@@ -674,7 +674,7 @@ def section_anchors(results):
 
 TISSUE_CMD = "EVAL_PLAN=tissue bench/eval_anchors.sh build"
 TISSUE_RULES = ("glare", "relative-texture", "background-prediction", "carry",
-                "register-from-background", "keep-features")
+                "carry-by-appearance", "register-from-background", "keep-features")
 
 
 def tissue_cell(row):
@@ -691,6 +691,19 @@ def tissue_rows(rows):
     find = lambda name, method, label: next(
         (r for r in rows if r["group"] == name + label and r["method"] == method), None)
     return conditions, find
+
+
+def render_target(conditions, render):
+    shown = [render[c] for c in conditions if c in render]
+    if not shown:
+        return [(">= 98 % of anchor-frames with the lesson's content shown at its place "
+                 "(`render --lesson`)", "not measured", None)]
+    low = min(shown, key=lambda r: r["success_rate"])
+    wrong = max(shown, key=lambda r: r["wrong_rate"])
+    return [(">= 98 % of anchor-frames with the lesson's content shown at its place "
+             "(`render --lesson`, held-out textures)",
+             f"lowest {pct(low['success_rate'])} ({low['group']}); shown > 24 px off: largest "
+             f"{pct(wrong['wrong_rate'])}", low["success_rate"] >= 0.98)]
 
 
 def tissue_targets(conditions, find):
@@ -729,10 +742,12 @@ def section_anchor_tissue(results):
     if not part:
         return lines + not_rerun(TISSUE_CMD)
     rows = [r for doc in part["runs"] for r in doc["rows"]]
+    render = {r["group"]: r for doc in part["runs"] for r in doc.get("render_rows", [])}
     conditions, find = tissue_rows(rows)
     lines += run_lines(part)
-    lines += targets_table(tissue_targets(conditions, find))
-    header = ["condition", "lapar", "thesis LK", "CSRT", "lapar ms/frame", "tuning: lapar"]
+    lines += targets_table(tissue_targets(conditions, find) + render_target(conditions, render))
+    header = ["condition", "lapar", "thesis LK", "CSRT", "lapar ms/frame",
+              "render --lesson: ring shown at its place / off", "tuning: lapar"]
     header += [f"without {rule}" for rule in TISSUE_RULES]
     body = []
     for c in conditions:
@@ -740,21 +755,30 @@ def section_anchor_tissue(results):
         body.append([c, tissue_cell(lapar), tissue_cell(find(c, "thesis", "")),
                      tissue_cell(find(c, "csrt", "")),
                      num(lapar["ms_per_frame"]) if lapar else "-",
+                     tissue_cell(render.get(c)),
                      tissue_cell(find(c, "lapar", " [tuning]"))]
                     + [tissue_cell(find(c, "lapar", f" [tuning without {rule}]"))
                        for rule in TISSUE_RULES])
     lines += [""] + table(header, body) + [""]
-    lines += ["Rules (`LaparTrackerParams`, `TemplateParams`): glare (saturated pixels and a "
-              "margin left out of features, exposure and appearance, and filled before LK), "
-              "relative texture (a blurred reference judged on its own most textured cells), "
-              "background prediction (the camera's motion over the whole picture predicts "
-              "every anchor), carry (an anchor that cannot verify itself is reported where the "
-              "background takes it, for at most 30 frames in view, while verified anchors "
-              "agree).", "",
+    lines += ["Rules (`LaparTrackerParams`, `TemplateParams`, `BackgroundMotionParams`): glare "
+              "(saturated pixels and a margin left out of features, exposure and appearance, and "
+              "filled before LK), relative texture (a blurred reference judged on its own most "
+              "textured cells), background prediction (the camera's motion over the whole "
+              "picture predicts every anchor), carry (an anchor that cannot verify itself is "
+              "reported where the background takes it, for at most 30 frames in view, while "
+              "verified anchors agree), carry by appearance (carried frames on which the "
+              "reference still matches at the carried place do not count towards the 30), "
+              "register from background (a followed anchor is registered from the background's "
+              "prediction; its own flow only when that fails) and keep features (the background "
+              "follows its features from frame to frame); the last two are for speed.", "",
+              "The render measure (`--render-with build/lapar`, `bench/eval_anchors_render.h`): "
+              "each held-out sequence is written as a video (x264, crf 16) with a lesson that pins "
+              "a ring of its own colour to each anchor, rendered with `lapar render --lesson`, "
+              "and the rings are found again by colour in the output; a ring counts as shown "
+              "with >= 40 % of its pixels, at its place with their centroid within 24 px.", "",
               "Known gaps: synthetic instruments and highlights on real tissue textures, not "
-              "real footage with its own truth; the lesson-render measure (pins rendered and "
-              "found again) is not built yet; the background motion adds several ms a frame at "
-              "1080p, and the cost targets of the section above are not met.", ""]
+              "real footage with its own truth. The step panel is drawn over anchored content "
+              "(the layout issue): its frames count against the render measure.", ""]
     return lines
 
 # ---------------------------------------------------------------------------------------------

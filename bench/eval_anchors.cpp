@@ -67,9 +67,10 @@ LaparTrackerParams ablatedParams(const std::string& rules) {
     else if (rule == "carry") p.carry_max_frames = 0;
     else if (rule == "register-from-background") p.register_from_background = false;
     else if (rule == "keep-features") p.background.keep_fraction = 0;
+    else if (rule == "carry-by-appearance") p.carry_by_appearance = false;
     else throw UsageError("--ablate: unknown rule " + rule +
                           " (glare, relative-texture, background-prediction, carry, "
-                          "register-from-background, keep-features)");
+                          "carry-by-appearance, register-from-background, keep-features)");
   }
   return p;
 }
@@ -854,7 +855,8 @@ int main(int argc, char** argv) {
                  "PNGs of every sequence's frames, 2 s apart, into this folder");
   app.add_option("--ablate", args.ablate,
                  "Turn these rules of lapar's tracker off: glare, relative-texture, "
-                 "background-prediction, carry, register-from-background, keep-features "
+                 "background-prediction, carry, carry-by-appearance, register-from-background, "
+                 "keep-features "
                  "(comma-separated; label the rows with --label)");
   app.add_option("--render-with", args.render_with,
                  "Tissue groups: also render a lesson pinning a ring to each anchor with this "

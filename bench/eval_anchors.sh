@@ -67,12 +67,13 @@ if [ "${EVAL_PLAN:-full}" = tissue ]; then
   # the anchor's point in view). Held out: EndoVis and SurgT tissue, every method side by side.
   # Tuning: the cholec-train mosaic, lapar with each rule on and off (the ablation).
   tissue=(--data "$DATA" --seconds "$SECS" --groups "$TISSUE_GROUPS" --log-failures --commit "$COMMIT")
+  # The held-out part also renders a lesson of rings pinned to the anchors (the render measure).
   "$EVAL" "${tissue[@]}" --textures endovis,surgt --methods "${EVAL_METHODS:-lapar,thesis,csrt}" \
-    --csv "$OUT/part1.csv" --json "$OUT/part1.json" > "$OUT/part1.md" 2> "$OUT/part1.log" &
+    --render-with "$LAPAR" --render-dir "$OUT/render" --csv "$OUT/part1.csv" --json "$OUT/part1.json" > "$OUT/part1.md" 2> "$OUT/part1.log" &
   {
     n=2
-    for rule in "" glare relative-texture background-prediction carry register-from-background \
-        keep-features; do
+    for rule in "" glare relative-texture background-prediction carry carry-by-appearance \
+        register-from-background keep-features; do
       label=" [tuning${rule:+ without $rule}]"
       "$EVAL" "${tissue[@]}" --textures cholec --methods lapar ${rule:+--ablate $rule} \
         --label "$label" --csv "$OUT/part$n.csv" --json "$OUT/part$n.json" \

@@ -191,6 +191,46 @@ TEST(LaparAnchors, CarryingEndsAtItsLimit) {
     }
 }
 
+// From frame 1 on, a dense grid of tiny saturated glints (over-exposure on wet tissue) is fixed
+// over anchor "a": no corner of it can be followed, but its picture between them still matches.
+std::vector<AnchorState> trackUnderGlints(const LaparTrackerParams& params,
+                                          std::vector<double>& errors) {
+  const AnchorSpec a = pointAnchor("a", {240, 180}), b = pointAnchor("b", {120, 110});
+  auto view = [](int k) { return viewOf(kFrame, {500 + 2.0 * k, 400 + 1.0 * k}); };
+  auto paint = [](int k, cv::Mat& image) {
+    if (k == 0) return;
+    for (int y = 130; y <= 230; y += 12)
+      for (int x = 190; x <= 290; x += 12) cv::circle(image, {x, y}, 1, 255, cv::FILLED);
+  };
+  const auto frames = renderSequence(texture(), kFrame, 30, view, paint);
+  auto tracker = createAnchorTracker(TrackerMethod::kLapar, params);
+  tracker->addAnchor(a, frames[0].frame.image);
+  tracker->addAnchor(b, frames[0].frame.image);
+  std::vector<AnchorState> states;
+  for (const SceneFrame& f : frames) {
+    states.push_back(tracker->update(f.frame)[0]);
+    errors.push_back(pointError(states.back().reference_to_frame, f.truth, a.region.point));
+  }
+  return states;
+}
+
+TEST(LaparAnchors, CarriedWhileItLooksRightBeyondTheCarryLimit) {
+  LaparTrackerParams params;
+  params.carry_max_frames = 4;
+  std::vector<double> errors;
+  const auto with = trackUnderGlints(params, errors);
+  for (size_t k = 0; k < with.size(); ++k) {
+    ASSERT_TRUE(hasPose(with[k].status)) << "frame " << k;
+    EXPECT_LT(errors[k], 2.0) << "frame " << k;
+  }
+  params.carry_by_appearance = false;
+  errors.clear();
+  const auto without = trackUnderGlints(params, errors);
+  const auto lost = std::count_if(without.begin(), without.end(),
+                                  [](const AnchorState& s) { return !hasPose(s.status); });
+  EXPECT_GT(lost, 10) << "the scene does not test the rule: its features could be followed";
+}
+
 TEST(LaparAnchors, GlareThatStaysWithTheLightDoesNotPullTheAnchor) {
   // Saturated, flickering highlights with soft rims fixed in the picture (the light travels
   // with the camera) over the anchors from the first frame on, while low-contrast tissue pans

@@ -103,6 +103,11 @@ struct LaparTrackerParams {
   // anchors verified on this frame and the one before mostly moved as the background did (their
   // points within carry_agreement_px). 0 turns carrying off.
   int carry_max_frames = 30;
+  // A carried frame on which the reference still looks as it should at the carried place
+  // (Registration::clear_fraction >= acquire_min_clear there: its features could not be
+  // followed, through glare or over-exposure, but its picture matches) does not count towards
+  // carry_max_frames. An instrument over the anchor fails the match, so the limit holds there.
+  bool carry_by_appearance = true;
   double carry_border_px = 16.0;
   double carry_agreement_px = 4.0;
   TemplateParams templ;

@@ -36,6 +36,7 @@ struct LkAnchorTracker::Track {
   bool followed = false;               // tracked from the previous frame into this one
   bool verified = false;               // this frame's pose was verified (not carried)
   bool verified_before = false;        // ... and the previous frame's
+  bool looks_right = false;            // this frame: the reference matches at the predicted pose
   std::optional<cv::Matx33d> predicted;  // while lost: where the camera's motion puts it
   bool predicted_by_background = false;  // every step of `predicted` was a background motion
   cv::Matx33d h = cv::Matx33d::eye();  // last good model
@@ -92,6 +93,7 @@ std::vector<AnchorState> LkAnchorTracker::update(const Frame& frame,
     track.followed = false;
     track.verified_before = continuous && track.verified;
     track.verified = false;
+    track.looks_right = false;
     if (!continuous) track.good_last_frame = false;
     if (!track.good_last_frame) lost_before.push_back(&track);
     if (!track.good_last_frame || !follow(track, instrument_mask)) searching.push_back(&track);
@@ -187,7 +189,10 @@ bool LkAnchorTracker::follow(Track& track, const cv::Mat& mask) {
   // The background's motion usually puts the anchor within a pixel or two: registered from
   // there on level 0, the anchor's own flow is not needed.
   const bool from_background = motion_ && params_.register_from_background;
-  if (from_background) reg = track.templ->registerTo(current_, predicted, mask, 0);
+  if (from_background) {
+    reg = track.templ->registerTo(current_, predicted, mask, 0);
+    track.looks_right = reg.clear_fraction >= params_.acquire_min_clear;
+  }
   if (!from_background || !acceptable(track, reg, false)) {
     const std::optional<cv::Matx33d> flow = flowGuess(track, mask);
     // A flow model is good to a pixel: refine it on level 0 (robust to partial occlusion), and
@@ -244,7 +249,7 @@ void LkAnchorTracker::carry(Track& track) {
   track.followed = false;
   track.status = AnchorStatus::kTracking;
   ++track.lost_frames;  // frames since it was last verified
-  ++track.unverified_in_view;
+  if (!(params_.carry_by_appearance && track.looks_right)) ++track.unverified_in_view;
   track.inliers = 0;
   track.confidence = 0.5 * (1.0 - double(track.unverified_in_view) / params_.carry_max_frames);
   for (const auto& p : mapPoints(track.h, track.templ->spec().region.outline))
