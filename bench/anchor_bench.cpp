@@ -3,8 +3,9 @@
 // Frames are a mosaic of Debian's opencv-doc pictures panned back and forth (grey, as the render
 // path's Y plane), so tracking stays continuous while the benchmark loops.
 //
-// Per-anchor cost = (update with N anchors - shared pyramid) / N. Read the CPU column: the
-// wall time includes waiting for a core on a shared machine.
+// Per-anchor cost = (update with N anchors - shared pyramid - background motion) / N: both are
+// measured once per frame whatever the number of anchors. Read the CPU column: the wall time
+// includes waiting for a core on a shared machine.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "tracking/anchor/anchor_acquisition.h"
 #include "tracking/anchor/anchor_template.h"
 #include "tracking/anchor/anchor_tracker.h"
+#include "tracking/anchor/background_motion.h"
 #include "tracking/anchor/frame_pyramid.h"
 
 namespace lapar {
@@ -102,6 +104,24 @@ void BM_SharedPyramid(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SharedPyramid)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond);
+
+// The camera's motion over the whole picture, measured once per frame for every anchor (its
+// features kept from frame to frame, as in a tracker): the pyramids are built outside the timing.
+void BM_BackgroundMotion(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Clip& c = clip(static_cast<int>(state.range(0)), 1);
+  std::vector<FramePyramid> pyramids(kFrames);
+  for (int k = 0; k < kFrames; ++k) pyramids[k].build(c.frames[k], PyramidParams{});
+  BackgroundMotion motion;
+  int k = 0, measured = 0, total = 0;
+  for (auto _ : state) {
+    measured += motion.estimate(pyramids[k % kFrames], pyramids[(k + 1) % kFrames]).has_value();
+    ++k;
+    ++total;
+  }
+  state.counters["measured"] = total ? double(measured) / total : 0.0;  // must stay 1
+}
+BENCHMARK(BM_BackgroundMotion)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond);
 
 // A whole update: shared pyramid + every anchor's flow, fit and registration.
 void BM_TrackAnchors(benchmark::State& state, TrackerMethod method) {

@@ -28,6 +28,7 @@
 #include "bench/run_info.h"
 #include "media/error.h"
 #include "media/frame_source.h"
+#include "media/media_log.h"
 #include "media/geometry.h"
 #include "tracking/anchor/anchor_geometry.h"
 #include "tracking/anchor/anchor_tracker.h"
@@ -711,21 +712,26 @@ void renderSequence(const std::string& group, const std::string& texture, const 
   const RenderScore s = measureLessonRender(*seq, options);
   results.render[group].merge(s);
   std::fprintf(stderr, "  %-26s render --lesson  shown at its place %6.2f%%  wrong %lld / %lld  "
-               "(render %.0f s)\n", seq->name().c_str(), 100 * s.rightRate(),
-               static_cast<long long>(s.wrong), static_cast<long long>(s.counted), s.render_s);
+               "(render %.0f s); lapar track %6.2f%%  wrong %lld\n", seq->name().c_str(),
+               100 * s.rightRate(), static_cast<long long>(s.wrong),
+               static_cast<long long>(s.counted), s.render_s, 100 * s.trackRightRate(),
+               static_cast<long long>(s.track_wrong));
 }
 
 void printRenderTable(const Results& results, const std::vector<Group>& groups, std::FILE* out) {
   if (results.render.empty()) return;
-  std::fprintf(out, "\n| group | lesson ring shown at its place | shown > 24 px off | anchor-frames |"
-               "\n|---|---|---|---|\n");
+  std::fprintf(out, "\n| group | lesson ring shown at its place | shown > 24 px off | "
+               "`lapar track` within 24 px | tracking > 24 px off | anchor-frames |"
+               "\n|---|---|---|---|---|---|\n");
   for (const auto& g : groups) {
     auto it = results.render.find(g.name);
     if (it == results.render.end()) continue;
-    std::fprintf(out, "| %s | %.2f %% | %.2f %% (%lld) | %lld |\n", g.name.c_str(),
-                 100 * it->second.rightRate(), 100 * it->second.wrongRate(),
-                 static_cast<long long>(it->second.wrong),
-                 static_cast<long long>(it->second.counted));
+    const RenderScore& r = it->second;
+    std::fprintf(out, "| %s | %.2f %% | %.2f %% (%lld) | %.2f %% | %.2f %% (%lld) | %lld |\n",
+                 g.name.c_str(), 100 * r.rightRate(), 100 * r.wrongRate(),
+                 static_cast<long long>(r.wrong), 100 * r.trackRightRate(),
+                 100 * r.trackWrongRate(), static_cast<long long>(r.track_wrong),
+                 static_cast<long long>(r.counted));
   }
 }
 
@@ -735,7 +741,10 @@ nlohmann::json renderRows(const Results& results, const std::string& label) {
     rows.push_back({{"group", group + label}, {"method", "lapar render --lesson"},
                     {"anchor_frames", s.counted}, {"success_rate", s.rightRate()},
                     {"wrong_frames", s.wrong}, {"wrong_rate", s.wrongRate()},
-                    {"frames", s.frames}, {"render_s", s.render_s}});
+                    {"frames", s.frames}, {"render_s", s.render_s},
+                    {"track_success_rate", s.trackRightRate()},
+                    {"track_wrong_frames", s.track_wrong},
+                    {"track_wrong_rate", s.trackWrongRate()}});
   return rows;
 }
 
@@ -867,6 +876,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", args.json, "Also write the scores and a run header as JSON");
   app.add_option("--commit", args.commit, "The source's commit, for --json's run header");
   CLI11_PARSE(app, argc, argv);
+  lapar::setMediaLogLevel(lapar::MediaLogLevel::kError);  // no x264 statistics in the logs
   try {
     nlohmann::json doc = {{"program", "eval_anchors"},
                           {"run", lapar::runInfo(argc, argv, args.commit)}};

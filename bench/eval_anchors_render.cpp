@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -58,6 +59,8 @@ void writeLesson(const EvalSequence& seq, const RenderMeasureOptions& o, const f
       {"steps", {{{"id", "pins"}, {"title", "Pins"}, {"overlays", rings},
                   {"advance", {{"type", "time"}, {"after_s", 3600}}}}}}};
   std::ofstream(dir / "lesson.json") << lesson.dump(2) << '\n';
+  std::ofstream(dir.parent_path() / "anchors.json")
+      << nlohmann::json{{"reference_frame", 0}, {"anchors", anchors}}.dump(2) << '\n';
 }
 
 // Writes the sequence as a video; returns each frame's truth.
@@ -151,6 +154,38 @@ void scoreFrame(const cv::Mat& bgr, const std::vector<AnchorTruth>& truth,
 
 std::string shellQuoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
+void runLapar(const RenderMeasureOptions& o, const std::string& arguments, const fs::path& log,
+              const EvalSequence& seq) {
+  const std::string command = shellQuoted(o.lapar) + " " + arguments + " > " + shellQuoted(log) +
+                              " 2>&1";
+  if (std::system(command.c_str()) != 0)
+    throw Error("lapar failed on " + seq.name() + " (see " + log.string() + ")");
+}
+
+// tracks.csv rows (frame,t_s,anchor,status,confidence,x_px,y_px) scored against the truth.
+void scoreTracks(const fs::path& csv, const std::vector<std::vector<AnchorTruth>>& truth,
+                 const EvalSequence& seq, RenderScore& score) {
+  std::ifstream in(csv);
+  std::string line;
+  if (!std::getline(in, line)) throw Error(csv.string() + ": empty");
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+    if (f.size() < 5) throw Error(csv.string() + ": bad row " + line);
+    const size_t frame = std::stoul(f[0]);
+    size_t i = 0;
+    while (i < seq.anchors().size() && seq.anchors()[i].id != f[2]) ++i;
+    if (frame >= truth.size() || i == seq.anchors().size())
+      throw Error(csv.string() + ": row for an unknown frame or anchor: " + line);
+    if (!truth[frame][i].centre_inside || f[3] == "acquiring" || f[3] == "lost") continue;
+    if (f.size() < 7) throw Error(csv.string() + ": tracking row without a position: " + line);
+    const cv::Point2d at(std::stod(f[5]), std::stod(f[6]));
+    const cv::Point2d place = applyHomography(truth[frame][i].h, seq.anchors()[i].region.point);
+    (cv::norm(at - place) <= kSuccessPx ? score.track_right : score.track_wrong)++;
+  }
+}
+
 }  // namespace
 
 void RenderScore::merge(const RenderScore& o) {
@@ -159,6 +194,8 @@ void RenderScore::merge(const RenderScore& o) {
   wrong += o.wrong;
   frames += o.frames;
   render_s += o.render_s;
+  track_right += o.track_right;
+  track_wrong += o.track_wrong;
 }
 
 RenderScore measureLessonRender(EvalSequence& seq, const RenderMeasureOptions& o) {
@@ -168,15 +205,17 @@ RenderScore measureLessonRender(EvalSequence& seq, const RenderMeasureOptions& o
   fs::create_directories(dir);
   writeLesson(seq, o, dir / "lesson");
   const auto truth = writeVideo(seq, o, dir / "input.mp4");
-  const fs::path output = dir / "rendered.mkv", log = dir / "render.log";
-  const std::string command = shellQuoted(o.lapar) + " render --lesson " + shellQuoted(dir / "lesson") +
-                              " --input " + shellQuoted(dir / "input.mp4") + " --output " +
-                              shellQuoted(output) + " --codec ffv1 > " + shellQuoted(log) + " 2>&1";
+  const fs::path output = dir / "rendered.mkv";
   RenderScore score;
   const auto started = std::chrono::steady_clock::now();
-  if (std::system(command.c_str()) != 0)
-    throw Error("lapar render failed on " + seq.name() + " (see " + log.string() + ")");
+  runLapar(o, "render --lesson " + shellQuoted(dir / "lesson") + " --input " +
+                  shellQuoted(dir / "input.mp4") + " --output " + shellQuoted(output) +
+                  " --codec ffv1", dir / "render.log", seq);
   score.render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  runLapar(o, "track --input " + shellQuoted(dir / "input.mp4") + " --anchors " +
+                  shellQuoted(dir / "anchors.json") + " --output " + shellQuoted(dir / "tracks.csv"),
+           dir / "track.log", seq);
+  scoreTracks(dir / "tracks.csv", truth, seq, score);
   auto reader = VideoReader::open(output);
   while (auto f = reader->read()) {
     if (score.frames >= static_cast<int64_t>(truth.size()))

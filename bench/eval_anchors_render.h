@@ -7,6 +7,10 @@
 // the picture carry its colour, "right" when their centroid is within 24 px of where the ring
 // belongs, and "wrong" beyond.
 //
+// On the same video, `lapar track --input V --anchors anchors.json --output tracks.csv` (the
+// independent evaluation's protocol) is scored too: tracking and within 24 px of the truth, or
+// tracking further off, over the same anchor-frames.
+//
 // Evaluation only: never used by the tests.
 
 #include <cstdint>
@@ -32,10 +36,14 @@ struct RenderScore {
   int64_t wrong = 0;    // ... with its ring shown further away
   int64_t frames = 0;   // frames rendered
   double render_s = 0;  // wall time of `lapar render`
+  int64_t track_right = 0;  // `lapar track`: tracking within 24 px
+  int64_t track_wrong = 0;  // ... tracking further off
 
   void merge(const RenderScore& o);
   double rightRate() const { return counted ? double(right) / counted : 0.0; }
   double wrongRate() const { return counted ? double(wrong) / counted : 0.0; }
+  double trackRightRate() const { return counted ? double(track_right) / counted : 0.0; }
+  double trackWrongRate() const { return counted ? double(track_wrong) / counted : 0.0; }
 };
 
 // Consumes `seq`. Throws lapar::Error when the render fails (with its log's path).

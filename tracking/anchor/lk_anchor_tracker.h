@@ -1,14 +1,15 @@
 #pragma once
 // LkAnchorTracker: lapar's anchor tracker (TrackerMethod::kLapar).
 //
-// Per frame: one pyramid shared by every anchor. For each tracked anchor, its reference corner
-// features are followed from the previous frame with pyramidal LK (from a constant-velocity
-// prediction) and a forward-backward check; a robust fit of the anchor's model (reference ->
-// frame) must pass the geometry checks; then the model is registered against the reference
-// template, which corrects drift and confirms the region still looks like itself. Only a
-// confirmed model is reported as tracking; anything else is "lost", and a lost anchor is looked
-// for every frame: where the motion of the anchors still tracked has carried it (planar
-// scenes), where it was, then anywhere with ORB, each candidate verified by registration.
+// Per frame: one pyramid shared by every anchor. Each tracked anchor is registered against its
+// reference template from where the camera's motion puts it (on the finest level: a correction
+// of a pixel or two); only when that fails are its corner features followed from the previous
+// frame with pyramidal LK and a forward-backward check, a robust fit of the anchor's model
+// (reference -> frame) passing the geometry checks, and registered from there. Registration
+// corrects drift and confirms the region still looks like itself. Only a confirmed model is
+// reported as tracking (or a carried one, below); anything else is "lost", and a lost anchor is
+// looked for every frame: where the camera's motion has carried it, where it was, then
+// anywhere with ORB, each candidate verified by registration.
 //
 // The camera's motion over the whole picture (BackgroundMotion) predicts every anchor, and
 // carries one that cannot verify itself for a bounded time (see LaparTrackerParams).
