@@ -106,7 +106,6 @@ struct LessonPlayer::Impl {
   MotionAnalyzer analyzer;
   std::map<std::string, TipTrail> trails;  // by tip_trail overlay id
   std::vector<OverlayState> overlays;
-  int64_t played_frames = 0;  // update() calls so far
   std::vector<PlayedStep> played;
   std::optional<StepTriggers> triggers;
   StepState step;
@@ -202,7 +201,7 @@ struct LessonPlayer::Impl {
     return t >= o.show_from_s && (!o.show_until_s || t < *o.show_until_s);
   }
 
-  void updateState(OverlayState& s, const SceneState& scene, double dt_s) {
+  void updateState(OverlayState& s, const SceneState& scene, double dt_s, bool first_frame) {
     const bool now = wanted(s);
     if (now && !s.wanted) {
       s.shown_at_s = step.lesson_s;
@@ -210,8 +209,8 @@ struct LessonPlayer::Impl {
     }
     s.wanted = now;
     // Content shown from the lesson's first frame is there at once: nothing to fade in from.
-    s.step_opacity = played_frames == 0 ? (now ? 1.0 : 0.0)
-                                        : fadeStep(s.step_opacity, now, dt_s, kStepFadeS);
+    s.step_opacity = first_frame ? (now ? 1.0 : 0.0)
+                                 : fadeStep(s.step_opacity, now, dt_s, kStepFadeS);
     if (const auto* m = std::get_if<Model3dOverlay>(&s.overlay->content); m && !m->tool.empty()) {
       // On a tracked tip: shown while the tip is seen (or carried through an occlusion).
       s.last_good = FrameMapping::screen(lesson.referenceSize(), frame);
@@ -367,6 +366,7 @@ struct LessonPlayer::Impl {
   PlayerFrame update(const SceneState& scene, const PlayerInput& input) {
     PlayerFrame out;
     out.draw.pts_us = scene.pts_us;
+    const bool first_frame = !last_pts_us;
     const double dt_s = last_pts_us ? std::max<int64_t>(0, scene.pts_us - *last_pts_us) / 1e6 : 0;
     last_pts_us = scene.pts_us;
     scene_s = scene.pts_us / 1e6;
@@ -381,8 +381,7 @@ struct LessonPlayer::Impl {
     if (!step.finished) played.back().t_end_s = scene_s;
     step.step_s = step.lesson_s - step_started_s;
     camera_matrix = scene.intrinsics ? scene.intrinsics->camera_matrix : intrinsicsFromFov(frame);
-    for (OverlayState& s : overlays) updateState(s, scene, dt_s);
-    ++played_frames;
+    for (OverlayState& s : overlays) updateState(s, scene, dt_s, first_frame);
     // HUDs last: guidance in the scene (a 3D model included) must not cover the read-outs.
     for (OverlayState& s : overlays)
       if (!std::holds_alternative<HudOverlay>(s.overlay->content)) draw(s, out);

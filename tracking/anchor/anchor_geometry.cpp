@@ -212,4 +212,10 @@ cv::Matx33d scaleAbout(const cv::Point2d& centre, double s, double dx, double dy
   return {s, 0, centre.x * (1 - s) + dx, 0, s, centre.y * (1 - s) + dy, 0, 0, 1};
 }
 
+bool onMask(const cv::Mat& mask, const cv::Point2d& p) {
+  const cv::Point ip(cvRound(p.x), cvRound(p.y));
+  return !mask.empty() && cv::Rect(0, 0, mask.cols, mask.rows).contains(ip) &&
+         mask.at<uchar>(ip) != 0;
+}
+
 }  // namespace lapar

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
 #include <opencv2/core/matx.hpp>
 #include <opencv2/core/types.hpp>
 
@@ -73,5 +74,9 @@ cv::Matx33d fromAffine(const cv::Mat& affine_2x3);
 cv::Matx33d translation(double dx, double dy);
 // Scale s about `centre`, then shift by (dx, dy).
 cv::Matx33d scaleAbout(const cv::Point2d& centre, double s, double dx, double dy);
+
+// Whether `p`, rounded to a pixel, lies on a non-zero pixel of the 8-bit `mask`: false outside
+// it, and for an empty mask.
+bool onMask(const cv::Mat& mask, const cv::Point2d& p);
 
 }  // namespace lapar

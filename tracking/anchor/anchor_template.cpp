@@ -157,10 +157,7 @@ double cellTextureFloor(const std::array<Moments, kCells * kCells>& cells, doubl
 // Removes the points that lie on a non-zero pixel of `mask`.
 template <typename P>
 void dropMasked(std::vector<P>& points, const cv::Mat& mask) {
-  std::erase_if(points, [&](const P& p) {
-    const cv::Point ip(cvRound(p.x), cvRound(p.y));
-    return cv::Rect(0, 0, mask.cols, mask.rows).contains(ip) && mask.at<uchar>(ip) != 0;
-  });
+  std::erase_if(points, [&](const P& p) { return onMask(mask, cv::Point2d(p.x, p.y)); });
 }
 
 }  // namespace
@@ -418,11 +415,8 @@ std::vector<uchar> AnchorTemplate::usableCorners(const View& v, const cv::Mat& m
     usable[j] = inside(applyHomography(v.m, cv::Point2d(v.sc->corners[j])), v.source->size(),
                        window_margin);
     result.visible += usable[j];
-    if (usable[j] && !mask.empty()) {
-      const cv::Point2d p = applyHomography(v.g, cv::Point2d(v.sc->corners[j]));
-      const cv::Point ip(cvRound(p.x), cvRound(p.y));
-      if (cv::Rect(0, 0, mask.cols, mask.rows).contains(ip) && mask.at<uchar>(ip)) usable[j] = 0;
-    }
+    if (usable[j] && onMask(mask, applyHomography(v.g, cv::Point2d(v.sc->corners[j]))))
+      usable[j] = 0;
   }
   return usable;
 }
@@ -504,11 +498,8 @@ void AnchorTemplate::excludeGlare(const Scale& sc, cv::Mat& warped,
   cv::Mat near;
   cv::dilate(frame_glare, near,
              cv::getStructuringElement(cv::MORPH_RECT, params_.window));
-  for (size_t j = 0; j < usable.size(); ++j) {
-    const cv::Point ip(cvRound(sc.corners[j].x), cvRound(sc.corners[j].y));
-    if (usable[j] && cv::Rect(0, 0, near.cols, near.rows).contains(ip) && near.at<uchar>(ip))
-      usable[j] = 0;
-  }
+  for (size_t j = 0; j < usable.size(); ++j)
+    if (usable[j] && onMask(near, cv::Point2d(sc.corners[j]))) usable[j] = 0;
 }
 
 Registration AnchorTemplate::registerOnce(const FramePyramid& frame, const cv::Matx33d& guess,

@@ -31,11 +31,10 @@ cv::Matx33d scaled(const cv::Matx33d& h, double f) {  // h in pixels scaled by f
 std::vector<cv::Point2f> BackgroundMotion::features(const cv::Mat& image) {
   const cv::Mat glare = glareMask(image, params_.glare_level, 2);
   std::vector<cv::Point2f> points;
-  for (const auto& p : kept_) {
-    const cv::Point ip(cvRound(p.x), cvRound(p.y));
-    if (cv::Rect(0, 0, image.cols, image.rows).contains(ip) && !glare.at<uchar>(ip))
+  const cv::Rect frame(0, 0, image.cols, image.rows);
+  for (const auto& p : kept_)
+    if (frame.contains(cv::Point(cvRound(p.x), cvRound(p.y))) && !onMask(glare, p))
       points.push_back(p);
-  }
   kept_.clear();
   if (points.size() >= params_.keep_fraction * params_.features && !points.empty()) return points;
   const double min_distance =

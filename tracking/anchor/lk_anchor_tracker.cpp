@@ -20,11 +20,6 @@ bool glare(const cv::Mat& grey, const cv::Point2f& p, int level) {
   return cv::Rect(0, 0, grey.cols, grey.rows).contains(ip) && grey.at<uchar>(ip) >= level;
 }
 
-bool masked(const cv::Mat& mask, const cv::Point2f& p) {
-  if (mask.empty()) return false;
-  const cv::Point ip(cvRound(p.x), cvRound(p.y));
-  return cv::Rect(0, 0, mask.cols, mask.rows).contains(ip) && mask.at<uchar>(ip) != 0;
-}
 
 }  // namespace
 
@@ -169,7 +164,7 @@ std::optional<cv::Matx33d> LkAnchorTracker::flowGuess(Track& track, const cv::Ma
     if (!st_fwd[k] || !st_bwd[k] || !std::isfinite(to[k].x) || !std::isfinite(to[k].y) ||
         !(cv::norm(back[k] - from[k]) <= params_.max_fb_px))
       continue;
-    if (masked(mask, to[k])) continue;
+    if (onMask(mask, to[k])) continue;
     const int level = track.templ->params().glare_level;
     if (glare(previous_.grey(), from[k], level) || glare(current_.grey(), to[k], level)) continue;
     src.push_back(track.templ->corners()[index[k]]);
